@@ -1,0 +1,82 @@
+"""A WorldState is what the robot believes after looking: facts read from the
+simulation's geometry, joints and grasp constraints, never from a plan.
+
+It is plain data so that mapping, verification and reports can work on it
+off the tick thread without touching pybullet.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+Vec3 = tuple[float, float, float]
+AABB = tuple[Vec3, Vec3]
+
+
+@dataclass(frozen=True)
+class ItemState:
+    name: str
+    kind: str
+    # The fixture or vessel item the object rests in or on; None when held or on the floor.
+    at: str | None
+    held_by: str | None  # "left", "right" or None
+    position: Vec3
+    aabb: AABB
+    properties: dict[str, bool] = field(default_factory=dict)
+
+    @property
+    def on_floor(self) -> bool:
+        return self.at is None and self.held_by is None
+
+
+@dataclass(frozen=True)
+class FixtureState:
+    name: str
+    kind: str
+    opens: bool
+    switchable: bool
+    open: bool | None  # None when the fixture has no door
+    on: bool | None  # None when the fixture is not a device
+    position: Vec3
+    door_joint: float | None = None  # radians (hinge) or metres (slide)
+    capacity: int | None = None
+
+
+@dataclass(frozen=True)
+class RobotState:
+    at: str | None  # nearest fixture the base stands in front of, if any
+    left: str | None  # item held in the left hand
+    right: str | None
+    position: Vec3
+
+
+@dataclass(frozen=True)
+class WorldState:
+    sim_time: float
+    robot: RobotState
+    items: dict[str, ItemState]
+    fixtures: dict[str, FixtureState]
+
+    def holder_of(self, item: str) -> str | None:
+        """The hand holding `item`, if any."""
+        if self.robot.left == item:
+            return "left"
+        if self.robot.right == item:
+            return "right"
+        return None
+
+    def contents(self, container: str) -> list[str]:
+        """Items resting directly in or on `container`."""
+        return sorted(n for n, s in self.items.items() if s.at == container)
+
+    def inside_transitively(self, container: str) -> set[str]:
+        """Every item inside `container`, through nested vessels."""
+        found: set[str] = set()
+        frontier = [container]
+        while frontier:
+            c = frontier.pop()
+            for name in self.contents(c):
+                if name not in found:
+                    found.add(name)
+                    frontier.append(name)
+        return found
