@@ -1,0 +1,142 @@
+"""Abort as a tree concept: requests are drained onto the blackboard once per
+tick, and a decorator preempts the task subtree when one has landed.
+
+Sources (keyboard, socket, Ctrl-C) only fill a queue; a scripted trigger is
+itself a behaviour so that it sees the step and phase the tree is in.
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+from py_trees.common import Access, Status
+
+from behaviours import keys
+from behaviours.context import AbortRecord, RunContext, now
+
+
+class _Request:
+    """What the scripted trigger puts on the queue (same shape as AbortRequest)."""
+
+    def __init__(self, kind: str) -> None:
+        self.kind = kind
+        self.source = "script"
+        self.wall_time = now()
+
+
+class ScriptedAbort(py_trees.behaviour.Behaviour):
+    """Fires a recipe's `abort:` trigger once, then stays quiet. Always SUCCESS."""
+
+    def __init__(self, trigger: Any, queue: Any) -> None:
+        super().__init__(name=f"script: {trigger.describe()}")
+        self.trigger = trigger
+        self.queue = queue
+        self.fired = False
+        self.context: RunContext | None = None
+        self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
+        self.blackboard.register_key(keys.STEP, access=Access.READ)
+        self.blackboard.register_key(keys.PHASE, access=Access.READ)
+
+    def setup(self, **kwargs: Any) -> None:
+        self.context = kwargs.get("context")
+
+    def _due(self) -> bool:
+        t, ctx = self.trigger, self.context
+        assert ctx is not None
+        if t.at_tick is not None:
+            return ctx.tick >= t.at_tick
+        if t.at_seconds is not None:
+            return ctx.kitchen.sim_time >= t.at_seconds
+        if t.after_step is not None:
+            record = ctx.steps.get(t.after_step)
+            return record is not None and record.status == "completed"
+        step = self.blackboard.get(keys.STEP) if self.blackboard.exists(keys.STEP) else None
+        phase = self.blackboard.get(keys.PHASE) if self.blackboard.exists(keys.PHASE) else None
+        return step == t.in_step and phase == t.phase
+
+    def update(self) -> Status:
+        if not self.fired and self._due():
+            self.fired = True
+            self.queue.put(_Request(self.trigger.kind))
+            self.feedback_message = "fired"
+        return Status.SUCCESS
+
+
+class DrainAbortRequests(py_trees.behaviour.Behaviour):
+    """The one place abort requests reach the blackboard. Always SUCCESS.
+
+    The first request wins; later ones are logged (nested aborts are a
+    later feature), except that a drop after an abort is recorded too.
+    """
+
+    def __init__(self) -> None:
+        super().__init__(name="abort requests")
+        self.context: RunContext | None = None
+        self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
+        self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.WRITE)
+
+    def setup(self, **kwargs: Any) -> None:
+        self.context = kwargs.get("context")
+        self.blackboard.set(keys.ABORT_REQUEST, None)
+
+    def update(self) -> Status:
+        ctx = self.context
+        assert ctx is not None
+        for request in ctx.inbox.drain():
+            if ctx.abort is None:
+                ctx.abort = AbortRecord(kind=request.kind, source=request.source,
+                                        requested_tick=ctx.tick, requested_wall=request.wall_time,
+                                        during_step=ctx.current_step())
+                self.blackboard.set(keys.ABORT_REQUEST, ctx.abort)
+                ctx.say(f"{request.kind} requested by {request.source}")
+                ctx.note("abort landed")
+            else:
+                ctx.say(f"{request.kind} from {request.source} ignored: already handling "
+                        f"{ctx.abort.kind}")
+        if ctx.abort is not None:
+            self.feedback_message = f"{ctx.abort.kind} from {ctx.abort.source}"
+        return Status.SUCCESS
+
+
+class AbortHandler(py_trees.decorators.Decorator):
+    """Runs the task until an abort request lands, then preempts it.
+
+    Preemption stops the task subtree (every running behaviour's terminate()
+    cancels its skill where it stands) and from then on the decorator reports
+    FAILURE, so the selector above falls through to the cleanup branch. The
+    task's own failure falls through the same way: a failed recipe is also
+    cleaned up.
+    """
+
+    def __init__(self, child: py_trees.behaviour.Behaviour) -> None:
+        super().__init__(name="abort handler", child=child)
+        self.context: RunContext | None = None
+        self.preempted = False
+        self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
+        self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
+
+    def setup(self, **kwargs: Any) -> None:
+        self.context = kwargs.get("context")
+
+    def tick(self):
+        request = self.blackboard.get(keys.ABORT_REQUEST)
+        if request is None and not self.preempted:
+            yield from super().tick()
+            return
+        if not self.preempted:
+            self.preempted = True
+            if self.decorated.status == Status.RUNNING:
+                self.decorated.stop(Status.INVALID)
+            if self.context is not None and request is not None:
+                request.preempted_tick = self.context.tick
+                request.preempted_wall = now()
+                self.context.say(f"task preempted by {request.kind} ({request.source})")
+                self.context.note("preempted")
+        self.feedback_message = "preempted: " + (
+            f"{request.kind} from {request.source}" if request is not None else "")
+        self.status = Status.FAILURE
+        yield self
+
+    def update(self) -> Status:
+        return self.decorated.status

@@ -1,0 +1,45 @@
+"""The cleanup subtree built from a plan: one Sequence per plan action, its
+children the same multi-tick skills the recipe steps use."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import py_trees
+
+from behaviours.skill import SkillBehaviour
+from behaviours.steps import fetch_phases
+
+
+def _navigate(target: str) -> SkillBehaviour:
+    return SkillBehaviour(f"go to {target}", "navigate",
+                          lambda ctx, t=target: ctx.kitchen.navigate(t))
+
+
+def action_subtree(name: str, args: Sequence[str]) -> py_trees.behaviour.Behaviour:
+    """Skills for one ground plan action of the kitchen domain."""
+    label = f"({name} {' '.join(args)})"
+    children: list[py_trees.behaviour.Behaviour]
+    if name == "move" and len(args) == 3:
+        item, source, to = args
+        children = [c for c in fetch_phases(None, item, to, source=source)
+                    if c.phase not in ("open", "close")]
+    elif name in ("put-left", "put-right", "put") and len(args) >= 2:
+        item, to = args[0], args[-1]
+        children = [
+            _navigate(to),
+            SkillBehaviour(f"place {item} at {to}", "place",
+                           lambda ctx, i=item, t=to: ctx.kitchen.place(i, t)),
+        ]
+    elif name in ("open", "close") and len(args) == 1:
+        fixture = args[0]
+        skill = (lambda ctx, f=fixture: ctx.kitchen.open(f)) if name == "open" else (
+            lambda ctx, f=fixture: ctx.kitchen.close(f))
+        children = [_navigate(fixture), SkillBehaviour(f"{name} {fixture}", name, skill)]
+    elif name == "turn-off" and len(args) == 1:
+        device = args[0]
+        children = [_navigate(device), SkillBehaviour(
+            f"turn off {device}", "turn_off", lambda ctx, d=device: ctx.kitchen.turn_off(d))]
+    else:
+        raise ValueError(f"the executive cannot carry out plan action {label}")
+    return py_trees.composites.Sequence(name=label, memory=True, children=children)

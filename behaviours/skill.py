@@ -1,0 +1,81 @@
+"""A py_trees behaviour that runs one simulated robot skill over many ticks.
+
+The skill is started in `initialise` (so the decision of what to do uses the
+world as it is when the phase begins, not when the tree was built), stepped
+once per tick in `update`, and cancelled in `terminate` only when the
+behaviour is interrupted while running: the sim's cancel leaves held items
+held and doors where they are.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+
+from behaviours import keys
+from behaviours.context import RunContext
+from sim.skill import Skill, SkillStatus
+
+# Given the run context, start a skill, or return None when the phase has
+# nothing to do (the door is already open, the tool already held).
+SkillStarter = Callable[[RunContext], Skill | None]
+
+
+class SkillBehaviour(py_trees.behaviour.Behaviour):
+    """One phase of a step (or of a cleanup action) as a multi-tick skill."""
+
+    def __init__(self, name: str, phase: str, start: SkillStarter, step: int | None = None,
+                 on_success: Callable[[RunContext], None] | None = None) -> None:
+        super().__init__(name=name)
+        if not callable(start):
+            raise TypeError("start must be a callable taking the run context")
+        self.phase = phase
+        self.step_index = step
+        self._start = start
+        self._on_success = on_success
+        self.context: RunContext | None = None
+        self.skill: Skill | None = None
+        self.blackboard = self.attach_blackboard_client(name=f"{name} ({phase})",
+                                                        namespace=keys.NAMESPACE)
+        self.blackboard.register_key(keys.PHASE, access=py_trees.common.Access.WRITE)
+
+    def setup(self, **kwargs: Any) -> None:
+        """The run context (simulation, records) arrives here, never in __init__."""
+        context = kwargs.get("context")
+        if not isinstance(context, RunContext):
+            raise TypeError(f"{self.name}: setup needs context=RunContext")
+        self.context = context
+
+    def initialise(self) -> None:
+        assert self.context is not None, "setup(context=...) was not called"
+        self.blackboard.set(keys.PHASE, self.phase)
+        self.skill = self._start(self.context)
+        self.feedback_message = self.skill.phase if self.skill else "nothing to do"
+
+    def update(self) -> Status:
+        assert self.context is not None
+        if self.skill is None:
+            return self._succeed()
+        state = self.skill.step()
+        self.feedback_message = self.skill.phase
+        if state is SkillStatus.RUNNING:
+            return Status.RUNNING
+        if state is SkillStatus.SUCCEEDED:
+            return self._succeed()
+        self.feedback_message = f"failed: {self.skill.failure}"
+        self.context.say(f"{self.name}: {self.skill.name} failed: {self.skill.failure}")
+        return Status.FAILURE
+
+    def _succeed(self) -> Status:
+        if self._on_success is not None and self.context is not None:
+            self._on_success(self.context)
+        return Status.SUCCESS
+
+    def terminate(self, new_status: Status) -> None:
+        """Cancel only an interrupted, running skill; safe to call any number of times."""
+        if new_status == Status.INVALID and self.status == Status.RUNNING and self.skill:
+            self.skill.cancel()
+            self.feedback_message = f"preempted in {self.skill.phase}"

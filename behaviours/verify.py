@@ -1,0 +1,53 @@
+"""Verify: a fresh look at the world after the cleanup, judged by the domain's
+own derived predicates (planning.safety), never by what the plan claimed."""
+
+from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+from py_trees.common import Access, Status
+
+from behaviours import keys
+from behaviours.context import RunContext, now
+from planning import mapper, safety
+
+
+def judge(ctx: RunContext) -> list[str]:
+    """Violations of the safety rules on a fresh snapshot, over the run's scope."""
+    world = ctx.kitchen.snapshot()
+    scope = ctx.scope_items(world)
+    problem = mapper.map_world(world, ctx.types, scope)
+    ctx.scope = list(problem.scope)
+    return [v.message for v in safety.violations(problem)]
+
+
+class Verify(py_trees.behaviour.Behaviour):
+    """SUCCESS when the kitchen is safe. When it is not, FAILURE lets the retry
+    above replan from this state, until the attempts run out. A drop is
+    judged but never retried: drop means stop."""
+
+    def __init__(self) -> None:
+        super().__init__(name="verify safe")
+        self.context: RunContext | None = None
+        self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
+        self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
+
+    def setup(self, **kwargs: Any) -> None:
+        self.context = kwargs.get("context")
+
+    def update(self) -> Status:
+        ctx = self.context
+        assert ctx is not None
+        ctx.violations = judge(ctx)
+        ctx.cleanup_ended_wall = now()
+        request = self.blackboard.get(keys.ABORT_REQUEST)
+        if not ctx.violations:
+            self.feedback_message = "safe"
+            ctx.say("verified safe")
+            return Status.SUCCESS
+        self.feedback_message = "; ".join(ctx.violations)
+        ctx.say(f"not safe: {self.feedback_message}")
+        if request is not None and request.kind == "drop":
+            return Status.SUCCESS
+        return Status.FAILURE

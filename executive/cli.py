@@ -1,0 +1,169 @@
+"""`python -m executive`: run a recipe, send an abort, plan a scene, classify kinds.
+
+main() only dispatches; every error the executive knows becomes an exit code
+from executive.errors (2 for bad input, printed as `path:line: message`).
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import sys
+from pathlib import Path
+
+from executive.client import DEFAULT_PORT, main_abort
+from executive.errors import EXIT_BAD_INPUT, EXIT_OK, InputError
+
+EXAMPLES = """examples:
+  python -m executive run recipes/paper_cut_onion.yaml --report report.json
+  python -m executive run recipes/salad.yaml --abort-in-step 2:carry
+  python -m executive run recipes/salad.yaml --listen 127.0.0.1:7878
+  python -m executive abort --to 127.0.0.1:7878 --kind abort
+  python -m executive plan default --pddl-out out/
+  python -m executive classify Onion MediumBowl CookingKnife --json
+"""
+
+
+def _parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="python -m executive", epilog=EXAMPLES,
+        formatter_class=argparse.RawDescriptionHelpFormatter,
+        description="A kitchen-robot executive that cleans up safely when a task is aborted.")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    run = sub.add_parser("run", help="run a recipe in the simulated kitchen")
+    run.add_argument("recipe", type=Path)
+    run.add_argument("--abort-after-step", type=int, metavar="N")
+    run.add_argument("--abort-in-step", metavar="N:PHASE")
+    run.add_argument("--abort-at-tick", type=int, metavar="T")
+    run.add_argument("--abort-at-seconds", type=float, metavar="S")
+    run.add_argument("--abort-kind", choices=("abort", "drop"), default=None)
+    run.add_argument("--listen", metavar="HOST:PORT",
+                     help="accept abort commands on TCP (host defaults to 127.0.0.1)")
+    run.add_argument("--report", type=Path, metavar="PATH")
+    run.add_argument("--snapshots", type=Path, metavar="DIR")
+    run.add_argument("--gui", action="store_true")
+    run.add_argument("--planner-timeout", type=float, default=10.0, metavar="S")
+    run.add_argument("--ontology", default="local", metavar="local|URL")
+    run.add_argument("--cleanup", choices=("relevant", "all"), default="relevant")
+    run.add_argument("--scene", type=Path, metavar="PATH")
+    run.add_argument("--quiet", action="store_true", help="no tree snapshots on stdout")
+    run.add_argument("--max-ticks", type=int, default=20_000)
+
+    abort = sub.add_parser("abort", help="send abort/drop/status to a running executive")
+    abort.add_argument("--to", default=f"127.0.0.1:{DEFAULT_PORT}", metavar="HOST:PORT")
+    abort.add_argument("--kind", choices=("abort", "drop", "status"), default="abort")
+
+    plan = sub.add_parser("plan", help="map a scene to PDDL, plan its cleanup, print the plan")
+    plan.add_argument("scene", help="a bundled scene name or a scene file")
+    plan.add_argument("--pddl-out", type=Path, metavar="DIR")
+    plan.add_argument("--planner-timeout", type=float, default=30.0, metavar="S")
+    plan.add_argument("--ontology", default="local", metavar="local|URL")
+
+    classify = sub.add_parser("classify", help="how each kind is typed, and why")
+    classify.add_argument("kinds", nargs="+", metavar="KIND")
+    classify.add_argument("--json", action="store_true")
+    classify.add_argument("--ontology", default="local", metavar="local|URL")
+    return parser
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = _parser().parse_args(argv)
+    try:
+        if args.command == "run":
+            return _run(args)
+        if args.command == "abort":
+            return main_abort(args.to, args.kind)
+        if args.command == "plan":
+            from executive.plan_command import main_plan
+
+            return main_plan(args.scene, args.pddl_out, args.planner_timeout, args.ontology)
+        return _classify(args.kinds, args.json, args.ontology)
+    except InputError as err:
+        for problem in err.problems:
+            print(problem, file=sys.stderr)
+        return EXIT_BAD_INPUT
+
+
+def _trigger_from_flags(args: argparse.Namespace) -> dict | None:
+    given = {k: getattr(args, k) for k in ("abort_after_step", "abort_in_step",
+                                           "abort_at_tick", "abort_at_seconds")
+             if getattr(args, k) is not None}
+    if len(given) > 1:
+        raise InputError([f"command line:1: give one --abort-* trigger, found "
+                          f"{', '.join('--' + k.replace('_', '-') for k in given)}"])
+    if not given:
+        return None
+    key, value = next(iter(given.items()))
+    if key == "abort_in_step":
+        step, sep, phase = str(value).partition(":")
+        if not sep or not step.isdigit() or not phase:
+            raise InputError([f"command line:1: --abort-in-step wants N:PHASE such as 1:carry, "
+                              f"found {value!r}"])
+        return {"in_step": int(step), "phase": phase}
+    return {key.removeprefix("abort_"): value}
+
+
+def _run(args: argparse.Namespace) -> int:
+    from executive.abort_sources import parse_host_port
+    from executive.recipe import load_recipe, parse_trigger
+    from executive.runner import RunOptions, run_recipe
+    from executive.scene_file import load_scene_file
+
+    listen = None
+    if args.listen is not None:
+        try:
+            listen = parse_host_port(args.listen)
+        except ValueError as err:
+            raise InputError([f"command line:1: --listen {err}"]) from err
+    if args.planner_timeout <= 0:
+        raise InputError(["command line:1: --planner-timeout must be positive"])
+    if args.ontology != "local" and not args.ontology.startswith(("http://", "https://")):
+        raise InputError([f"command line:1: --ontology wants local or an http(s) URL, "
+                          f"found {args.ontology!r}"])
+    scene = load_scene_file(args.scene) if args.scene is not None else None
+    recipe = load_recipe(args.recipe, scene_override=scene)
+    flags = _trigger_from_flags(args)
+    if flags is not None or args.abort_kind is not None:
+        base = flags if flags is not None else (
+            dataclasses.asdict(recipe.abort) if recipe.abort else None)
+        if base is None:
+            raise InputError(["command line:1: --abort-kind needs a trigger "
+                              "(--abort-after-step, --abort-in-step, ...)"])
+        base = {k: v for k, v in base.items() if v is not None}
+        if args.abort_kind is not None:
+            base["kind"] = args.abort_kind
+        trigger = parse_trigger(base, "command line", 1, recipe.steps)
+        recipe = dataclasses.replace(recipe, abort=trigger)
+    options = RunOptions(
+        gui=args.gui, listen=listen, report=args.report, snapshots=args.snapshots,
+        planner_timeout=args.planner_timeout, ontology=args.ontology, cleanup=args.cleanup,
+        max_ticks=args.max_ticks,
+        echo=(lambda line: print(line, flush=True)))
+    if args.quiet:
+        options.echo = _quiet_echo
+    result = run_recipe(recipe, options)
+    return result.exit_code
+
+
+def _quiet_echo(line: str) -> None:
+    if not line.startswith("── tree"):
+        print(line, flush=True)
+
+
+def _classify(kinds: list[str], as_json: bool, ontology: str) -> int:
+    from ontology_client import Classifier
+
+    classifier = Classifier(ontology)
+    rows = []
+    for kind in kinds:
+        c = classifier.classify(kind, {})
+        rows.append({"kind": kind, "type": c.type, "source": c.source, "evidence": c.evidence})
+    if as_json:
+        print(json.dumps(rows))
+    else:
+        width = max(len(r["kind"]) for r in rows)
+        for r in rows:
+            print(f"{r['kind']:<{width}}  {r['type']:<14} {r['source']:<10} {r['evidence']}")
+    return EXIT_OK

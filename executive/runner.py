@@ -1,0 +1,208 @@
+"""The tick loop: one run of a recipe in the simulated kitchen, start to report.
+
+Per tick the tree is ticked once (skills set their motion targets), then the
+physics advances by one tick. The loop never waits on the planner, the
+network or a client: those live in other threads and reach the tree only
+through the abort queue or a future the Replan behaviour polls.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import py_trees
+from py_trees.common import Status
+from sim.kitchen import Kitchen, write_png
+
+from behaviours import keys
+from behaviours.context import RunContext
+from behaviours.verify import judge
+from executive.abort_sources import AbortQueue, KeyboardSource, SignalSource, SocketSource
+from executive.errors import EXIT_OK, EXIT_UNSAFE
+from executive.knowledge import classify_scene
+from executive.recipe import Recipe
+from executive.report import build_report
+from executive.snapshots import TreeSnapshots
+from executive.tree import build_tree
+from ontology_client import Classifier
+from planning.domain import DOMAIN_PATH
+
+
+@dataclass
+class RunOptions:
+    gui: bool = False
+    listen: tuple[str, int] | None = None
+    report: Path | None = None
+    snapshots: Path | None = None
+    planner_timeout: float = 10.0
+    ontology: str = "local"
+    cleanup: str = "relevant"
+    keyboard: bool = True  # on only when stdin is a terminal
+    signals: bool = True  # Ctrl-C handling (main thread only)
+    max_ticks: int = 20_000
+    echo: Callable[[str], None] | None = print
+    on_listening: Callable[[tuple[str, int]], None] | None = None
+    inbox: AbortQueue | None = None  # for library callers that inject requests
+
+
+@dataclass
+class RunResult:
+    report: dict[str, Any]
+    exit_code: int
+    snapshots: list[tuple[str, str]] = field(default_factory=list)
+    log: list[str] = field(default_factory=list)
+
+
+class _Sources:
+    """Starts and always stops the abort sources, whatever happens to the run."""
+
+    def __init__(self, inbox: AbortQueue, options: RunOptions, status: Callable[[], dict]):
+        self.started: list[Any] = []
+        self.socket: SocketSource | None = None
+        if options.listen is not None:
+            self.socket = SocketSource(inbox, options.listen[0], options.listen[1], status)
+            self.started.append(self.socket)
+        if options.keyboard:
+            self.started.append(KeyboardSource(inbox))
+        if options.signals:
+            self.started.append(SignalSource(inbox))
+
+    def __enter__(self) -> _Sources:
+        self.started = [s for s in self.started if s.start()]
+        return self
+
+    def __exit__(self, *exc: object) -> None:
+        for source in reversed(self.started):
+            with contextlib.suppress(Exception):
+                source.stop()
+
+
+def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
+    options = options or RunOptions()
+    echo = options.echo or (lambda _line: None)
+    py_trees.blackboard.Blackboard.clear()
+    knowledge = classify_scene(recipe.scene, Classifier(options.ontology))
+    inbox = options.inbox or AbortQueue()
+    root = build_tree(recipe, inbox)
+    snapshots = TreeSnapshots(root, options.snapshots, options.echo)
+    kitchen = Kitchen(recipe.scene, gui=options.gui)
+    try:
+        ctx = RunContext(
+            kitchen=kitchen, scene=recipe.scene, inbox=inbox, types=knowledge.types,
+            step_items={s.index: s.named_items(recipe.scene) for s in recipe.steps},
+            cleanup_scope=options.cleanup, planner_timeout=options.planner_timeout)
+        ctx.timings_ms["ontology"] = knowledge.elapsed_ms
+        for node in root.iterate():
+            node.setup(context=ctx)
+        status = _status_provider(ctx, root)
+        with _Sources(inbox, options, status) as sources:
+            if sources.socket is not None:
+                address = sources.socket.address
+                echo(f"listening for abort commands on {address[0]}:{address[1]}")
+                if options.on_listening:
+                    options.on_listening(address)
+            hard_stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo)
+        final_world = kitchen.snapshot()
+        violations = judge(ctx)
+        snapshots.take("end", ctx.tick)
+        if options.snapshots is not None:
+            _camera(kitchen, options.snapshots / "kitchen-end.png")
+        outcome = _outcome(ctx, root, hard_stopped)
+        report = build_report(recipe, ctx, knowledge.records, final_world, violations, outcome,
+                              str(DOMAIN_PATH.relative_to(DOMAIN_PATH.parent.parent)))
+        report["tree_snapshots"] = [label for label, _ in snapshots.taken]
+    finally:
+        kitchen.close()
+    code = EXIT_OK if outcome == "completed" or (outcome != "failed" and report["safe"]) \
+        else EXIT_UNSAFE
+    report["exit_code"] = code
+    if options.report is not None:
+        options.report.parent.mkdir(parents=True, exist_ok=True)
+        options.report.write_text(json.dumps(report, indent=2) + "\n", encoding="utf-8")
+    verdict = "safe" if report["safe"] else "NOT safe: " + "; ".join(report["violations"])
+    echo(f"outcome: {outcome}; kitchen {verdict}; {ctx.tick} ticks")
+    return RunResult(report, code, snapshots.taken, ctx.log)
+
+
+def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen,
+               inbox: AbortQueue, snapshots: TreeSnapshots, options: RunOptions,
+               echo: Callable[[str], None]) -> bool:
+    """Tick until the tree finishes; True when stopped at once (q, second Ctrl-C)."""
+    seen_events = 0
+    printed = 0
+    snapshots.take("start", 0)
+    if options.snapshots is not None:
+        _camera(kitchen, options.snapshots / "kitchen-start.png")
+
+    def on_events() -> None:
+        nonlocal seen_events
+        for tick, event in ctx.events[seen_events:]:
+            snapshots.take(event, tick)
+            if event == "abort landed" and options.snapshots is not None:
+                _camera(kitchen, options.snapshots / "kitchen-abort.png")
+        seen_events = len(ctx.events)
+
+    ctx_note = ctx.note
+
+    def note_and_snapshot(event: str) -> None:
+        ctx_note(event)
+        on_events()
+
+    ctx.note = note_and_snapshot  # type: ignore[method-assign]
+    while True:
+        ctx.tick += 1
+        root.tick_once()
+        kitchen.tick()
+        for line in ctx.log[printed:]:
+            echo(line)
+        printed = len(ctx.log)
+        if root.status in (Status.SUCCESS, Status.FAILURE):
+            return False
+        if inbox.hard_stop.is_set():
+            ctx.say("stopped at once (no cleanup)")
+            echo(ctx.log[-1])
+            root.stop(Status.INVALID)
+            return True
+        if ctx.tick >= options.max_ticks:
+            ctx.say(f"tick limit {options.max_ticks} reached: stopping")
+            echo(ctx.log[-1])
+            root.stop(Status.INVALID)
+            return True
+
+
+def _outcome(ctx: RunContext, root: py_trees.behaviour.Behaviour, hard_stopped: bool) -> str:
+    if ctx.abort is not None:
+        return "dropped" if ctx.abort.kind == "drop" else "aborted"
+    if hard_stopped:
+        return "dropped"
+    failed = any(s.status == "failed" for s in ctx.steps.values())
+    return "failed" if failed or root.status != Status.SUCCESS else "completed"
+
+
+def _status_provider(ctx: RunContext, root: py_trees.behaviour.Behaviour
+                     ) -> Callable[[], dict[str, Any]]:
+    reader = py_trees.blackboard.Client(name="status reply", namespace=keys.NAMESPACE)
+    reader.register_key(keys.PHASE, access=py_trees.common.Access.READ)
+
+    def status() -> dict[str, Any]:
+        phase = reader.get(keys.PHASE) if reader.exists(keys.PHASE) else None
+        state = "running" if root.status in (Status.RUNNING, Status.INVALID) else "finishing"
+        abort = None if ctx.abort is None else {"kind": ctx.abort.kind, "source": ctx.abort.source}
+        return {"tick": ctx.tick, "step": ctx.current_step(), "phase": phase, "state": state,
+                "abort": abort}
+
+    return status
+
+
+def _camera(kitchen: Kitchen, path: Path) -> None:
+    path.parent.mkdir(parents=True, exist_ok=True)
+    t0 = time.perf_counter()
+    width, height, rgb = kitchen.camera_image(320, 240)
+    write_png(path, width, height, rgb)
+    _ = t0

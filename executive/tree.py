@@ -1,0 +1,44 @@
+"""Tree assembly, kept apart from main() so any recipe's tree can be built
+and drawn without a simulation.
+
+    kitchen executive                (Sequence, no memory: ticks all three)
+    ├── script: abort ...            (only with a scripted trigger)
+    ├── abort requests               drains the queue onto the blackboard
+    └── task, or clean up            (Selector, no memory)
+        ├── abort handler            preempts the recipe when an abort lands
+        │   └── recipe NAME          (Sequence with memory: one child per step)
+        └── cleanup                  (Retry: replan from what is seen, bounded)
+            └── replan, execute, verify
+"""
+
+from __future__ import annotations
+
+from typing import Any
+
+import py_trees
+
+from behaviours.abort import AbortHandler, DrainAbortRequests, ScriptedAbort
+from behaviours.replan import Replan
+from behaviours.steps import build_step
+from behaviours.verify import Verify
+from executive.recipe import Recipe
+
+
+def build_tree(recipe: Recipe, inbox: Any, max_cleanup_attempts: int = 3
+               ) -> py_trees.behaviour.Behaviour:
+    task = py_trees.composites.Sequence(
+        name=f"recipe {recipe.name}", memory=True,
+        children=[build_step(step) for step in recipe.steps])
+    execute = py_trees.composites.Sequence(name="execute cleanup", memory=True, children=[])
+    attempt = py_trees.composites.Sequence(
+        name="replan, execute, verify", memory=True,
+        children=[Replan(execute), execute, Verify()])
+    cleanup = py_trees.decorators.Retry(name="cleanup", child=attempt,
+                                        num_failures=max_cleanup_attempts)
+    choose = py_trees.composites.Selector(
+        name="task, or clean up", memory=False, children=[AbortHandler(task), cleanup])
+    top: list[py_trees.behaviour.Behaviour] = []
+    if recipe.abort is not None:
+        top.append(ScriptedAbort(recipe.abort, inbox))
+    top += [DrainAbortRequests(), choose]
+    return py_trees.composites.Sequence(name="kitchen executive", memory=False, children=top)

@@ -1,0 +1,50 @@
+"""A collector of input problems, each tied to a file and a line."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+from executive.errors import InputError
+from executive.yaml_lines import LineDict, LineList
+
+
+@dataclass
+class Problems:
+    path: str
+    messages: list[str] = field(default_factory=list)
+
+    def add(self, line: int, message: str) -> None:
+        self.messages.append(f"{self.path}:{line}: {message}")
+
+    def raise_if_any(self) -> None:
+        if self.messages:
+            raise InputError(self.messages)
+
+
+def line_of(container: Any, key: Any, default: int = 1) -> int:
+    """The line of `key` inside a LineDict/LineList, or of the container itself."""
+    if isinstance(container, LineDict | LineList):
+        return container.line_of(key)
+    return default
+
+
+def own_line(value: Any, default: int) -> int:
+    return getattr(value, "line", default) or default
+
+
+def describe(value: Any) -> str:
+    """Name a YAML value's shape for 'expected X, found Y' messages."""
+    if value is None:
+        return "nothing"
+    if isinstance(value, bool):
+        return f"a boolean ({value})"
+    if isinstance(value, dict):
+        return "a mapping"
+    if isinstance(value, list):
+        return "a list"
+    if isinstance(value, int | float):
+        return f"a number ({value})"
+    if isinstance(value, str):
+        return f"the text {value!r}"
+    return type(value).__name__
