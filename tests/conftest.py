@@ -1,0 +1,32 @@
+"""Shared test helpers: the report schema check and a quiet way to run recipes."""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+from typing import Any
+
+import jsonschema
+import pytest
+
+ROOT = Path(__file__).resolve().parent.parent
+SHARED_SCHEMA = ROOT.parent / "shared" / "schema" / "run-report.schema.json"
+VENDORED_SCHEMA = Path(__file__).resolve().parent / "fixtures" / "run-report.schema.json"
+
+
+def report_schema() -> dict[str, Any]:
+    """The contract's schema; the vendored copy where ../shared is absent."""
+    path = SHARED_SCHEMA if SHARED_SCHEMA.is_file() else VENDORED_SCHEMA
+    return json.loads(path.read_text())
+
+
+def assert_valid_report(report: dict[str, Any]) -> None:
+    validator = jsonschema.Draft202012Validator(report_schema())
+    errors = [f"{'/'.join(map(str, e.path)) or '(top)'}: {e.message}"
+              for e in validator.iter_errors(report)]
+    assert not errors, errors
+
+
+@pytest.fixture
+def root_dir() -> Path:
+    return ROOT

@@ -1,0 +1,40 @@
+"""Running bundled recipes in-process for the scenario tests, quietly, with
+the tree snapshots shown in pytest's output (without -s)."""
+
+from __future__ import annotations
+
+import dataclasses
+from pathlib import Path
+from typing import Any
+
+import pytest
+
+from executive.recipe import AbortTrigger, Recipe, load_recipe
+from executive.runner import RunOptions, RunResult, run_recipe
+
+ROOT = Path(__file__).resolve().parent.parent
+
+
+def recipe(name: str, abort: AbortTrigger | None | str = "keep") -> Recipe:
+    loaded = load_recipe(ROOT / "recipes" / f"{name}.yaml")
+    if abort != "keep":
+        loaded = dataclasses.replace(loaded, abort=abort)
+    return loaded
+
+
+def run_quietly(r: Recipe, **options: Any) -> RunResult:
+    options.setdefault("keyboard", False)
+    options.setdefault("signals", False)
+    lines: list[str] = []
+    result = run_recipe(r, RunOptions(echo=lines.append, **options))
+    return result
+
+
+def show_snapshots(capsys: pytest.CaptureFixture[str], result: RunResult, title: str) -> None:
+    """Print the tree snapshots past pytest's capture, so they appear in the test output."""
+    with capsys.disabled():
+        print(f"\n==== {title}: tree snapshots ====")
+        for label, text in result.snapshots:
+            print(f"-- {label} --\n{text}")
+        print(f"==== {title}: outcome {result.report['outcome']}, safe {result.report['safe']}, "
+              f"plan {result.report['plan']} ====")

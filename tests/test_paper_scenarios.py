@@ -1,0 +1,69 @@
+"""The paper's two scenarios end to end: real pybullet, real Fast Downward,
+plans checked by VAL, the final state read back from the simulation."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+from conftest import assert_valid_report
+from scenario_helpers import recipe, run_quietly, show_snapshots
+
+from planning.domain import DOMAIN_PATH
+from planning.fast_downward import PlanAction
+from planning.val import validate
+
+STORAGES = {"kitchen_counter", "kitchen_cabinet", "drawer"}
+
+
+def _val(report: dict) -> None:
+    actions = [PlanAction(name, tuple(args)) for name, args in report["plan"]]
+    result = validate(DOMAIN_PATH, report["problem_pddl"], actions)
+    assert result.ok, result.output
+
+
+def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixture[str]) -> None:
+    result = run_quietly(recipe("paper_fetch_bowl"))
+    show_snapshots(capsys, result, "paper scenario 1")
+    report = result.report
+    assert_valid_report(report)
+    problem = report["problem_pddl"]
+    assert re.search(r"\bmedium_bowl3 - vessel\b", problem), problem
+    assert re.search(r"\(holding-(left|right) medium_bowl3\)", problem), problem
+    assert report["abort"]["source"] == "script" and report["abort"]["during_step"] == 1
+    assert len(report["plan"]) == 1 and report["plan"][0][0].startswith("put")
+    assert report["plan"][0][1][0] == "medium_bowl3"
+    _val(report)
+    final = report["final_state"]
+    assert final["robot"]["left"] is None and final["robot"]["right"] is None
+    assert final["items"]["medium_bowl3"]["at"] in STORAGES
+    assert report["outcome"] == "aborted" and report["safe"] is True
+    assert result.exit_code == 0
+    labels = [label for label, _ in result.snapshots]
+    assert labels[:4] == ["start", "abort landed", "preempted", "cleanup inserted"]
+    assert labels[-1] == "end"
+
+
+def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
+        capsys: pytest.CaptureFixture[str]) -> None:
+    result = run_quietly(recipe("paper_cut_onion"))
+    show_snapshots(capsys, result, "paper scenario 2")
+    report = result.report
+    assert_valid_report(report)
+    problem = report["problem_pddl"]
+    assert re.search(r"\bcooking_knife - utensil\b", problem)
+    assert re.search(r"\bonion - perishable\b", problem)
+    assert re.search(r"\(holding-(left|right) cooking_knife\)", problem)
+    assert "(at onion kitchen_counter)" in problem
+    plan = [(name, args) for name, args in report["plan"]]
+    assert any(name.startswith("put") and args[0] == "cooking_knife" for name, args in plan)
+    assert ("move", ["onion", "kitchen_counter", "fridge"]) in plan
+    assert ("open", ["fridge"]) in plan and ("close", ["fridge"]) in plan
+    _val(report)
+    final = report["final_state"]
+    assert final["items"]["onion"]["at"] == "fridge"
+    assert final["items"]["cooking_knife"]["at"] in STORAGES
+    assert final["fixtures"]["fridge"]["open"] is False
+    assert final["robot"]["left"] is None and final["robot"]["right"] is None
+    assert report["safe"] is True and result.exit_code == 0
+    assert report["timings_ms"]["abort_to_plan"] > 0
