@@ -1,0 +1,91 @@
+"""The kitchen domain: where the file is, its parsed form, and which goal
+predicate makes an object of each type safe.
+
+The domain file is the single statement of what "safe" means; this module only
+says which of its derived predicates is the goal for which type, so the mapper
+(goals) and the verifier (messages) agree on it without restating the rules.
+"""
+
+from __future__ import annotations
+
+import functools
+from pathlib import Path
+
+from pddl.core import Domain
+from pddl.parser.domain import DomainParser
+
+DOMAIN_PATH: Path = Path(__file__).resolve().parent.parent / "pddl" / "kitchen.pddl"
+PROBLEMS_DIR: Path = DOMAIN_PATH.parent / "problems"
+
+# The goal atom that says an object of this type (or of a subtype) is safe.
+# Looked up through the type hierarchy: `fridge` and `clopenablestorage` get
+# safe-clopenable from `clopenable`; `device` has its own, stricter one.
+GOAL_PREDICATES: dict[str, str] = {
+    "perishable": "safe-perishable",
+    "nonperishable": "safe-nonperishable",
+    "utensil": "safe-utensil",
+    "vessel": "safe-vessel",
+    "disposable": "safe-disposable",
+    "device": "safe-device",
+    "clopenable": "safe-clopenable",
+}
+HANDS_EMPTY: tuple[str, ...] = ("hands-empty",)
+
+# The concrete types an item or a fixture may have (or a subtype of one). The
+# abstract ones (`food`, `storage`, `clopenable`, ...) are rejected by the
+# mapper: the domain's rules say nothing definite about them.
+ITEM_TYPES: tuple[str, ...] = ("perishable", "nonperishable", "utensil", "vessel", "disposable")
+FIXTURE_TYPES: tuple[str, ...] = (
+    "notclopenablestorage",
+    "clopenablestorage",
+    "fridge",
+    "device",
+    "trash_can",
+)
+FLOOR = "floor"  # the object (and type) every dropped item is `at`
+
+
+@functools.lru_cache(maxsize=8)
+def _parse(path: str, mtime_ns: int) -> Domain:
+    # mtime in the key: an edited domain file is parsed again, an unchanged one never.
+    # (DomainParser rather than `import pddl`: ruff counts the data folder pddl/ as first-party.)
+    return DomainParser()(Path(path).read_text())
+
+
+def load_domain(path: Path | str = DOMAIN_PATH) -> Domain:
+    """The parsed domain (the `pddl` library's `Domain`), parsed once per file version."""
+    resolved = Path(path).resolve()
+    return _parse(str(resolved), resolved.stat().st_mtime_ns)
+
+
+def type_parents(domain: Domain | None = None) -> dict[str, str]:
+    """Each declared type's parent; `object` is the implicit root."""
+    domain = domain or load_domain()
+    return {str(t): str(p) if p is not None else "object" for t, p in domain.types.items()}
+
+
+def type_ancestors(type_name: str, domain: Domain | None = None) -> list[str]:
+    """`type_name` and its supertypes, nearest first, ending in `object`.
+
+    Raises KeyError for a type the domain does not declare.
+    """
+    parents = type_parents(domain)
+    if type_name != "object" and type_name not in parents:
+        raise KeyError(type_name)
+    chain = [type_name]
+    while chain[-1] != "object":
+        chain.append(parents[chain[-1]])
+    return chain
+
+
+def is_subtype(type_name: str, ancestor: str, domain: Domain | None = None) -> bool:
+    """True when `type_name` is `ancestor` or below it in the hierarchy."""
+    return ancestor in type_ancestors(type_name, domain)
+
+
+def goal_predicate(type_name: str, domain: Domain | None = None) -> str | None:
+    """The safe-* predicate for objects of `type_name`, or None (counters, floor)."""
+    for t in type_ancestors(type_name, domain):
+        if t in GOAL_PREDICATES:
+            return GOAL_PREDICATES[t]
+    return None

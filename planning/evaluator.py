@@ -1,0 +1,530 @@
+"""The domain's own formulas, evaluated in Python.
+
+The verifier must not keep a second copy of the safety rules, so this module
+reads the domain with the `pddl` library and evaluates its `:derived`
+predicates (and, or, not, imply, exists, forall, =, atoms; typed variables)
+to a least fixpoint over a set of ground facts, stratum by stratum, exactly as
+a planner would. Action preconditions and effects are evaluated the same way,
+so a plan can be replayed step by step.
+
+Evaluation is closed-world: an atom not in the facts is false. Derived
+predicates are grouped into strongly connected components of their dependency
+graph; a negative dependency inside a component (non-stratifiable negation)
+is rejected when the evaluator is built.
+"""
+
+from __future__ import annotations
+
+import functools
+import itertools
+import re
+from collections.abc import Iterable, Iterator, Mapping
+from pathlib import Path
+
+from pddl.action import Action
+from pddl.core import Domain
+from pddl.logic.base import (
+    And,
+    ExistsCondition,
+    ForallCondition,
+    Formula,
+    Imply,
+    Not,
+    Or,
+)
+from pddl.logic.effects import Forall as ForallEffect
+from pddl.logic.effects import When
+from pddl.logic.predicates import EqualTo, Predicate
+from pddl.logic.terms import Constant, Term, Variable
+
+from planning.domain import DOMAIN_PATH, load_domain, type_parents
+from planning.errors import DomainError
+from planning.problem import Atom
+
+Binding = dict[str, str]  # variable name (without "?") -> object name
+_Rule = tuple[tuple[Variable, ...], Formula]
+
+
+class _Facts:
+    """A set of ground atoms indexed by predicate and by (predicate, position, value)."""
+
+    def __init__(self, atoms: Iterable[Atom] = ()) -> None:
+        self.atoms: set[Atom] = set()
+        self._by_pred: dict[str, set[tuple[str, ...]]] = {}
+        self._by_arg: dict[tuple[str, int, str], list[tuple[str, ...]]] = {}
+        for atom in atoms:
+            self.add(atom)
+
+    def add(self, atom: Atom) -> bool:
+        if atom in self.atoms:
+            return False
+        self.atoms.add(atom)
+        args = atom[1:]
+        self._by_pred.setdefault(atom[0], set()).add(args)
+        for i, value in enumerate(args):
+            self._by_arg.setdefault((atom[0], i, value), []).append(args)
+        return True
+
+    def match(self, pred: str, pattern: tuple[str | None, ...]) -> Iterable[tuple[str, ...]]:
+        """Argument tuples of `pred` facts agreeing with the bound (non-None) positions."""
+        bound = [(i, v) for i, v in enumerate(pattern) if v is not None]
+        if not bound:
+            return self._by_pred.get(pred, ())
+        i, v = bound[0]
+        candidates = self._by_arg.get((pred, i, v), ())
+        rest = bound[1:]
+        return [c for c in candidates if len(c) == len(pattern) and all(c[j] == w for j, w in rest)]
+
+
+class _Objects:
+    """The objects of one problem, by type (a type includes its subtypes)."""
+
+    def __init__(self, objects: Mapping[str, str], parents: Mapping[str, str]) -> None:
+        self._type_of = dict(objects)
+        self._ancestors: dict[str, frozenset[str]] = {}
+        for typ in set(objects.values()):
+            chain = [typ]
+            while chain[-1] != "object":
+                if chain[-1] not in parents:
+                    raise DomainError(f"type {chain[-1]!r} is not declared in the domain")
+                chain.append(parents[chain[-1]])
+            self._ancestors[typ] = frozenset(chain)
+        self._of_type: dict[frozenset[str], tuple[str, ...]] = {}
+
+    def has_type(self, obj: str, tags: frozenset[str]) -> bool:
+        typ = self._type_of.get(obj)
+        if typ is None:
+            return False
+        return not tags or bool(tags & self._ancestors[typ])
+
+    def of_type(self, tags: frozenset[str]) -> tuple[str, ...]:
+        if tags not in self._of_type:
+            self._of_type[tags] = tuple(sorted(o for o in self._type_of if self.has_type(o, tags)))
+        return self._of_type[tags]
+
+
+def _tags(var: Variable) -> frozenset[str]:
+    return frozenset(str(t) for t in var.type_tags)
+
+
+def _flatten_and(formula: Formula) -> list[Formula]:
+    if isinstance(formula, And):
+        out: list[Formula] = []
+        for op in formula.operands:
+            out += _flatten_and(op)
+        return out
+    return [formula]
+
+
+def _variables(formula: object) -> set[str]:
+    """Names of the variables occurring free or bound in `formula`."""
+    if isinstance(formula, Predicate):
+        return {str(t.name) for t in formula.terms if isinstance(t, Variable)}
+    if isinstance(formula, EqualTo):
+        return {str(t.name) for t in (formula.left, formula.right) if isinstance(t, Variable)}
+    if isinstance(formula, Not):
+        return _variables(formula.argument)
+    if isinstance(formula, And | Or | Imply):
+        return set().union(*(_variables(op) for op in formula.operands))
+    if isinstance(formula, ExistsCondition | ForallCondition):
+        return _variables(formula.condition) | {str(v.name) for v in formula.variables}
+    raise DomainError(f"unsupported formula {formula!r}")
+
+
+_VAR = re.compile(r"\?([A-Za-z][\w-]*)")
+
+
+def ground_str(formula: object, binding: Binding) -> str:
+    """`formula` as PDDL text with its bound variables replaced by their values."""
+    return _VAR.sub(lambda m: binding.get(m.group(1), m.group(0)), str(formula))
+
+
+class _Query:
+    """Evaluation of formulas over one set of facts and one problem's objects."""
+
+    def __init__(self, facts: _Facts, objects: _Objects) -> None:
+        self.facts = facts
+        self.objects = objects
+
+    def value(self, term: Term, b: Binding) -> str:
+        if isinstance(term, Constant):
+            return str(term.name)
+        return b[str(term.name)]
+
+    def holds(self, f: object, b: Binding) -> bool:
+        if isinstance(f, Predicate):
+            return (str(f.name), *(self.value(t, b) for t in f.terms)) in self.facts.atoms
+        if isinstance(f, EqualTo):
+            return self.value(f.left, b) == self.value(f.right, b)
+        if isinstance(f, Not):
+            return not self.holds(f.argument, b)
+        if isinstance(f, And):
+            return all(self.holds(op, b) for op in f.operands)
+        if isinstance(f, Or):
+            return any(self.holds(op, b) for op in f.operands)
+        if isinstance(f, Imply):
+            antecedent, consequent = f.operands
+            return not self.holds(antecedent, b) or self.holds(consequent, b)
+        if isinstance(f, ExistsCondition):
+            free = tuple(sorted(f.variables, key=lambda v: str(v.name)))
+            return next(self.solve(free, f.condition, self._unshadow(b, free)), None) is not None
+        if isinstance(f, ForallCondition):
+            free = tuple(sorted(f.variables, key=lambda v: str(v.name)))
+            outer = self._unshadow(b, free)
+            return all(self.holds(f.condition, nb) for nb in self._enumerate(free, outer))
+        raise DomainError(f"cannot evaluate {f!r}")
+
+    @staticmethod
+    def _unshadow(b: Binding, free: tuple[Variable, ...]) -> Binding:
+        names = {str(v.name) for v in free}
+        return {k: v for k, v in b.items() if k not in names}
+
+    def _enumerate(self, free: tuple[Variable, ...], b: Binding) -> Iterator[Binding]:
+        domains = [self.objects.of_type(_tags(v)) for v in free]
+        for values in itertools.product(*domains):
+            nb = dict(b)
+            nb.update(zip((str(v.name) for v in free), values, strict=True))
+            yield nb
+
+    def solve(self, free: tuple[Variable, ...], f: object, b: Binding) -> Iterator[Binding]:
+        """Bindings extending `b` to every variable in `free` (typed) under which `f` holds.
+
+        Positive atoms and equalities bind variables from the fact index
+        instead of enumerating objects; bindings may repeat (callers dedupe).
+        """
+        if not free:
+            if self.holds(f, b):
+                yield b
+            return
+        if isinstance(f, Or):
+            for op in f.operands:
+                yield from self.solve(free, op, b)
+            return
+        if isinstance(f, ExistsCondition):
+            inner = tuple(sorted(f.variables, key=lambda v: str(v.name)))
+            if {str(v.name) for v in inner} & ({str(v.name) for v in free} | set(b)):
+                yield from self._filter(free, f, b)  # shadowed names: no clever binding
+                return
+            keep = set(b) | {str(v.name) for v in free}
+            seen: set[tuple[tuple[str, str], ...]] = set()
+            for sol in self.solve(free + inner, f.condition, b):
+                projected = {k: v for k, v in sol.items() if k in keep}
+                key = tuple(sorted(projected.items()))
+                if key not in seen:
+                    seen.add(key)
+                    yield projected
+            return
+        if isinstance(f, Predicate):
+            yield from self._solve_atom(free, f, b)
+            return
+        if isinstance(f, EqualTo):
+            yield from self._solve_equal(free, f, b)
+            return
+        if isinstance(f, And):
+            yield from self._solve_and(free, _flatten_and(f), b)
+            return
+        yield from self._filter(free, f, b)
+
+    def _filter(self, free: tuple[Variable, ...], f: object, b: Binding) -> Iterator[Binding]:
+        for nb in self._enumerate(free, b):
+            if self.holds(f, nb):
+                yield nb
+
+    def _solve_atom(
+        self, free: tuple[Variable, ...], f: Predicate, b: Binding
+    ) -> Iterator[Binding]:
+        free_names = {str(v.name): v for v in free}
+        pattern: list[str | None] = []
+        for t in f.terms:
+            if isinstance(t, Variable) and str(t.name) in free_names:
+                pattern.append(None)
+            else:
+                pattern.append(self.value(t, b))
+        rest = tuple(v for n, v in free_names.items() if n not in _variables(f))
+        for args in self.facts.match(str(f.name), tuple(pattern)):
+            nb = dict(b)
+            ok = True
+            for t, value in zip(f.terms, args, strict=True):
+                name = str(t.name)
+                if isinstance(t, Variable) and name in free_names:
+                    if nb.get(name, value) != value or not self.objects.has_type(
+                        value, _tags(free_names[name])
+                    ):
+                        ok = False
+                        break
+                    nb[name] = value
+            if ok:
+                yield from self._enumerate(rest, nb)
+
+    def _solve_equal(self, free: tuple[Variable, ...], f: EqualTo, b: Binding) -> Iterator[Binding]:
+        free_names = {str(v.name): v for v in free}
+        sides = [f.left, f.right]
+        unbound = [t for t in sides if isinstance(t, Variable) and str(t.name) in free_names]
+        if len(unbound) != 1:
+            yield from self._filter(free, f, b)
+            return
+        var = free_names[str(unbound[0].name)]
+        other = sides[1] if sides[0] is unbound[0] else sides[0]
+        value = self.value(other, b)
+        if self.objects.has_type(value, _tags(var)):
+            nb = dict(b)
+            nb[str(var.name)] = value
+            yield from self._enumerate(tuple(v for v in free if v is not var), nb)
+
+    def _solve_and(
+        self, free: tuple[Variable, ...], conjuncts: list[Formula], b: Binding
+    ) -> Iterator[Binding]:
+        if not free:
+            if all(self.holds(c, b) for c in conjuncts):
+                yield b
+            return
+        names = {str(v.name) for v in free}
+        pick = self._generator(conjuncts, names)
+        if pick is None:
+            # Nothing binds a variable cheaply: enumerate one and go on.
+            first, rest_free = free[0], free[1:]
+            for nb in self._enumerate((first,), b):
+                yield from self._solve_and(rest_free, conjuncts, nb)
+            return
+        gen = conjuncts[pick]
+        others = conjuncts[:pick] + conjuncts[pick + 1 :]
+        gen_free = tuple(v for v in free if str(v.name) in _variables(gen))
+        rest_free = tuple(v for v in free if str(v.name) not in _variables(gen))
+        for nb in self.solve(gen_free, gen, b):
+            yield from self._solve_and(rest_free, others, nb)
+
+    @staticmethod
+    def _generator(conjuncts: list[Formula], free: set[str]) -> int | None:
+        """The conjunct best used to bind free variables: an atom, an equality, then a
+        quantifier or disjunction; None when only negative or universal parts mention them."""
+        ranked: list[tuple[int, int]] = []
+        for i, c in enumerate(conjuncts):
+            if not (_variables(c) & free):
+                continue
+            if isinstance(c, Predicate):
+                ranked.append((0, i))
+            elif isinstance(c, EqualTo):
+                ranked.append((1, i))
+            elif isinstance(c, ExistsCondition | Or):
+                ranked.append((2, i))
+        return min(ranked)[1] if ranked else None
+
+
+def _dependencies(f: object, positive: bool, out: set[tuple[str, bool]]) -> None:
+    if isinstance(f, Predicate):
+        out.add((str(f.name), positive))
+    elif isinstance(f, EqualTo):
+        return
+    elif isinstance(f, Not):
+        _dependencies(f.argument, not positive, out)
+    elif isinstance(f, Imply):
+        antecedent, consequent = f.operands
+        _dependencies(antecedent, not positive, out)
+        _dependencies(consequent, positive, out)
+    elif isinstance(f, And | Or):
+        for op in f.operands:
+            _dependencies(op, positive, out)
+    elif isinstance(f, ExistsCondition | ForallCondition):
+        _dependencies(f.condition, positive, out)
+    else:
+        raise DomainError(f"unsupported formula {f!r}")
+
+
+def _components(graph: dict[str, set[str]]) -> list[list[str]]:
+    """Strongly connected components (Tarjan), dependencies before dependents."""
+    index: dict[str, int] = {}
+    low: dict[str, int] = {}
+    stack: list[str] = []
+    on_stack: set[str] = set()
+    out: list[list[str]] = []
+
+    def visit(node: str) -> None:
+        index[node] = low[node] = len(index)
+        stack.append(node)
+        on_stack.add(node)
+        for nxt in sorted(graph[node]):
+            if nxt not in index:
+                visit(nxt)
+                low[node] = min(low[node], low[nxt])
+            elif nxt in on_stack:
+                low[node] = min(low[node], index[nxt])
+        if low[node] == index[node]:
+            comp = []
+            while True:
+                top = stack.pop()
+                on_stack.discard(top)
+                comp.append(top)
+                if top == node:
+                    break
+            out.append(sorted(comp))
+
+    for node in sorted(graph):
+        if node not in index:
+            visit(node)
+    return out
+
+
+class Evaluator:
+    """A domain's derived predicates and actions, ready to evaluate on facts.
+
+    Built once per domain (see `evaluator`); immutable afterwards, so one
+    instance serves every thread.
+    """
+
+    def __init__(self, domain: Domain) -> None:
+        self.domain = domain
+        self._parents = type_parents(domain)
+        self.rules: dict[str, list[_Rule]] = {}
+        for dp in domain.derived_predicates:
+            head = dp.predicate
+            params = tuple(t for t in head.terms if isinstance(t, Variable))
+            self.rules.setdefault(str(head.name), []).append((params, dp.condition))
+        self.actions: dict[str, Action] = {str(a.name): a for a in domain.actions}
+        self.constants = {
+            str(c.name): sorted(str(t) for t in c.type_tags) for c in domain.constants
+        }
+        self.components, self._recursive = self._stratify()
+
+    @property
+    def derived_predicates(self) -> frozenset[str]:
+        return frozenset(self.rules)
+
+    def _stratify(self) -> tuple[list[list[str]], list[bool]]:
+        """Components in evaluation order, and whether each is recursive."""
+        deps: dict[str, set[tuple[str, bool]]] = {}
+        for head, rules in self.rules.items():
+            deps[head] = set()
+            for _, body in rules:
+                _dependencies(body, True, deps[head])
+        graph = {h: {p for p, _ in d if p in self.rules} for h, d in deps.items()}
+        components = _components(graph)
+        for comp in components:
+            members = set(comp)
+            for head in comp:
+                negative = sorted(p for p, pos in deps[head] if not pos and p in members)
+                if negative:
+                    raise DomainError(
+                        f"derived predicate {head} depends negatively on {negative[0]} "
+                        "within its own recursion: not stratifiable"
+                    )
+        recursive = [len(c) > 1 or c[0] in graph[c[0]] for c in components]
+        return components, recursive
+
+    def _objects(self, objects: Mapping[str, str]) -> _Objects:
+        merged = dict(objects)
+        for name, tags in self.constants.items():
+            merged.setdefault(name, tags[0] if tags else "object")
+        return _Objects(merged, self._parents)
+
+    def _close(self, facts: _Facts, objects: _Objects) -> None:
+        query = _Query(facts, objects)
+        for comp, recursive in zip(self.components, self._recursive, strict=True):
+            while True:
+                new: list[Atom] = []
+                for head in comp:
+                    for params, body in self.rules[head]:
+                        for b in query.solve(params, body, {}):
+                            atom = (head, *(b[str(p.name)] for p in params))
+                            if atom not in facts.atoms:
+                                new.append(atom)
+                added = [a for a in new if facts.add(a)]
+                if not added or not recursive:
+                    break
+
+    def closure(self, facts: Iterable[Atom], objects: Mapping[str, str]) -> frozenset[Atom]:
+        """`facts` (basic atoms; derived ones given are ignored) plus every derived atom."""
+        return frozenset(self._closed(facts, self._objects(objects)).atoms)
+
+    def holds(self, atom: Atom, facts: Iterable[Atom], objects: Mapping[str, str]) -> bool:
+        """Whether a ground atom (basic or derived) holds in the state `facts`."""
+        return atom in self.closure(facts, objects)
+
+    def _bind(self, name: str, args: tuple[str, ...], objects: _Objects) -> tuple[Action, Binding]:
+        action = self.actions.get(name)
+        if action is None:
+            raise ValueError(f"unknown action {name!r}")
+        params = action.parameters
+        if len(params) != len(args):
+            raise ValueError(f"{name} takes {len(params)} arguments, got {len(args)}")
+        binding: Binding = {}
+        for p, value in zip(params, args, strict=True):
+            if not objects.has_type(value, _tags(p)):
+                wanted = " or ".join(sorted(_tags(p))) or "object"
+                raise ValueError(f"argument ?{p.name}={value} is not a {wanted}")
+            binding[str(p.name)] = value
+        return action, binding
+
+    def _closed(self, facts: Iterable[Atom], objects: _Objects) -> _Facts:
+        state = _Facts(a for a in facts if a[0] not in self.rules)
+        self._close(state, objects)
+        return state
+
+    @staticmethod
+    def _unmet(action: Action, binding: Binding, query: _Query) -> list[str]:
+        if action.precondition is None:
+            return []
+        return [
+            ground_str(c, binding)
+            for c in _flatten_and(action.precondition)
+            if not query.holds(c, binding)
+        ]
+
+    def unmet_preconditions(
+        self, name: str, args: tuple[str, ...], facts: Iterable[Atom], objects: Mapping[str, str]
+    ) -> list[str]:
+        """The precondition conjuncts of `(name args...)` that do not hold, ground;
+        empty when the action is applicable. Raises ValueError for a bad action."""
+        objs = self._objects(objects)
+        action, binding = self._bind(name, args, objs)
+        return self._unmet(action, binding, _Query(self._closed(facts, objs), objs))
+
+    def apply(
+        self, name: str, args: tuple[str, ...], facts: Iterable[Atom], objects: Mapping[str, str]
+    ) -> frozenset[Atom]:
+        """The basic facts after applying `(name args...)`; raises ValueError, naming the
+        unmet preconditions, when it is not applicable."""
+        basic = frozenset(a for a in facts if a[0] not in self.rules)
+        objs = self._objects(objects)
+        action, binding = self._bind(name, args, objs)
+        query = _Query(self._closed(basic, objs), objs)
+        unmet = self._unmet(action, binding, query)
+        if unmet:
+            raise ValueError("unmet precondition " + ", ".join(unmet))
+        adds: set[Atom] = set()
+        dels: set[Atom] = set()
+        self._effects(action.effect, binding, query, adds, dels)
+        return frozenset((basic - dels) | adds)
+
+    def _effects(
+        self, eff: object, b: Binding, query: _Query, adds: set[Atom], dels: set[Atom]
+    ) -> None:
+        if eff is None:
+            return
+        if isinstance(eff, And):
+            for op in eff.operands:
+                self._effects(op, b, query, adds, dels)
+        elif isinstance(eff, Predicate):
+            adds.add((str(eff.name), *(query.value(t, b) for t in eff.terms)))
+        elif isinstance(eff, Not) and isinstance(eff.argument, Predicate):
+            atom = eff.argument
+            dels.add((str(atom.name), *(query.value(t, b) for t in atom.terms)))
+        elif isinstance(eff, When):
+            if query.holds(eff.condition, b):
+                self._effects(eff.effect, b, query, adds, dels)
+        elif isinstance(eff, ForallEffect):
+            free = tuple(sorted(eff.variables, key=lambda v: str(v.name)))
+            for nb in query._enumerate(free, b):
+                self._effects(eff.effect, nb, query, adds, dels)
+        else:
+            raise DomainError(f"unsupported effect {eff!r}")
+
+
+@functools.lru_cache(maxsize=8)
+def _evaluator(path: str, mtime_ns: int) -> Evaluator:
+    return Evaluator(load_domain(path))
+
+
+def evaluator(domain_path: Path | str = DOMAIN_PATH) -> Evaluator:
+    """The evaluator for a domain file, built once per file version."""
+    resolved = Path(domain_path).resolve()
+    return _evaluator(str(resolved), resolved.stat().st_mtime_ns)

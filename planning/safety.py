@@ -1,0 +1,146 @@
+"""Is the kitchen safe? The domain's own safety rules, evaluated in Python.
+
+Nothing here restates a rule: truth comes from the domain's derived
+predicates (via `planning.evaluator`) applied to a problem's facts, and the
+goal atoms the mapper chose say what must hold. This module only turns each
+unmet goal atom into words a report can show, and replays plans so a plan can
+be checked without a planner.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass
+from pathlib import Path
+
+from planning.domain import DOMAIN_PATH, FLOOR
+from planning.errors import PlanExecutionError
+from planning.evaluator import evaluator
+from planning.plan import PlanAction
+from planning.problem import Atom, MappedProblem, atom_str
+
+# What an unmet safe-* atom means for an item, in the report's words.
+_ITEM_MESSAGES: dict[str, str] = {
+    "safe-perishable": "perishable not in fridge",
+    "safe-nonperishable": "nonperishable not put away",
+    "safe-utensil": "utensil not put away",
+    "safe-vessel": "vessel not put away",
+    "safe-disposable": "disposable not put away",
+}
+
+
+@dataclass(frozen=True)
+class Violation:
+    """One way the state is not safe: the unmet goal atom and why, in words."""
+
+    atom: Atom
+    message: str  # "onion: perishable not in fridge"
+    detail: str = ""  # where the object is: "at kitchen_counter", "held in the right hand"
+
+    def __str__(self) -> str:
+        return self.message
+
+
+def where(name: str, facts: Iterable[Atom]) -> str:
+    """Where `name` is, from the basic facts: "at kitchen_counter", "in medium_bowl2 in
+    kitchen_cabinet", "on the floor", "in medium_bowl3, held in the right hand"."""
+    facts = set(facts)
+    parent = {a[1]: a[2] for a in facts if a[0] == "at"}
+    hands = {a[1]: a[0].removeprefix("holding-") for a in facts if a[0].startswith("holding-")}
+    chain: list[str] = []
+    end = ""
+    node = name
+    while True:
+        if node in hands:
+            end = f"held in the {hands[node]} hand"
+            break
+        above = parent.get(node)
+        if above is None or above in chain:
+            break
+        if above == FLOOR:
+            end = "on the floor"
+            break
+        chain.append(above)
+        node = above
+    if not chain:
+        return end or "nowhere known"
+    inside = f"at {chain[0]}" if len(chain) == 1 and not end else "in " + " in ".join(chain)
+    return f"{inside}, {end}" if end else inside
+
+
+def _explain(atom: Atom, basic: frozenset[Atom]) -> list[Violation]:
+    predicate, args = atom[0], atom[1:]
+    if predicate in _ITEM_MESSAGES and len(args) == 1:
+        return [Violation(atom, f"{args[0]}: {_ITEM_MESSAGES[predicate]}", where(args[0], basic))]
+    if predicate == "safe-clopenable" and len(args) == 1:
+        return [Violation(atom, f"{args[0]}: door open")]
+    if predicate == "safe-device" and len(args) == 1:
+        found = []
+        if ("turned-on", args[0]) in basic:
+            found.append(Violation(atom, f"{args[0]}: device on"))
+        if ("opened", args[0]) in basic:
+            found.append(Violation(atom, f"{args[0]}: door open"))
+        return found or [Violation(atom, f"{args[0]}: device not safe")]
+    if predicate == "hands-empty":
+        held = sorted(
+            (a[0].removeprefix("holding-"), a[1]) for a in basic if a[0].startswith("holding-")
+        )
+        found = [Violation(atom, f"{hand} hand holds {item}") for hand, item in held]
+        return found or [Violation(atom, "hands not empty")]
+    return [Violation(atom, f"{atom_str(atom)} does not hold")]
+
+
+def violations(
+    problem: MappedProblem,
+    facts: Iterable[Atom] | None = None,
+    *,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> list[Violation]:
+    """Every unmet goal atom of `problem`, in goal order, with readable messages.
+
+    `facts` are the basic facts to judge (default: the problem's init, i.e.
+    the snapshot it was mapped from); pass `apply_plan`'s result to judge a
+    plan's outcome. An empty list means safe.
+    """
+    ev = evaluator(domain_path)
+    basic = frozenset(
+        a for a in (problem.init if facts is None else facts) if a[0] not in ev.derived_predicates
+    )
+    state = ev.closure(basic, problem.objects)
+    found: list[Violation] = []
+    for atom in problem.goal:
+        if atom not in state:
+            found += _explain(atom, basic)
+    return found
+
+
+def is_safe(
+    problem: MappedProblem,
+    facts: Iterable[Atom] | None = None,
+    *,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> bool:
+    """True when every goal atom of `problem` holds (see `violations`)."""
+    return not violations(problem, facts, domain_path=domain_path)
+
+
+def apply_plan(
+    problem: MappedProblem,
+    actions: Iterable[PlanAction],
+    *,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> frozenset[Atom]:
+    """The basic facts after running `actions` from the problem's init.
+
+    Each step's precondition is checked with the domain's own formulas; the
+    first failing step raises PlanExecutionError (1-based step, the action,
+    the unmet preconditions).
+    """
+    ev = evaluator(domain_path)
+    state = frozenset(problem.init)
+    for step, action in enumerate(actions, start=1):
+        try:
+            state = ev.apply(action.name, tuple(action.args), state, problem.objects)
+        except ValueError as err:
+            raise PlanExecutionError(step, str(action), str(err)) from err
+    return state

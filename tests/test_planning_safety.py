@@ -1,0 +1,246 @@
+"""The safety verifier: the domain's own derived predicates evaluated in Python,
+cross-checked against VAL (which evaluates the same file) and Fast Downward."""
+
+from __future__ import annotations
+
+import dataclasses
+import random
+import re
+
+import pytest
+from pddl.parser.domain import DomainParser
+from test_planning_worlds import DEFAULT_TYPES, FLOOR, kitchen_world
+
+from planning.domain import DOMAIN_PATH
+from planning.errors import DomainError, PlanExecutionError
+from planning.evaluator import Evaluator
+from planning.fast_downward import PlanAction, PlanStatus, plan
+from planning.mapper import map_world
+from planning.safety import apply_plan, violations, where
+from planning.val import validate
+from sim.world_state import FixtureState, WorldState
+
+
+def _messages(world: WorldState, scope=None, types=DEFAULT_TYPES) -> list[str]:
+    return [v.message for v in violations(map_world(world, types, scope))]
+
+
+def _with_fixture(world: WorldState, name: str, kind: str) -> WorldState:
+    fixtures = dict(world.fixtures)
+    fixtures[name] = FixtureState(name, kind, False, False, None, None, (0.0, 0.0, 0.0))
+    return dataclasses.replace(world, fixtures=fixtures)
+
+
+def test_a_tidy_kitchen_has_no_violations():
+    tidy = kitchen_world(at={"apple": "fridge", "onion": "fridge"})
+    assert _messages(tidy) == []
+
+
+def test_the_default_scene_is_unsafe_only_for_its_perishables():
+    assert _messages(kitchen_world()) == [
+        "apple: perishable not in fridge",
+        "onion: perishable not in fridge",
+    ]
+
+
+TIDY = {"apple": "fridge", "onion": "fridge"}
+
+
+@pytest.mark.parametrize(
+    ("world", "message", "detail"),
+    [
+        (
+            dict(at={"onion": "kitchen_counter"}),
+            "onion: perishable not in fridge",
+            "at kitchen_counter",
+        ),
+        (
+            dict(right="cooking_knife"),
+            "cooking_knife: utensil not put away",
+            "held in the right hand",
+        ),
+        (dict(right="cooking_knife"), "right hand holds cooking_knife", ""),
+        (dict(left="whisk"), "left hand holds whisk", ""),
+        (dict(at={"medium_bowl1": FLOOR}), "medium_bowl1: vessel not put away", "on the floor"),
+        (dict(at={"sugar_bag": FLOOR}), "sugar_bag: nonperishable not put away", "on the floor"),
+        (dict(at={"whisk": "oven"}), "whisk: utensil not put away", "at oven"),
+        (dict(opened=("fridge",)), "fridge: door open", ""),
+        (dict(opened=("drawer",)), "drawer: door open", ""),
+        (dict(on=("oven",)), "oven: device on", ""),
+        (dict(opened=("oven",)), "oven: door open", ""),
+        (
+            dict(right="medium_bowl3", at={"butter": "medium_bowl3"}),
+            "butter: perishable not in fridge",
+            "in medium_bowl3, held in the right hand",
+        ),
+        (
+            dict(at={"butter": "medium_bowl1"}),
+            "butter: perishable not in fridge",
+            "in medium_bowl1 in kitchen_cabinet",
+        ),
+    ],
+)
+def test_each_rule_has_its_message(world, message, detail):
+    options = dict(world)
+    at = dict(TIDY, **options.pop("at", {}))
+    found = violations(map_world(kitchen_world(at=at, **options), DEFAULT_TYPES, None))
+    assert [(v.message, v.detail) for v in found if v.message == message] == [(message, detail)]
+    assert len(found) == len({v.message for v in found})
+
+
+def test_disposables_go_to_a_storage_or_the_trash():
+    types = dict(DEFAULT_TYPES, paper_towel="disposable", trash_can="trash_can")
+    for where_, safe in ((FLOOR, False), ("trash_can", True), ("kitchen_counter", True)):
+        world = kitchen_world(at=dict(TIDY, paper_towel=where_))
+        world = _with_fixture(world, "trash_can", "TrashCan")
+        msgs = _messages(world, types=types)
+        assert msgs == ([] if safe else ["paper_towel: disposable not put away"])
+
+
+def test_paper_exception_a_bowl_of_perishables_may_stay_in_the_fridge():
+    with_apple = kitchen_world(at=dict(TIDY, medium_bowl1="fridge", apple="medium_bowl1"))
+    assert _messages(with_apple) == []
+    sugar_too = kitchen_world(
+        at=dict(TIDY, medium_bowl1="fridge", apple="medium_bowl1", sugar_bag="medium_bowl1")
+    )
+    assert _messages(sugar_too) == []
+    empty_bowl = kitchen_world(at=dict(TIDY, medium_bowl1="fridge"))
+    assert _messages(empty_bowl) == ["medium_bowl1: vessel not put away"]
+    knife_with_apple = kitchen_world(
+        at=dict(TIDY, medium_bowl1="fridge", apple="medium_bowl1", whisk="medium_bowl1")
+    )
+    assert _messages(knife_with_apple) == ["whisk: utensil not put away"]
+
+
+def test_out_of_scope_items_are_not_judged():
+    world = kitchen_world(at={"sugar_bag": FLOOR})
+    assert _messages(world, scope={"medium_bowl1"}) == []
+    assert "sugar_bag: nonperishable not put away" in _messages(world, scope={"sugar_bag"})
+
+
+def test_where_describes_locations():
+    init = map_world(kitchen_world(right="medium_bowl3"), DEFAULT_TYPES, None).init
+    assert where("apple", init) == "in medium_bowl2 in kitchen_cabinet"
+    assert where("onion", init) == "at kitchen_counter"
+    assert where("medium_bowl3", init) == "held in the right hand"
+    assert where("nothing", init) == "nowhere known"
+
+
+# --- cross-checks against VAL and Fast Downward -------------------------------------------
+
+_VAL_UNMET = re.compile(r"Satisfy derived predicate \(([^()]*)\)")
+
+
+def _random_world(rng: random.Random) -> tuple[WorldState, set[str] | None]:
+    world = kitchen_world()
+    fixtures = sorted(world.fixtures)
+    vessels = sorted(n for n in world.items if DEFAULT_TYPES[n] == "vessel")
+    others = sorted(n for n in world.items if n not in vessels)
+    hands = rng.sample([*vessels, *others], rng.randint(0, 2))
+    left, right = [*hands, None, None][:2]
+    at: dict[str, object] = {}
+    placed: list[str] = []
+    for name in [*vessels, *others]:  # vessels first: only earlier vessels can hold later ones
+        at[name] = rng.choice([*fixtures, *placed, FLOOR, FLOOR])
+        if name in vessels:
+            placed.append(name)
+    doors = tuple(f for f in ("kitchen_cabinet", "drawer", "fridge", "oven") if rng.random() < 0.4)
+    on = ("oven",) if rng.random() < 0.4 else ()
+    scope = None if rng.random() < 0.5 else set(rng.sample(sorted(world.items), 3))
+    return kitchen_world(left=left, right=right, at=at, opened=doors, on=on), scope
+
+
+@pytest.mark.parametrize("seed", range(25))
+def test_python_evaluator_agrees_with_val_on_random_states(seed):
+    world, scope = _random_world(random.Random(seed))
+    mapped = map_world(world, DEFAULT_TYPES, scope)
+    python_unmet = {v.atom for v in violations(mapped)}
+    check = validate(DOMAIN_PATH, mapped.text, [])
+    val_unmet = {tuple(m.split()) for m in _VAL_UNMET.findall(check.output)}
+    assert check.ok == (not python_unmet)
+    assert python_unmet == val_unmet
+
+
+@pytest.mark.parametrize("seed", range(4))
+def test_after_the_fd_plan_the_python_evaluator_says_safe(seed):
+    world, scope = _random_world(random.Random(1000 + seed))
+    mapped = map_world(world, DEFAULT_TYPES, scope)
+    result = plan(DOMAIN_PATH, mapped.text, timeout_s=30)
+    assert result.status is PlanStatus.SOLVED, result.stdout_tail
+    assert violations(mapped, apply_plan(mapped, result.actions)) == []
+    assert validate(DOMAIN_PATH, mapped.text, result.actions).ok
+
+
+def test_apply_plan_names_the_failing_step():
+    mapped = map_world(kitchen_world(right="cooking_knife"), DEFAULT_TYPES, {"onion"})
+    actions = [
+        PlanAction("put-right", ("cooking_knife", "kitchen_counter")),
+        PlanAction("move", ("onion", "kitchen_counter", "fridge")),
+    ]
+    with pytest.raises(PlanExecutionError, match=r"step 2 \(move onion kitchen_counter fridge\)"):
+        apply_plan(mapped, actions)
+    with pytest.raises(PlanExecutionError, match="unknown action 'fly'"):
+        apply_plan(mapped, [PlanAction("fly", ("onion",))])
+    with pytest.raises(PlanExecutionError, match="takes 1 arguments, got 2"):
+        apply_plan(mapped, [PlanAction("open", ("fridge", "oven"))])
+
+
+def test_apply_plan_moves_contents_with_their_vessel():
+    mapped = map_world(kitchen_world(right="medium_bowl2"), DEFAULT_TYPES, None)
+    final = apply_plan(
+        mapped,
+        [PlanAction("open", ("fridge",)), PlanAction("put-right", ("medium_bowl2", "fridge"))],
+    )
+    assert ("at", "medium_bowl2", "fridge") in final
+    assert ("at", "apple", "medium_bowl2") in final
+    assert ("holding-right", "medium_bowl2") not in final
+    assert "apple: perishable not in fridge" not in [v.message for v in violations(mapped, final)]
+
+
+# --- the evaluator on small domains of its own ---------------------------------------------
+
+_TINY = """
+(define (domain tiny)
+  (:requirements :strips :typing :negative-preconditions :disjunctive-preconditions
+                 :universal-preconditions :existential-preconditions :derived-predicates)
+  (:types thing)
+  (:predicates (p ?x - thing) (edge ?x - thing ?y - thing)
+               (path ?x - thing ?y - thing) (q ?x - thing) (lonely ?x - thing)
+               (all-p) (some-lonely-p) (ok ?x - thing))
+  (:derived (path ?x - thing ?y - thing)
+    (or (edge ?x ?y) (exists (?z - thing) (and (edge ?x ?z) (path ?z ?y)))))
+  (:derived (q ?x - thing) (exists (?y - thing) (path ?x ?y)))
+  (:derived (lonely ?x - thing) (not (q ?x)))
+  (:derived (all-p) (forall (?x - thing) (p ?x)))
+  (:derived (some-lonely-p) (exists (?x - thing) (and (lonely ?x) (p ?x))))
+  (:derived (ok ?x - thing) (imply (p ?x) (q ?x)))
+  (:action noop :parameters () :precondition (and) :effect (and)))
+"""
+
+
+def _tiny(facts, objects=("a", "b", "c", "d")):
+    ev = Evaluator(DomainParser()(_TINY))
+    return ev.closure(facts, {o: "thing" for o in objects})
+
+
+def test_evaluator_recursion_negation_forall_and_imply():
+    state = _tiny({("edge", "a", "b"), ("edge", "b", "c"), ("p", "c"), ("p", "a")})
+    assert {("path", "a", "b"), ("path", "a", "c"), ("path", "b", "c")} == {
+        a for a in state if a[0] == "path"
+    }
+    assert {a[1] for a in state if a[0] == "q"} == {"a", "b"}
+    assert {a[1] for a in state if a[0] == "lonely"} == {"c", "d"}  # stratified negation
+    assert ("all-p",) not in state
+    assert ("some-lonely-p",) in state  # c is lonely and p
+    assert {a[1] for a in state if a[0] == "ok"} == {"a", "b", "d"}  # p(c) but not q(c)
+    everything_p = _tiny({("p", o) for o in "abcd"})
+    assert ("all-p",) in everything_p
+
+
+def test_evaluator_rejects_unstratifiable_negation():
+    text = _TINY.replace("(:derived (lonely ?x - thing) (not (q ?x)))", "").replace(
+        "(:derived (q ?x - thing) (exists (?y - thing) (path ?x ?y)))",
+        "(:derived (q ?x - thing) (not (q ?x)))",
+    )
+    with pytest.raises(DomainError, match="not stratifiable"):
+        Evaluator(DomainParser()(text))
