@@ -14,6 +14,7 @@ from pathlib import Path
 
 from executive.client import DEFAULT_PORT, main_abort
 from executive.errors import EXIT_BAD_INPUT, EXIT_OK, InputError
+from ontology_client.errors import OntologyError
 
 EXAMPLES = """examples:
   python -m executive run recipes/paper_cut_onion.yaml --report report.json
@@ -83,6 +84,9 @@ def main(argv: list[str] | None = None) -> int:
     except InputError as err:
         for problem in err.problems:
             print(problem, file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except OntologyError as err:
+        print(f"command line:1: --ontology: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
 
 

@@ -10,15 +10,14 @@ import shutil
 import time
 from pathlib import Path
 
-from planning.fast_downward import PlanStatus
-from sim.kitchen import Kitchen
-
 from executive.errors import EXIT_OK, EXIT_UNSAFE, InputError
 from executive.knowledge import classify_scene
 from executive.scene_file import bundled_scene_path, load_scene_file
 from ontology_client import Classifier
 from planning import fast_downward, mapper, safety
 from planning.domain import DOMAIN_PATH
+from planning.fast_downward import PlanStatus
+from sim.kitchen import Kitchen
 
 
 def _scene_path(ref: str) -> Path:

@@ -18,7 +18,6 @@ from typing import Any
 
 import py_trees
 from py_trees.common import Status
-from sim.kitchen import Kitchen, write_png
 
 from behaviours import keys
 from behaviours.context import RunContext
@@ -32,6 +31,7 @@ from executive.snapshots import TreeSnapshots
 from executive.tree import build_tree
 from ontology_client import Classifier
 from planning.domain import DOMAIN_PATH
+from sim.kitchen import Kitchen, write_png
 
 
 @dataclass

@@ -6,10 +6,10 @@ from __future__ import annotations
 import re
 from pathlib import Path
 
+import pddl
 import pytest
 from pddl.parser.domain import DomainParser
 
-import pddl
 from planning.domain import DOMAIN_PATH, GOAL_PREDICATES, PROBLEMS_DIR, load_domain
 from planning.errors import PlanExecutionError
 from planning.fast_downward import PlanAction, PlanStatus, plan
