@@ -14,7 +14,6 @@ from typing import TYPE_CHECKING, Any, Protocol
 if TYPE_CHECKING:
     from planning.fast_downward import PlanAction
     from sim.kitchen import Kitchen
-
     from sim.scene import Scene
     from sim.world_state import WorldState
 

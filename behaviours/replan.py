@@ -14,7 +14,6 @@ import concurrent.futures
 from typing import Any
 
 import py_trees
-from planning.fast_downward import PlanAction, PlanStatus
 from py_trees.common import Access, Status
 
 from behaviours import keys
@@ -22,6 +21,7 @@ from behaviours.cleanup import action_subtree
 from behaviours.context import RunContext, now
 from planning import fast_downward, mapper
 from planning.domain import DOMAIN_PATH
+from planning.fast_downward import PlanAction, PlanStatus
 from planning.safe_stop import safe_stop_plan
 
 _EXECUTOR = concurrent.futures.ThreadPoolExecutor(max_workers=2, thread_name_prefix="planner")

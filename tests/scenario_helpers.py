@@ -15,7 +15,7 @@ from executive.runner import RunOptions, RunResult, run_recipe
 ROOT = Path(__file__).resolve().parent.parent
 
 
-def recipe(name: str, abort: AbortTrigger | None | str = "keep") -> Recipe:
+def recipe(name: str, abort: AbortTrigger | str | None = "keep") -> Recipe:
     loaded = load_recipe(ROOT / "recipes" / f"{name}.yaml")
     if abort != "keep":
         loaded = dataclasses.replace(loaded, abort=abort)

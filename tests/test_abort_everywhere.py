@@ -14,7 +14,7 @@ FETCH_PHASES = list(dict.fromkeys(PHASES_BY_VERB["fetch"]))
 CUT_PHASES = list(dict.fromkeys(PHASES_BY_VERB["cut"]))
 
 
-def _assert_safe_after_abort(result, during_step: int = 1) -> None:  # noqa: ANN001
+def _assert_safe_after_abort(result, during_step: int = 1) -> None:
     report = result.report
     assert_valid_report(report)
     assert report["outcome"] == "aborted", report["log"]

@@ -23,14 +23,14 @@ ROOT = Path(__file__).resolve().parent.parent
 PY = sys.executable
 
 
-def _spawn(args: list[str], **kwargs) -> subprocess.Popen:  # noqa: ANN003
+def _spawn(args: list[str], **kwargs) -> subprocess.Popen:
     env = {**os.environ, "PYTHONUNBUFFERED": "1"}
     return subprocess.Popen([PY, "-m", "executive", *args], cwd=ROOT, env=env,
                             stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
                             **kwargs)
 
 
-def _read_until(stream, pattern: str, timeout: float = 60.0) -> tuple[re.Match, list[str]]:  # noqa: ANN001
+def _read_until(stream, pattern: str, timeout: float = 60.0) -> tuple[re.Match, list[str]]:
     deadline = time.monotonic() + timeout
     seen: list[str] = []
     while time.monotonic() < deadline:
