@@ -40,6 +40,10 @@ class FixtureState:
     position: Vec3
     door_joint: float | None = None  # radians (hinge) or metres (slide)
     capacity: int | None = None
+    # door_joint as a fraction of fully open (0 closed .. 1 open); None without a door.
+    # `open` is True as soon as the door is ajar (fraction > 0.03), so a door left
+    # half-open by an abort still counts as unsafe.
+    door_fraction: float | None = None
 
 
 @dataclass(frozen=True)
@@ -48,6 +52,7 @@ class RobotState:
     left: str | None  # item held in the left hand
     right: str | None
     position: Vec3
+    yaw: float = 0.0  # heading of the base, radians
 
 
 @dataclass(frozen=True)
@@ -68,6 +73,18 @@ class WorldState:
     def contents(self, container: str) -> list[str]:
         """Items resting directly in or on `container`."""
         return sorted(n for n, s in self.items.items() if s.at == container)
+
+    def fixture_of(self, item: str) -> str | None:
+        """The fixture an item is in or on, through nested vessels; None when the
+        item, or a vessel it is in, is held or on the floor."""
+        seen: set[str] = set()
+        name: str | None = item
+        while name is not None and name not in self.fixtures:
+            if name in seen or name not in self.items:
+                return None
+            seen.add(name)
+            name = self.items[name].at
+        return name if name != item else None
 
     def inside_transitively(self, container: str) -> set[str]:
         """Every item inside `container`, through nested vessels."""

@@ -11,6 +11,7 @@ from scenario_helpers import recipe, run_quietly, show_snapshots
 
 from planning.domain import DOMAIN_PATH
 from planning.fast_downward import PlanAction
+from planning.problem import problem_from_pddl
 from planning.val import validate
 
 STORAGES = {"kitchen_counter", "kitchen_cabinet", "drawer"}
@@ -28,7 +29,7 @@ def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixtu
     report = result.report
     assert_valid_report(report)
     problem = report["problem_pddl"]
-    assert re.search(r"\bmedium_bowl3 - vessel\b", problem), problem
+    assert problem_from_pddl(problem).objects["medium_bowl3"] == "vessel"
     assert re.search(r"\(holding-(left|right) medium_bowl3\)", problem), problem
     assert report["abort"]["source"] == "script" and report["abort"]["during_step"] == 1
     assert len(report["plan"]) == 1 and report["plan"][0][0].startswith("put")
@@ -51,8 +52,8 @@ def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
     report = result.report
     assert_valid_report(report)
     problem = report["problem_pddl"]
-    assert re.search(r"\bcooking_knife - utensil\b", problem)
-    assert re.search(r"\bonion - perishable\b", problem)
+    objects = problem_from_pddl(problem).objects
+    assert objects["cooking_knife"] == "utensil" and objects["onion"] == "perishable"
     assert re.search(r"\(holding-(left|right) cooking_knife\)", problem)
     assert "(at onion kitchen_counter)" in problem
     plan = [(name, args) for name, args in report["plan"]]

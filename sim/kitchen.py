@@ -1,0 +1,525 @@
+"""The simulated kitchen: one pybullet client per `Kitchen`, built from a Scene.
+
+A Kitchen owns its physics client (DIRECT unless `gui=True`) and never
+touches pybullet's implicit client 0, so many kitchens can exist in one
+process (tests run hundreds of episodes) and closing one frees its client.
+
+Control flow per tick: the executive calls `step()` on the running skill,
+which only moves kinematic targets (base pose, hand poses, motor targets);
+then `Kitchen.tick()` interpolates the kinematic bodies over the physics
+substeps and advances physics by `tick_seconds`. `snapshot()` reads the world
+back from the simulation alone: poses, AABBs, joint angles and constraints.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import math
+import time
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from types import TracebackType
+from typing import Any, overload
+
+import pybullet as p
+from pybullet_utils.bullet_client import BulletClient
+
+from sim import perception
+from sim.bodies import DOOR_FORCE, ITEM_GROUP, ITEM_MASK, KNOB_FORCE, BodyBuilder, body_pose
+from sim.camera import camera_image as _camera_image
+from sim.camera import write_png
+from sim.geometry import Pose, Vec3, quat_yaw, wrap_angle, yaw_quat
+from sim.layout import (
+    ROOM,
+    FixtureGeometry,
+    ItemGeometry,
+    fixture_geometry,
+    item_geometry,
+    resolve_fixture_poses,
+)
+from sim.scene import FixtureSpec, ItemSpec, Scene
+from sim.skill import Skill, SkillStatus
+from sim.world_state import WorldState
+
+__all__ = ["Kitchen", "write_png"]
+
+PHYSICS_HZ = 240.0
+HANDS = ("right", "left")  # preference order when a skill may pick a hand
+# Hand rest/carry poses in the base frame (x forward, y left), yaw relative to the base.
+HAND_REST: dict[str, Vec3] = {"left": (0.3, 0.22, 0.95), "right": (0.3, -0.22, 0.95)}
+HAND_COLORS = {"left": (0.9, 0.75, 0.2, 1.0), "right": (0.2, 0.75, 0.4, 1.0)}
+
+
+@dataclass
+class FixtureBody:
+    """A built fixture: its spec, geometry, floor pose and pybullet handles."""
+
+    spec: FixtureSpec
+    geom: FixtureGeometry
+    pose: Pose
+    body: int
+    door_joint: int | None
+    knob_joint: int | None
+    standing: tuple[float, float, float]  # robot base (x, y, yaw) in front of it
+    door_target: float = 0.0
+    knob_target: float = 0.0
+
+
+@dataclass
+class ItemBody:
+    spec: ItemSpec
+    geom: ItemGeometry
+    body: int
+
+
+@dataclass
+class Hand:
+    """A kinematic hand. Its pose lives in the base frame so it follows the base."""
+
+    name: str
+    body: int
+    local: Vec3
+    yaw: float = 0.0  # relative to the base heading
+    grasp: int | None = None  # constraint id of the grasp, if holding
+    item: str | None = None
+    glue: list[int] = field(default_factory=list)  # constraints tying a vessel's contents
+    carried: list[str] = field(default_factory=list)  # items whose collisions are off
+
+
+class Kitchen:
+    """A pybullet kitchen built from `scene`; see the module docstring."""
+
+    def __init__(self, scene: Scene, gui: bool = False, tick_seconds: float = 0.05) -> None:
+        if tick_seconds <= 0:
+            raise ValueError("tick_seconds must be positive")
+        self.scene = scene
+        self.gui = gui
+        self.tick_seconds = tick_seconds
+        self.sim_time = 0.0
+        self.ticks = 0
+        self._substeps = max(1, round(tick_seconds * PHYSICS_HZ))
+        self._closed = False
+        self._wall_start: float | None = None
+        self._p: Any = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
+        if self._p._client < 0:
+            self._closed = True
+            raise RuntimeError("could not start a pybullet client (GUI needs a display)")
+        try:
+            self._build()
+        except BaseException:
+            self._disconnect()
+            raise
+
+    # ---------------------------------------------------------------- building
+
+    def _build(self) -> None:
+        c = self._p
+        c.setGravity(0, 0, -9.81)
+        c.setTimeStep(self.tick_seconds / self._substeps)
+        c.setPhysicsEngineParameter(numSolverIterations=30, deterministicOverlappingPairs=1)
+        if self.gui:
+            c.configureDebugVisualizer(p.COV_ENABLE_GUI, 0)
+            c.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 0)
+        builder = BodyBuilder(c)
+        self._builder = builder
+        self.floor = builder.floor(ROOM)
+        names = [f.name for f in self.scene.fixtures] + [i.name for i in self.scene.items]
+        dup = {n for n in names if names.count(n) > 1}
+        if dup:
+            raise ValueError(f"duplicate names in scene: {sorted(dup)}")
+        geoms = {f.name: fixture_geometry(f) for f in self.scene.fixtures}
+        poses = resolve_fixture_poses(self.scene.fixtures, geoms)
+        self.fixtures: dict[str, FixtureBody] = {}
+        for spec in self.scene.fixtures:
+            geom, pose = geoms[spec.name], poses[spec.name]
+            built = builder.fixture(geom, pose)
+            fb = FixtureBody(spec, geom, pose, built.body, built.door_joint, built.knob_joint,
+                             geom.standing_pose(pose))
+            self.fixtures[spec.name] = fb
+            if fb.door_joint is not None and spec.open:
+                assert geom.door is not None
+                self._reset_joint(fb, "door", geom.door.open_value)
+            if fb.knob_joint is not None and spec.on:
+                assert geom.knob is not None
+                self._reset_joint(fb, "knob", geom.knob.on_value)
+        self.items: dict[str, ItemBody] = {}
+        for item_spec in self._placement_order():
+            self._add_item(item_spec)
+        start = self.scene.robot.at
+        if start not in self.fixtures:
+            raise ValueError(f"robot starts at unknown fixture {start!r}")
+        x, y, yaw = self.fixtures[start].standing
+        self._base = (x, y, yaw)
+        self._base_drawn = self._base
+        self.robot = builder.robot_base(Pose.planar(x, y, yaw))
+        self.hands: dict[str, Hand] = {}
+        for name in ("left", "right"):
+            h = Hand(name, 0, HAND_REST[name])
+            h.body = builder.hand(self.hand_pose(h), HAND_COLORS[name])
+            self.hands[name] = h
+        self._hand_drawn = {n: self.hand_pose(h) for n, h in self.hands.items()}
+        for _ in range(int(0.15 * PHYSICS_HZ)):  # let resting contacts settle
+            c.stepSimulation()
+        for it in self.items.values():
+            c.resetBaseVelocity(it.body, [0, 0, 0], [0, 0, 0])
+            # settled: sleep now rather than after Bullet's 2 s deactivation time
+            c.changeDynamics(it.body, -1, activationState=p.ACTIVATION_STATE_SLEEP)
+        if self.gui:
+            c.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 1)
+            c.resetDebugVisualizerCamera(9.0, -90.0, -60.0, [0.0, 0.0, 0.0])
+
+    def _placement_order(self) -> list[ItemSpec]:
+        """Items whose `at` is a fixture first, then items in vessels already placed."""
+        remaining = list(self.scene.items)
+        known = set(self.fixtures)
+        by_name = {i.name for i in remaining}
+        order: list[ItemSpec] = []
+        while remaining:
+            ready = [i for i in remaining if i.at in known]
+            if not ready:
+                bad = remaining[0]
+                if bad.at not in by_name:
+                    raise ValueError(f"item {bad.name!r} is at unknown {bad.at!r}")
+                raise ValueError(f"items {[i.name for i in remaining]} are nested in a cycle")
+            for i in ready:
+                order.append(i)
+                known.add(i.name)
+                remaining.remove(i)
+        return order
+
+    def _add_item(self, spec: ItemSpec) -> None:
+        geom = item_geometry(spec.kind)
+        if spec.at in self.items and not self.items[spec.at].geom.vessel:
+            raise ValueError(f"{spec.name!r} is at {spec.at!r}, which is not a vessel")
+        placement = perception.find_placement(self, spec.at, geom, (0.0, math.pi / 2),
+                                              start=True)
+        if placement is None:
+            raise ValueError(f"no room for {spec.name!r} in {spec.at!r}")
+        body = self._builder.item(geom, placement)
+        self.items[spec.name] = ItemBody(spec, geom, body)
+
+    def _reset_joint(self, fb: FixtureBody, which: str, value: float) -> None:
+        joint = fb.door_joint if which == "door" else fb.knob_joint
+        assert joint is not None
+        self._p.resetJointState(fb.body, joint, value, 0.0)
+        self.drive_joint(fb.spec.name, which, value)
+
+    # ---------------------------------------------------------------- lifecycle
+
+    def _disconnect(self) -> None:
+        if not self._closed:
+            self._closed = True
+            with contextlib.suppress(p.error):
+                self._p.disconnect()
+
+    @overload
+    def close(self) -> None: ...
+
+    @overload
+    def close(self, fixture: str, hand: str | None = None) -> Skill: ...
+
+    def close(self, fixture: str | None = None, hand: str | None = None) -> Skill | None:
+        """Without arguments: disconnect the physics client (idempotent).
+
+        With a fixture name: the skill that closes its door (same as `close_door`).
+        The two meanings share the name because both are part of the contract.
+        """
+        if fixture is None:
+            self._disconnect()
+            return None
+        return self.close_door(fixture, hand)
+
+    def disconnect(self) -> None:
+        """Release the physics client; the kitchen is unusable afterwards."""
+        self._disconnect()
+
+    @property
+    def closed(self) -> bool:
+        return self._closed
+
+    def __enter__(self) -> Kitchen:
+        return self
+
+    def __exit__(
+        self, exc_type: type[BaseException] | None, exc: BaseException | None,
+        tb: TracebackType | None,
+    ) -> None:
+        self._disconnect()
+
+    def __del__(self) -> None:
+        # a forgotten kitchen must not keep its client; never raise from here
+        if not getattr(self, "_closed", True):
+            with contextlib.suppress(Exception):
+                self._disconnect()
+
+    @property
+    def client(self) -> Any:
+        """The BulletClient, for read-only inspection (tests, camera)."""
+        return self._p
+
+    @property
+    def client_id(self) -> int:
+        return int(self._p._client)
+
+    # ---------------------------------------------------------------- time
+
+    def tick(self) -> None:
+        """Advance physics by one tick, sweeping kinematic bodies to their targets."""
+        if self._closed:
+            raise RuntimeError("kitchen is closed")
+        c = self._p
+        reset = c.resetBasePositionAndOrientation
+        step = c.stepSimulation
+        n = self._substeps
+        b0, b1 = self._base_drawn, self._base
+        moving: list[tuple[int, Pose, Pose]] = []
+        if b0 != b1:
+            moving.append((self.robot, Pose.planar(*b0), Pose.planar(*b1)))
+        for name, h in self.hands.items():
+            target = self.hand_pose(h)
+            drawn = self._hand_drawn[name]
+            if target != drawn:
+                moving.append((h.body, drawn, target))
+            self._hand_drawn[name] = target
+        self._base_drawn = b1
+        for k in range(1, n + 1):
+            f = k / n
+            for body, a, b in moving:
+                reset(body, _lerp(a.pos, b.pos, f), _slerp_yaw(a.orn, b.orn, f))
+            step()
+        self.sim_time += self.tick_seconds
+        self.ticks += 1
+        if self.gui:
+            now = time.monotonic()
+            if self._wall_start is None:
+                self._wall_start = now - self.sim_time
+            lag = self._wall_start + self.sim_time - now
+            if lag > 0:
+                time.sleep(lag)
+
+    def run(self, skill: Skill, max_ticks: int = 2000) -> SkillStatus:
+        """Step `skill` and tick until it ends (or `max_ticks`); its final status.
+
+        A convenience for tests and scripts; the executive drives skills itself.
+        Returns RUNNING if the skill was still going after `max_ticks`.
+        """
+        status = SkillStatus.RUNNING
+        for _ in range(max_ticks):
+            status = skill.step()
+            self.tick()
+            if status is not SkillStatus.RUNNING:
+                break
+        return status
+
+    # ---------------------------------------------------------------- robot state
+
+    @property
+    def base(self) -> tuple[float, float, float]:
+        """The base's commanded (x, y, yaw); reached by the end of the next tick."""
+        return self._base
+
+    def set_base(self, x: float, y: float, yaw: float) -> None:
+        self._base = (x, y, wrap_angle(yaw))
+
+    def base_pose(self) -> Pose:
+        x, y, yaw = self._base
+        return Pose.planar(x, y, yaw)
+
+    def hand_pose(self, hand: Hand | str) -> Pose:
+        """A hand's commanded world pose (it moves with the base)."""
+        h = self.hands[hand] if isinstance(hand, str) else hand
+        x, y, yaw = self._base
+        return Pose(Pose.planar(x, y, yaw).apply(h.local), yaw_quat(yaw + h.yaw))
+
+    def hand_world(self, hand: str) -> tuple[Vec3, float]:
+        pose = self.hand_pose(hand)
+        return pose.pos, quat_yaw(pose.orn)
+
+    def set_hand_world(self, hand: str, pos: Vec3, yaw: float) -> None:
+        h = self.hands[hand]
+        h.local = self.base_pose().inverse_apply(pos)
+        h.yaw = wrap_angle(yaw - self._base[2])
+
+    def rest_world(self, hand: str) -> Vec3:
+        """Where a hand rests (and carries) relative to the current base."""
+        return self.base_pose().apply(HAND_REST[hand])
+
+    # ---------------------------------------------------------------- joints
+
+    def _joint_index(self, fixture: str, which: str) -> int | None:
+        fb = self.fixtures[fixture]
+        return fb.door_joint if which == "door" else fb.knob_joint
+
+    def joint_value(self, fixture: str, which: str = "door") -> float | None:
+        """The door/drawer or knob joint position read from physics."""
+        joint = self._joint_index(fixture, which)
+        if joint is None:
+            return None
+        return float(self._p.getJointState(self.fixtures[fixture].body, joint)[0])
+
+    def drive_joint(self, fixture: str, which: str, target: float) -> None:
+        """Set the position motor's target; physics moves the joint in tick()."""
+        fb = self.fixtures[fixture]
+        joint = self._joint_index(fixture, which)
+        if joint is None:
+            raise ValueError(f"{fixture} has no {which}")
+        if which == "door":
+            fb.door_target = target
+        else:
+            fb.knob_target = target
+        self._builder.hold_joint(fb.body, joint, target,
+                                 DOOR_FORCE if which == "door" else KNOB_FORCE)
+
+    def hold_joint_here(self, fixture: str, which: str) -> None:
+        """Freeze a joint where it is now (used when a skill is cancelled)."""
+        value = self.joint_value(fixture, which)
+        if value is not None:
+            self.drive_joint(fixture, which, value)
+
+    # ---------------------------------------------------------------- grasping
+
+    def wake(self, items: Iterable[str]) -> None:
+        """Wake sleeping items that are about to be moved by something other
+        than a contact (a constraint, or a drawer they ride in)."""
+        for name in items:
+            self._p.changeDynamics(self.items[name].body, -1,
+                                   activationState=p.ACTIVATION_STATE_WAKE_UP)
+
+    def attach(self, hand: str, item: str) -> None:
+        """Grasp: a fixed constraint hand->item at their current relative pose.
+
+        The held item's collisions are switched off so carrying never knocks
+        anything; if it is a vessel, what lies in it is tied to it the same way
+        (otherwise it would fall through the collision-less vessel).
+        """
+        h = self.hands[hand]
+        if h.grasp is not None:
+            raise RuntimeError(f"{hand} hand already holds {h.item}")
+        it = self.items[item]
+        c = self._p
+        hand_pose = body_pose(c, h.body)
+        item_pose = body_pose(c, it.body)
+        rel = hand_pose.inverse().compose(item_pose)
+        h.grasp = int(c.createConstraint(h.body, -1, it.body, -1, p.JOINT_FIXED, [0, 0, 0],
+                                         list(rel.pos), [0, 0, 0], list(rel.orn)))
+        c.changeConstraint(h.grasp, maxForce=500.0)
+        h.item = item
+        h.carried = [item]
+        if it.geom.vessel:
+            state = self.snapshot()
+            for inner in sorted(state.inside_transitively(item)):
+                ib = self.items[inner]
+                parent = self.items[state.items[inner].at or item]
+                rel_in = body_pose(c, parent.body).inverse().compose(body_pose(c, ib.body))
+                cid = int(c.createConstraint(parent.body, -1, ib.body, -1, p.JOINT_FIXED,
+                                             [0, 0, 0], list(rel_in.pos), [0, 0, 0],
+                                             list(rel_in.orn)))
+                c.changeConstraint(cid, maxForce=200.0)
+                h.glue.append(cid)
+                h.carried.append(inner)
+        for name in h.carried:
+            body = self.items[name].body
+            c.setCollisionFilterGroupMask(body, -1, 0, 0)
+            # a sleeping body ignores its constraint when the hand moves
+            c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
+            c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP)
+
+    def detach(self, hand: str) -> str | None:
+        """Release: remove the grasp (and glue) constraints, restore collisions."""
+        h = self.hands[hand]
+        if h.grasp is None:
+            return None
+        c = self._p
+        for cid in [h.grasp, *h.glue]:
+            c.removeConstraint(cid)
+        for name in h.carried:
+            body = self.items[name].body
+            c.setCollisionFilterGroupMask(body, -1, ITEM_GROUP, ITEM_MASK)
+            c.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0])
+            c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING)
+        self.wake(h.carried)
+        item = h.item
+        h.grasp, h.item, h.glue, h.carried = None, None, [], []
+        return item
+
+    # ---------------------------------------------------------------- perception
+
+    def snapshot(self) -> WorldState:
+        """What the robot sees now, read from the simulation only."""
+        return perception.snapshot(self)
+
+    def camera_image(
+        self, width: int = 320, height: int = 240, target: str | None = None
+    ) -> tuple[int, int, bytes]:
+        """An RGB overview of the kitchen (or of `target`) with the TinyRenderer."""
+        return _camera_image(self, width, height, target)
+
+    # ---------------------------------------------------------------- skills
+
+    def navigate(self, target: str) -> Skill:
+        from sim.skills import Navigate
+
+        return Navigate(self, target)
+
+    def open(self, fixture: str, hand: str | None = None) -> Skill:
+        from sim.skills import MoveDoor
+
+        return MoveDoor(self, fixture, hand, opening=True)
+
+    def close_door(self, fixture: str, hand: str | None = None) -> Skill:
+        from sim.skills import MoveDoor
+
+        return MoveDoor(self, fixture, hand, opening=False)
+
+    def turn_on(self, device: str, hand: str | None = None) -> Skill:
+        from sim.skills import TurnKnob
+
+        return TurnKnob(self, device, hand, on=True)
+
+    def turn_off(self, device: str, hand: str | None = None) -> Skill:
+        from sim.skills import TurnKnob
+
+        return TurnKnob(self, device, hand, on=False)
+
+    def grasp(self, item: str, hand: str | None = None) -> Skill:
+        from sim.skills import Grasp
+
+        return Grasp(self, item, hand)
+
+    def place(self, item: str, destination: str) -> Skill:
+        from sim.skills import Place
+
+        return Place(self, item, destination)
+
+    def cut(self, object: str, tool: str, strokes: int = 4) -> Skill:
+        from sim.skills import Cut
+
+        return Cut(self, object, tool, strokes)
+
+    def wait(self, seconds: float) -> Skill:
+        from sim.skills import Wait
+
+        return Wait(self, seconds)
+
+    def skill(self, action: str, *args: Any, **kwargs: Any) -> Skill:
+        """A skill by action name ("navigate", "open", "close", "turn_on", ...)."""
+        factories: dict[str, Callable[..., Skill]] = {
+            "navigate": self.navigate, "open": self.open, "close": self.close_door,
+            "close_door": self.close_door, "turn_on": self.turn_on, "turn_off": self.turn_off,
+            "grasp": self.grasp, "place": self.place, "cut": self.cut, "wait": self.wait,
+        }
+        key = action.replace("-", "_").lower()
+        if key not in factories:
+            raise ValueError(f"unknown skill {action!r}")
+        return factories[key](*args, **kwargs)
+
+
+def _lerp(a: Vec3, b: Vec3, f: float) -> list[float]:
+    return [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f, a[2] + (b[2] - a[2]) * f]
+
+
+def _slerp_yaw(a: tuple[float, ...], b: tuple[float, ...], f: float) -> list[float]:
+    """Interpolate two yaw-only quaternions along the short way."""
+    ya = quat_yaw(a)  # type: ignore[arg-type]
+    yb = quat_yaw(b)  # type: ignore[arg-type]
+    return list(yaw_quat(ya + wrap_angle(yb - ya) * f))

@@ -1,0 +1,716 @@
+"""The robot's skills as small state machines satisfying `sim.skill.Skill`.
+
+Each `step()` moves kinematic targets (base, hands, motor targets) by at most
+one tick's worth of motion and returns; `Kitchen.tick()` applies physics.
+So every skill spans several to tens of ticks per phase and an abort can land
+in any phase. `cancel()` freezes motion where it is: hands and base keep their
+current pose, a door or knob motor holds the joint's current position, a held
+item stays held. Preconditions are checked on the first `step()` from a
+fresh snapshot, so a skill can be created ahead of time.
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+from sim.bodies import body_pose
+from sim.geometry import (
+    Pose,
+    Quat,
+    Vec3,
+    planar_distance,
+    quat_conj,
+    quat_mul,
+    quat_yaw,
+    rotate,
+    step_angle,
+    step_towards,
+    wrap_angle,
+    yaw_quat,
+)
+from sim.kitchen import HAND_REST, HANDS
+from sim.perception import OPEN_FRACTION, container_frame, find_placement
+from sim.skill import SkillStatus
+from sim.world_state import WorldState
+
+if TYPE_CHECKING:
+    from sim.kitchen import Kitchen
+
+BASE_SPEED = 1.5  # m/s
+BASE_TURN = 2.5  # rad/s
+HAND_SPEED = 1.0  # m/s
+HAND_TURN = 4.0  # rad/s
+HINGE_RATE = 2.0  # rad/s the door motor target advances
+SLIDE_RATE = 0.5  # m/s
+KNOB_RATE = 3.0  # rad/s
+FLOOR_REACH = 1.0  # how close the base must be to an item on the floor
+APPROACH = 0.1  # hands come in from this far above a target
+
+
+class SkillBase:
+    """Shared bookkeeping: status, phase, failure, cancellation, hand paths."""
+
+    def __init__(self, kitchen: Kitchen, name: str, phase: str) -> None:
+        self.k = kitchen
+        self.name = name
+        self.phase = phase
+        self.failure: str | None = None
+        self.ticks = 0  # step() calls that did work
+        self._status: SkillStatus | None = None
+        self._started = False
+        self._cancelled = False
+        self._path: list[tuple[Vec3, float]] = []
+
+    # -- the Skill protocol
+
+    def step(self) -> SkillStatus:
+        if self._status is not None:
+            return self._status
+        if self._cancelled:
+            return self._fail("cancelled")
+        if not self._started:
+            self._started = True
+            early = self._start()
+            if early is not None:
+                return early
+        self.ticks += 1
+        return self._update()
+
+    def cancel(self) -> None:
+        """Stop where we are; idempotent, and a no-op once the skill ended."""
+        if self._cancelled or self._status is not None:
+            return
+        self._cancelled = True
+        self._path = []
+        self._on_cancel()
+
+    # -- for subclasses
+
+    @property
+    def status(self) -> SkillStatus | None:
+        """The final status once ended, else None."""
+        return self._status
+
+    def _start(self) -> SkillStatus | None:
+        """Check preconditions; return a final status to end at once."""
+        return None
+
+    def _update(self) -> SkillStatus:
+        raise NotImplementedError
+
+    def _on_cancel(self) -> None:
+        pass
+
+    def _fail(self, why: str) -> SkillStatus:
+        self.failure = why
+        self._status = SkillStatus.FAILED
+        return self._status
+
+    def _succeed(self) -> SkillStatus:
+        self._status = SkillStatus.SUCCEEDED
+        return self._status
+
+    def _free_hand(self, state: WorldState, wanted: str | None) -> str | None:
+        """The requested hand if free, else the first free one (right first).
+
+        Sets `failure` text and returns None when no suitable hand is free.
+        """
+        holding = {"left": state.robot.left, "right": state.robot.right}
+        if wanted is not None:
+            if wanted not in holding:
+                self.failure = f"unknown hand {wanted!r}"
+                return None
+            if holding[wanted] is not None:
+                self.failure = f"{wanted} hand is holding {holding[wanted]}"
+                return None
+            return wanted
+        for h in HANDS:
+            if holding[h] is None:
+                return h
+        self.failure = "no free hand"
+        return None
+
+    def _require_at(self, state: WorldState, fixture: str) -> bool:
+        if state.robot.at != fixture:
+            where = state.robot.at or "no fixture"
+            self.failure = f"robot is at {where}, not at {fixture}"
+            return False
+        return True
+
+    def _accessible(self, state: WorldState, fixture: str) -> bool:
+        fs = state.fixtures[fixture]
+        if fs.open is False:
+            self.failure = f"{fixture} is closed"
+            return False
+        return True
+
+    def _set_path(self, *points: tuple[Vec3, float]) -> None:
+        """Waypoints (world position, yaw) for the acting hand to visit in order."""
+        self._path = list(points)
+
+    def _follow(self, hand: str) -> bool:
+        """Advance the hand along the current path; True when at its end."""
+        if not self._path:
+            return True
+        target, yaw = self._path[0]
+        pos, cur = self.k.hand_world(hand)
+        dt = self.k.tick_seconds
+        new, there = step_towards(pos, target, HAND_SPEED * dt)
+        new_yaw, turned = step_angle(cur, yaw, HAND_TURN * dt)
+        self.k.set_hand_world(hand, new, new_yaw)
+        if there and turned:
+            self._path.pop(0)
+        return not self._path
+
+    def _rest(self, hand: str) -> tuple[Vec3, float]:
+        return self.k.rest_world(hand), self.k.base[2]
+
+    def _hand_now(self, hand: str) -> tuple[Vec3, float]:
+        return self.k.hand_world(hand)
+
+
+def _up(v: Vec3, dz: float) -> Vec3:
+    return (v[0], v[1], v[2] + dz)
+
+
+def _aligned_yaw(item_yaw: float, base_yaw: float) -> float:
+    """Of the item's four side-on headings, the one nearest the base's heading."""
+    options = [item_yaw + k * math.pi / 2 for k in range(4)]
+    return wrap_angle(min(options, key=lambda a: abs(wrap_angle(a - base_yaw))))
+
+
+# ------------------------------------------------------------------ navigate
+
+
+class Navigate(SkillBase):
+    """Drive the base to the standing spot in front of a fixture (or of the
+    fixture holding an item): turn to the travel heading, drive straight,
+    turn to face the fixture. Hands fold back to their rest poses meanwhile."""
+
+    def __init__(self, kitchen: Kitchen, target: str) -> None:
+        super().__init__(kitchen, f"navigate {target}", "navigate")
+        self.target = target
+        self.goal: tuple[float, float, float] | None = None
+        self._stage = 0
+
+    def _start(self) -> SkillStatus | None:
+        k, t = self.k, self.target
+        if t in k.fixtures:
+            self.goal = k.fixtures[t].standing
+            return None
+        if t not in k.items:
+            return self._fail(f"unknown target {t!r}")
+        state = k.snapshot()
+        fixture = state.fixture_of(t)
+        if fixture is not None:
+            self.goal = k.fixtures[fixture].standing
+            return None
+        if state.items[t].held_by is not None:
+            return self._fail(f"{t} is held")
+        chain = state.items[t].at
+        if chain is not None:
+            return self._fail(f"{t} is in {chain}, which is carried")
+        # On the floor: stand FLOOR_REACH * 0.6 from it, on the side we come from.
+        ix, iy, _ = state.items[t].position
+        bx, by, _ = k.base
+        d = math.hypot(bx - ix, by - iy)
+        ux, uy = ((bx - ix) / d, (by - iy) / d) if d > 1e-6 else (1.0, 0.0)
+        r = FLOOR_REACH * 0.6
+        self.goal = (ix + ux * r, iy + uy * r, math.atan2(-uy, -ux))
+        return None
+
+    def _update(self) -> SkillStatus:
+        assert self.goal is not None
+        k = self.k
+        dt = k.tick_seconds
+        x, y, yaw = k.base
+        gx, gy, gyaw = self.goal
+        hands_home = self._fold_hands(dt)
+        dist = math.hypot(gx - x, gy - y)
+        if self._stage == 0:
+            if dist < 0.02:
+                self._stage = 2
+            else:
+                heading = math.atan2(gy - y, gx - x)
+                yaw, done = step_angle(yaw, heading, BASE_TURN * dt)
+                k.set_base(x, y, yaw)
+                if done:
+                    self._stage = 1
+                return SkillStatus.RUNNING
+        if self._stage == 1:
+            (nx, ny, _), done = step_towards((x, y, 0.0), (gx, gy, 0.0), BASE_SPEED * dt)
+            k.set_base(nx, ny, yaw)
+            if done:
+                self._stage = 2
+            return SkillStatus.RUNNING
+        yaw, done = step_angle(yaw, gyaw, BASE_TURN * dt)
+        k.set_base(gx, gy, yaw)
+        if done and hands_home:
+            return self._succeed()
+        return SkillStatus.RUNNING
+
+    def _fold_hands(self, dt: float) -> bool:
+        """Move both hands (in the base frame) towards rest; True when both are."""
+        home = True
+        for name, h in self.k.hands.items():
+            h.local, there = step_towards(h.local, HAND_REST[name], HAND_SPEED * dt)
+            h.yaw, turned = step_angle(h.yaw, 0.0, HAND_TURN * dt)
+            home = home and there and turned
+        return home
+
+
+# ------------------------------------------------------------------ doors
+
+
+def _axis_quat(axis: Vec3, angle: float) -> Quat:
+    s = math.sin(angle / 2)
+    return (axis[0] * s, axis[1] * s, axis[2] * s, math.cos(angle / 2))
+
+
+def _approach_value(current: float, goal: float, max_step: float) -> float:
+    """A scalar moved at most `max_step` towards `goal`."""
+    if abs(goal - current) <= max_step:
+        return goal
+    return current + math.copysign(max_step, goal - current)
+
+
+class _JointSkill(SkillBase):
+    """Reach a handle or knob, drive the joint with its motor, retract."""
+
+    which = "door"
+
+    def __init__(self, kitchen: Kitchen, fixture: str, hand: str | None, name: str,
+                 action_phase: str) -> None:
+        super().__init__(kitchen, name, "reach")
+        self.fixture = fixture
+        self.wanted_hand = hand
+        self.hand: str | None = None
+        self._action_phase = action_phase
+        self._goal = 0.0
+        self._command = 0.0
+        self._rate = 1.0
+        self._tolerance = 0.02
+        self._waited = 0
+
+    def _grip_point(self, value: float) -> Vec3:
+        """World position of the handle/knob grip with the joint at `value`."""
+        raise NotImplementedError
+
+    def _already_done(self, value: float) -> bool:
+        raise NotImplementedError
+
+    def _start(self) -> SkillStatus | None:
+        k = self.k
+        fb = k.fixtures.get(self.fixture)
+        if fb is None:
+            return self._fail(f"unknown fixture {self.fixture!r}")
+        joint = fb.door_joint if self.which == "door" else fb.knob_joint
+        if joint is None:
+            what = "door" if self.which == "door" else "knob"
+            return self._fail(f"{self.fixture} has no {what}")
+        state = k.snapshot()
+        value = k.joint_value(self.fixture, self.which)
+        assert value is not None
+        if self._already_done(value):
+            return self._succeed()
+        if not self._require_at(state, self.fixture):
+            return self._fail(self.failure or "not there")
+        self.hand = self._free_hand(state, self.wanted_hand)
+        if self.hand is None:
+            return self._fail(self.failure or "no free hand")
+        self._command = value
+        grip = self._grip_point(value)
+        self._set_path((self._approach(grip), k.base[2]), (grip, k.base[2]))
+        return None
+
+    def _approach(self, grip: Vec3) -> Vec3:
+        """A point a little in front of the grip, towards the robot."""
+        bx, by, _ = self.k.base
+        d = math.hypot(bx - grip[0], by - grip[1]) or 1.0
+        return (grip[0] + (bx - grip[0]) / d * APPROACH, grip[1] + (by - grip[1]) / d * APPROACH,
+                grip[2])
+
+    def _update(self) -> SkillStatus:
+        assert self.hand is not None
+        k = self.k
+        if self.phase == "reach":
+            if self._follow(self.hand):
+                self.phase = self._action_phase
+                self._begin_action()
+            return SkillStatus.RUNNING
+        if self.phase == self._action_phase:
+            self._command = _approach_value(self._command, self._goal,
+                                            self._rate * k.tick_seconds)
+            k.drive_joint(self.fixture, self.which, self._command)
+            self.k.set_hand_world(self.hand, self._grip_point(self._command), k.base[2])
+            value = k.joint_value(self.fixture, self.which)
+            assert value is not None
+            if self._command == self._goal:
+                self._waited += 1
+                if abs(value - self._goal) <= self._tolerance:
+                    grip = self._grip_point(value)
+                    self._set_path((self._approach(grip), k.base[2]),
+                                   self._rest(self.hand))
+                    self.phase = "retract"
+                elif self._waited > 40:
+                    k.hold_joint_here(self.fixture, self.which)
+                    return self._fail(f"{self.fixture} {self.which} is blocked at {value:.2f}")
+            return SkillStatus.RUNNING
+        if self._follow(self.hand):
+            return self._succeed()
+        return SkillStatus.RUNNING
+
+    def _begin_action(self) -> None:
+        """Hook run once when the joint starts to move."""
+
+    def _on_cancel(self) -> None:
+        if self.phase == self._action_phase:
+            self.k.hold_joint_here(self.fixture, self.which)
+
+
+class MoveDoor(_JointSkill):
+    """open / close: phases "reach", "open" or "close", "retract"."""
+
+    which = "door"
+
+    def __init__(self, kitchen: Kitchen, fixture: str, hand: str | None, opening: bool) -> None:
+        verb = "open" if opening else "close"
+        super().__init__(kitchen, fixture, hand, f"{verb} {fixture}", verb)
+        self.opening = opening
+        fb = kitchen.fixtures.get(fixture)
+        if fb is not None and fb.geom.door is not None:
+            door = fb.geom.door
+            self._goal = door.open_value if opening else 0.0
+            slide = door.joint == "slide"
+            self._rate = SLIDE_RATE if slide else HINGE_RATE
+            self._tolerance = 0.01 if slide else 0.04
+
+    def _grip_point(self, value: float) -> Vec3:
+        fb = self.k.fixtures[self.fixture]
+        door = fb.geom.door
+        assert door is not None
+        if door.joint == "slide":
+            joint = Pose(tuple(door.origin[i] + door.axis[i] * value for i in range(3)))  # type: ignore[arg-type]
+        else:
+            joint = Pose(door.origin, _axis_quat(door.axis, value))
+        return fb.pose.compose(joint).apply(door.handle)
+
+    def _begin_action(self) -> None:
+        door = self.k.fixtures[self.fixture].geom.door
+        if door is not None and door.carries_contents:
+            # sleeping items would not ride along with the drawer box
+            state = self.k.snapshot()
+            self.k.wake(n for n in state.items if state.fixture_of(n) == self.fixture)
+
+    def _already_done(self, value: float) -> bool:
+        door = self.k.fixtures[self.fixture].geom.door
+        assert door is not None
+        fraction = value / door.open_value
+        return fraction >= 0.95 if self.opening else fraction <= OPEN_FRACTION
+
+
+class TurnKnob(_JointSkill):
+    """turn_on / turn_off: phases "reach", "turn", "retract"."""
+
+    which = "knob"
+
+    def __init__(self, kitchen: Kitchen, device: str, hand: str | None, on: bool) -> None:
+        verb = "turn_on" if on else "turn_off"
+        super().__init__(kitchen, device, hand, f"{verb} {device}", "turn")
+        self.on = on
+        fb = kitchen.fixtures.get(device)
+        if fb is not None and fb.geom.knob is not None:
+            self._goal = fb.geom.knob.on_value if on else 0.0
+            self._rate = KNOB_RATE
+            self._tolerance = 0.08
+
+    def _grip_point(self, value: float) -> Vec3:
+        fb = self.k.fixtures[self.fixture]
+        knob = fb.geom.knob
+        assert knob is not None
+        return fb.pose.apply((knob.origin[0], knob.origin[1] + 0.045, knob.origin[2]))
+
+    def _already_done(self, value: float) -> bool:
+        knob = self.k.fixtures[self.fixture].geom.knob
+        assert knob is not None
+        is_on = value > knob.on_value / 2
+        if self.on:
+            return is_on and value >= knob.on_value - self._tolerance
+        return value <= self._tolerance
+
+
+# ------------------------------------------------------------------ grasp / place
+
+
+class Grasp(SkillBase):
+    """Phases "reach" (above the item, then down), "grasp" (close: a fixed
+    constraint, collisions of the item off), "lift" (up, back to carry)."""
+
+    CLOSE_TICKS = 3
+
+    def __init__(self, kitchen: Kitchen, item: str, hand: str | None = None) -> None:
+        super().__init__(kitchen, f"grasp {item}", "reach")
+        self.item = item
+        self.wanted_hand = hand
+        self.hand: str | None = None
+        self._dwell = 0
+
+    def _start(self) -> SkillStatus | None:
+        k, item = self.k, self.item
+        if item not in k.items:
+            return self._fail(f"unknown item {item!r}")
+        state = k.snapshot()
+        ist = state.items[item]
+        if ist.held_by is not None:
+            return self._fail(f"{item} is already held by the {ist.held_by} hand")
+        fixture = state.fixture_of(item)
+        if fixture is not None:
+            if not self._require_at(state, fixture) or not self._accessible(state, fixture):
+                return self._fail(self.failure or "")
+        elif ist.at is not None:
+            return self._fail(f"{item} is in {ist.at}, which is carried")
+        elif planar_distance(ist.position, state.robot.position) > FLOOR_REACH:
+            return self._fail(f"{item} is on the floor out of reach")
+        self.hand = self._free_hand(state, self.wanted_hand)
+        if self.hand is None:
+            return self._fail(self.failure or "no free hand")
+        pose = body_pose(k.client, k.items[item].body)
+        top = ist.aabb[1][2]
+        grip = (pose.pos[0], pose.pos[1], top + 0.02)
+        yaw = k.base[2]
+        if k.items[item].geom.shape != "sphere":
+            yaw = _aligned_yaw(quat_yaw(pose.orn), k.base[2])
+        self._set_path((_up(grip, APPROACH), yaw), (grip, yaw))
+        return None
+
+    def _update(self) -> SkillStatus:
+        assert self.hand is not None
+        if self.phase == "reach":
+            if self._follow(self.hand):
+                self.phase = "grasp"
+            return SkillStatus.RUNNING
+        if self.phase == "grasp":
+            self._dwell += 1
+            if self._dwell >= self.CLOSE_TICKS:
+                self.k.attach(self.hand, self.item)
+                pos, yaw = self._hand_now(self.hand)
+                self._set_path((_up(pos, APPROACH), yaw), self._rest(self.hand))
+                self.phase = "lift"
+            return SkillStatus.RUNNING
+        if self._follow(self.hand):
+            return self._succeed()
+        return SkillStatus.RUNNING
+
+
+class Place(SkillBase):
+    """Phases "reach" (above a free spot, then down), "release" (constraint
+    removed, collisions back, a few ticks to settle), "retract"."""
+
+    SETTLE_TICKS = 4
+
+    def __init__(self, kitchen: Kitchen, item: str, destination: str) -> None:
+        super().__init__(kitchen, f"place {item} {destination}", "reach")
+        self.item = item
+        self.destination = destination
+        self.hand: str | None = None
+        self._dwell = 0
+
+    def _start(self) -> SkillStatus | None:
+        k, item, dest = self.k, self.item, self.destination
+        if item not in k.items:
+            return self._fail(f"unknown item {item!r}")
+        state = k.snapshot()
+        self.hand = state.holder_of(item)
+        if self.hand is None:
+            return self._fail(f"{item} is not held")
+        if dest == item:
+            return self._fail(f"cannot place {item} into itself")
+        if dest in k.fixtures:
+            fixture: str | None = dest
+        elif dest in k.items:
+            if not k.items[dest].geom.vessel:
+                return self._fail(f"{dest} is not a vessel")
+            if state.items[dest].held_by is not None:
+                return self._fail(f"{dest} is held")
+            if dest in state.inside_transitively(item):
+                return self._fail(f"{dest} is inside {item}")
+            fixture = state.fixture_of(dest)
+            if fixture is None and state.items[dest].at is not None:
+                return self._fail(f"{dest} is in {state.items[dest].at}, which is carried")
+        else:
+            return self._fail(f"unknown destination {dest!r}")
+        if fixture is not None:
+            if not self._require_at(state, fixture) or not self._accessible(state, fixture):
+                return self._fail(self.failure or "")
+            cap = k.fixtures[fixture].spec.capacity
+            if dest == fixture and cap is not None and len(state.contents(fixture)) >= cap:
+                return self._fail(f"{fixture} is full (capacity {cap})")
+        elif planar_distance(state.items[dest].position, state.robot.position) > FLOOR_REACH:
+            return self._fail(f"{dest} is on the floor out of reach")
+        target = self._plan_spot()
+        if target is None:
+            return self._fail(f"no free space in {dest}")
+        hand_pos, hand_yaw = target
+        self._set_path((_up(hand_pos, APPROACH + 0.02), hand_yaw),
+                       (hand_pos, hand_yaw))
+        return None
+
+    def _plan_spot(self) -> tuple[Vec3, float] | None:
+        """Hand pose that sets the item down on a free spot, trying the four
+        headings square to the container, nearest the hand's heading first."""
+        k = self.k
+        assert self.hand is not None
+        c = k.client
+        hand_pose = body_pose(c, k.hands[self.hand].body)
+        rel = hand_pose.inverse().compose(body_pose(c, k.items[self.item].body))
+        frame_yaw = self._frame_yaw()
+        hand_yaw = quat_yaw(hand_pose.orn)
+        yaws = sorted((wrap_angle(frame_yaw + j * math.pi / 2) for j in range(4)),
+                      key=lambda a: abs(wrap_angle(a - hand_yaw)))
+        frame = container_frame(k, self.destination)
+        if frame is None:
+            return None
+        inv = quat_conj(frame.orn)
+        carried = set(k.hands[self.hand].carried)
+        prefer = None
+        fb = k.fixtures.get(self.destination)
+        if fb is not None and fb.geom.surface:
+            # on a worktop, set things down near the robot rather than at the back
+            prefer_pt = frame.inverse_apply((k.base[0], k.base[1], 0.0))
+            prefer = (prefer_pt[0], prefer_pt[1])
+        for yaw in yaws:
+            item_orn = quat_mul(yaw_quat(yaw), rel.orn)
+            pose = find_placement(k, self.destination, k.items[self.item].geom,
+                                  [quat_mul(inv, item_orn)], exclude=carried, prefer=prefer)
+            if pose is not None:
+                offset = rotate(yaw_quat(yaw), rel.pos)
+                hand_pos = (pose.pos[0] - offset[0], pose.pos[1] - offset[1],
+                            pose.pos[2] - offset[2])
+                return hand_pos, yaw
+        return None
+
+    def _frame_yaw(self) -> float:
+        frame = container_frame(self.k, self.destination)
+        return quat_yaw(frame.orn) if frame is not None else 0.0
+
+    def _update(self) -> SkillStatus:
+        assert self.hand is not None
+        k = self.k
+        if self.phase == "reach":
+            if self._follow(self.hand):
+                self.phase = "release"
+                k.detach(self.hand)
+            return SkillStatus.RUNNING
+        if self.phase == "release":
+            self._dwell += 1
+            if self._dwell >= self.SETTLE_TICKS:
+                pos, yaw = self._hand_now(self.hand)
+                self._set_path((_up(pos, APPROACH), yaw), self._rest(self.hand))
+                self.phase = "retract"
+            return SkillStatus.RUNNING
+        if self._follow(self.hand):
+            where = k.snapshot().items[self.item].at
+            if where != self.destination:
+                return self._fail(f"{self.item} ended up at {where}, not {self.destination}")
+            return self._succeed()
+        return SkillStatus.RUNNING
+
+
+# ------------------------------------------------------------------ cut / wait
+
+
+class Cut(SkillBase):
+    """Phases "reach" (tool above the object), "cut" (`strokes` down/up
+    strokes, counted in `strokes_done`), "retract"."""
+
+    DEPTH = 0.06
+    STROKE_SPEED = 0.5  # m/s
+
+    def __init__(self, kitchen: Kitchen, obj: str, tool: str, strokes: int = 4) -> None:
+        super().__init__(kitchen, f"cut {obj} {tool}", "reach")
+        self.object = obj
+        self.tool = tool
+        self.strokes = max(0, int(strokes))
+        self.strokes_done = 0
+        self.hand: str | None = None
+        self._above: Vec3 = (0.0, 0.0, 0.0)
+        self._down = True
+
+    def _start(self) -> SkillStatus | None:
+        k = self.k
+        if self.tool not in k.items:
+            return self._fail(f"unknown tool {self.tool!r}")
+        if self.object not in k.items:
+            return self._fail(f"unknown object {self.object!r}")
+        state = k.snapshot()
+        self.hand = state.holder_of(self.tool)
+        if self.hand is None:
+            return self._fail(f"{self.tool} is not held")
+        if state.items[self.object].held_by is not None:
+            return self._fail(f"{self.object} is held")
+        fixture = state.fixture_of(self.object)
+        if fixture is None:
+            return self._fail(f"{self.object} is not on a fixture")
+        if not self._require_at(state, fixture) or not self._accessible(state, fixture):
+            return self._fail(self.failure or "")
+        c = k.client
+        hand_pos = body_pose(c, k.hands[self.hand].body).pos
+        tool_low = state.items[self.tool].aabb[0][2]
+        hang = hand_pos[2] - tool_low  # hand height above the tool's lowest point
+        ox, oy, _ = state.items[self.object].position
+        top = state.items[self.object].aabb[1][2]
+        self._above = (ox, oy, top + 0.03 + hang)
+        yaw = k.base[2] + math.pi / 2  # blade across the robot's view
+        self._yaw = yaw
+        self._set_path((_up(self._above, APPROACH), yaw), (self._above, yaw))
+        return None
+
+    def _update(self) -> SkillStatus:
+        assert self.hand is not None
+        k = self.k
+        if self.phase == "reach":
+            if self._follow(self.hand):
+                self.phase = "cut"
+                if self.strokes == 0:
+                    self._set_path(self._rest(self.hand))
+                    self.phase = "retract"
+            return SkillStatus.RUNNING
+        if self.phase == "cut":
+            target = _up(self._above, -self.DEPTH) if self._down else self._above
+            pos, yaw = self._hand_now(self.hand)
+            new, there = step_towards(pos, target, self.STROKE_SPEED * k.tick_seconds)
+            k.set_hand_world(self.hand, new, yaw)
+            if there:
+                if not self._down:
+                    self.strokes_done += 1
+                    if self.strokes_done >= self.strokes:
+                        self._set_path((_up(self._above, APPROACH), yaw),
+                                       self._rest(self.hand))
+                        self.phase = "retract"
+                self._down = not self._down
+            return SkillStatus.RUNNING
+        if self._follow(self.hand):
+            return self._succeed()
+        return SkillStatus.RUNNING
+
+
+class Wait(SkillBase):
+    """Phase "wait": succeeds once `seconds` of simulated time have passed."""
+
+    def __init__(self, kitchen: Kitchen, seconds: float) -> None:
+        super().__init__(kitchen, f"wait {seconds:g}", "wait")
+        self.seconds = max(0.0, float(seconds))
+        self._until = 0.0
+
+    def _start(self) -> SkillStatus | None:
+        self._until = self.k.sim_time + self.seconds
+        if self.seconds <= 0:
+            return self._succeed()
+        return None
+
+    def _update(self) -> SkillStatus:
+        # step() runs before tick(): succeed once this tick will reach the deadline
+        if self.k.sim_time + self.k.tick_seconds >= self._until - 1e-9:
+            return self._succeed()
+        return SkillStatus.RUNNING
