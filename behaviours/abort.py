@@ -113,6 +113,7 @@ class AbortHandler(py_trees.decorators.Decorator):
         super().__init__(name="abort handler", child=child)
         self.context: RunContext | None = None
         self.preempted = False
+        self.task_failed = False
         self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
 
@@ -121,8 +122,15 @@ class AbortHandler(py_trees.decorators.Decorator):
 
     def tick(self):
         request = self.blackboard.get(keys.ABORT_REQUEST)
+        if self.task_failed:
+            # A failed task is never restarted: the cleanup below owns the robot now.
+            self.feedback_message = "task failed"
+            self.status = Status.FAILURE
+            yield self
+            return
         if request is None and not self.preempted:
             yield from super().tick()
+            self.task_failed = self.status == Status.FAILURE
             return
         if not self.preempted:
             self.preempted = True

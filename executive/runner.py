@@ -31,6 +31,7 @@ from executive.snapshots import TreeSnapshots
 from executive.tree import build_tree
 from ontology_client import Classifier
 from planning.domain import DOMAIN_PATH
+from planning.evaluator import evaluator
 from sim.kitchen import Kitchen, write_png
 
 
@@ -88,6 +89,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     echo = options.echo or (lambda _line: None)
     py_trees.blackboard.Blackboard.clear()
     knowledge = classify_scene(recipe.scene, Classifier(options.ontology))
+    evaluator(DOMAIN_PATH)  # parse the domain now, so that an abort never waits on it
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
     snapshots = TreeSnapshots(root, options.snapshots, options.echo)
@@ -107,13 +109,13 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
                 echo(f"listening for abort commands on {address[0]}:{address[1]}")
                 if options.on_listening:
                     options.on_listening(address)
-            hard_stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo)
+            stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo)
         final_world = kitchen.snapshot()
         violations = judge(ctx)
         snapshots.take("end", ctx.tick)
         if options.snapshots is not None:
             _camera(kitchen, options.snapshots / "kitchen-end.png")
-        outcome = _outcome(ctx, root, hard_stopped)
+        outcome = _outcome(ctx, root, stopped)
         report = build_report(recipe, ctx, knowledge.records, final_world, violations, outcome,
                               str(DOMAIN_PATH.relative_to(DOMAIN_PATH.parent.parent)))
         report["tree_snapshots"] = [label for label, _ in snapshots.taken]
@@ -132,8 +134,9 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
 
 def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen,
                inbox: AbortQueue, snapshots: TreeSnapshots, options: RunOptions,
-               echo: Callable[[str], None]) -> bool:
-    """Tick until the tree finishes; True when stopped at once (q, second Ctrl-C)."""
+               echo: Callable[[str], None]) -> str | None:
+    """Tick until the tree finishes. Returns why the loop stopped early, if it did:
+    "stopped" (q, second Ctrl-C) or "tick limit"."""
     seen_events = 0
     printed = 0
     snapshots.take("start", 0)
@@ -163,23 +166,25 @@ def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kit
             echo(line)
         printed = len(ctx.log)
         if root.status in (Status.SUCCESS, Status.FAILURE):
-            return False
+            return None
         if inbox.hard_stop.is_set():
             ctx.say("stopped at once (no cleanup)")
             echo(ctx.log[-1])
             root.stop(Status.INVALID)
-            return True
+            return "stopped"
         if ctx.tick >= options.max_ticks:
             ctx.say(f"tick limit {options.max_ticks} reached: stopping")
             echo(ctx.log[-1])
             root.stop(Status.INVALID)
-            return True
+            return "tick limit"
 
 
-def _outcome(ctx: RunContext, root: py_trees.behaviour.Behaviour, hard_stopped: bool) -> str:
+def _outcome(ctx: RunContext, root: py_trees.behaviour.Behaviour, stopped: str | None) -> str:
+    if stopped == "tick limit":
+        return "failed"
     if ctx.abort is not None:
         return "dropped" if ctx.abort.kind == "drop" else "aborted"
-    if hard_stopped:
+    if stopped == "stopped":
         return "dropped"
     failed = any(s.status == "failed" for s in ctx.steps.values())
     return "failed" if failed or root.status != Status.SUCCESS else "completed"

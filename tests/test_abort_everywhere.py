@@ -8,7 +8,10 @@ from conftest import assert_valid_report
 from scenario_helpers import recipe, run_quietly
 
 from behaviours.phases import PHASES_BY_VERB
-from executive.recipe import AbortTrigger
+from executive.recipe import AbortTrigger, parse_recipe
+from planning.domain import DOMAIN_PATH
+from planning.fast_downward import PlanAction
+from planning.val import validate
 
 FETCH_PHASES = list(dict.fromkeys(PHASES_BY_VERB["fetch"]))
 CUT_PHASES = list(dict.fromkeys(PHASES_BY_VERB["cut"]))
@@ -25,6 +28,16 @@ def _assert_safe_after_abort(result, during_step: int = 1) -> None:
     assert all(state["open"] in (False, None) for state in final["fixtures"].values())
     assert report["abort"]["during_step"] == during_step
     assert report["abort"]["preempted_tick"] == report["abort"]["requested_tick"]
+    assert_plan_valid(report)
+
+
+def assert_plan_valid(report: dict) -> None:
+    """Every plan the planner produced is checked by VAL against its problem."""
+    if report["plan_source"] != "fast-downward":
+        return
+    actions = [PlanAction(name, tuple(args)) for name, args in report["plan"]]
+    result = validate(DOMAIN_PATH, report["problem_pddl"], actions)
+    assert result.ok, result.output
 
 
 @pytest.mark.parametrize("phase", FETCH_PHASES)
@@ -76,3 +89,20 @@ def test_completed_recipe_reports_completed() -> None:
     assert report["outcome"] == "completed" and report["abort"] is None
     assert report["final_state"]["items"]["medium_bowl3"]["at"] == "kitchen_counter"
     assert result.exit_code == 0
+
+
+def test_failed_step_is_cleaned_up_and_never_restarted(tmp_path) -> None:
+    data = {"name": "fails", "scene": "default",
+            "steps": [{"pick": {"object": "onion"}},
+                      {"put": {"object": "cooking_knife", "to": "drawer"}}]}
+    r = parse_recipe(data, "inline", tmp_path)
+    result = run_quietly(r)
+    report = result.report
+    assert_valid_report(report)
+    assert report["outcome"] == "failed" and result.exit_code == 1
+    assert [s["status"] for s in report["steps"]] == ["completed", "failed"]
+    assert sum("step 2 begins" in line for line in report["log"]) == 1
+    assert report["safe"] is True  # the held onion was put away all the same
+    assert report["final_state"]["items"]["onion"]["at"] == "fridge"
+    assert report["cleanup_attempts"] == 1
+    assert_plan_valid(report)
