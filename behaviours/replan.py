@@ -131,7 +131,7 @@ class Replan(py_trees.behaviour.Behaviour):
         for subtree in subtrees:
             for node in subtree.iterate():
                 node.setup(context=ctx)
-        self.feedback_message = f"{len(actions)} actions inserted"
+        self.feedback_message = f"{len(actions)} action{'' if len(actions) == 1 else 's'} inserted"
         ctx.note("cleanup inserted")
         return Status.SUCCESS
 

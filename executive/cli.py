@@ -85,6 +85,8 @@ def main(argv: list[str] | None = None) -> int:
         for problem in err.problems:
             print(problem, file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:
+        return EXIT_OK  # the reader (e.g. `| head`) went away: nothing more to say
     except OntologyError as err:
         print(f"command line:1: --ontology: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT

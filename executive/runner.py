@@ -208,6 +208,6 @@ def _status_provider(ctx: RunContext, root: py_trees.behaviour.Behaviour
 def _camera(kitchen: Kitchen, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
     t0 = time.perf_counter()
-    width, height, rgb = kitchen.camera_image(320, 240)
+    width, height, rgb = kitchen.camera_image(480, 360)
     write_png(path, width, height, rgb)
     _ = t0

@@ -16,6 +16,8 @@ from pathlib import Path
 
 import py_trees
 
+from executive.tree_picture import tree_to_dot
+
 
 @dataclass
 class TreeSnapshots:
@@ -31,16 +33,16 @@ class TreeSnapshots:
         if self.echo is not None:
             self.echo(f"── tree at {label} (tick {tick}) ──\n{text}")
         if self.directory is not None:
-            self._write(label, text)
+            self._write(label, text, tick)
         return text
 
-    def _write(self, label: str, text: str) -> None:
+    def _write(self, label: str, text: str, tick: int) -> None:
         assert self.directory is not None
         self.directory.mkdir(parents=True, exist_ok=True)
         stem = f"{len(self.taken):02d}-{re.sub(r'[^a-z0-9]+', '-', label.lower()).strip('-')}"
         txt = self.directory / f"{stem}.txt"
         txt.write_text(text, encoding="utf-8")
-        dot_source = py_trees.display.dot_tree(self.root).to_string()
+        dot_source = tree_to_dot(self.root, f"{label} (tick {tick})")
         dot_file = self.directory / f"{stem}.dot"
         dot_file.write_text(dot_source, encoding="utf-8")
         self.files += [str(txt), str(dot_file)]

@@ -19,7 +19,7 @@ if TYPE_CHECKING:
 def _target_point(k: Kitchen, target: str | None) -> tuple[list[float], float]:
     """Where to look and from how far: the room centre, or one fixture/item."""
     if target is None:
-        return [0.0, -0.3, 0.0], 11.5
+        return [-1.2, 0.0, 0.4], 8.0
     if target in k.fixtures:
         fb = k.fixtures[target]
         return [fb.pose.pos[0], fb.pose.pos[1], fb.geom.size[2] / 2], 2.2
@@ -37,8 +37,8 @@ def camera_image(
 ) -> tuple[int, int, bytes]:
     """(width, height, RGB bytes row-major) of an oblique view."""
     look, dist = _target_point(k, target)
-    yaw = 0.0 if target is None else _facing_yaw(k, target)
-    pitch = -68.0 if target is None else -35.0
+    yaw = 90.0 if target is None else _facing_yaw(k, target)
+    pitch = -58.0 if target is None else -35.0
     view = p.computeViewMatrixFromYawPitchRoll(look, dist, yaw, pitch, 0.0, 2)
     proj = p.computeProjectionMatrixFOV(60.0, width / height, 0.1, 50.0)
     w, h, rgba, _, _ = k.client.getCameraImage(

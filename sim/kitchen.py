@@ -37,6 +37,7 @@ from sim.layout import (
     item_geometry,
     resolve_fixture_poses,
 )
+from sim.quiet import quiet_native_output
 from sim.scene import FixtureSpec, ItemSpec, Scene
 from sim.skill import Skill, SkillStatus
 from sim.world_state import WorldState
@@ -100,7 +101,8 @@ class Kitchen:
         self._substeps = max(1, round(tick_seconds * PHYSICS_HZ))
         self._closed = False
         self._wall_start: float | None = None
-        self._p: Any = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
+        with quiet_native_output():
+            self._p: Any = BulletClient(connection_mode=p.GUI if gui else p.DIRECT)
         if self._p._client < 0:
             self._closed = True
             raise RuntimeError("could not start a pybullet client (GUI needs a display)")

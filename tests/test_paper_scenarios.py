@@ -68,3 +68,29 @@ def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
     assert final["robot"]["left"] is None and final["robot"]["right"] is None
     assert report["safe"] is True and result.exit_code == 0
     assert report["timings_ms"]["abort_to_plan"] > 0
+
+
+def _png_size(path) -> tuple[int, int]:
+    data = path.read_bytes()
+    assert data[:8] == b"\x89PNG\r\n\x1a\n", f"{path} is not a PNG"
+    return int.from_bytes(data[16:20], "big"), int.from_bytes(data[20:24], "big")
+
+
+def test_snapshots_are_written_as_text_and_pictures(tmp_path) -> None:
+    import shutil
+
+    assert shutil.which("dot"), "Graphviz's dot is needed for tree pictures (see README)"
+    result = run_quietly(recipe("paper_fetch_bowl"), snapshots=tmp_path)
+    assert result.report["safe"] is True
+    stems = ["01-start", "02-abort-landed", "03-preempted", "04-cleanup-inserted", "05-end"]
+    for stem in stems:
+        assert (tmp_path / f"{stem}.txt").read_text().startswith("[-] kitchen executive")
+        width, height = _png_size(tmp_path / f"{stem}.png")
+        assert width > 400 and height > 200
+        assert (tmp_path / f"{stem}.svg").read_text().lstrip().startswith("<?xml")
+    assert (tmp_path / "02-abort-landed.png").read_bytes() != (
+        tmp_path / "05-end.png").read_bytes()
+    for name in ("kitchen-start", "kitchen-abort", "kitchen-end"):
+        assert _png_size(tmp_path / f"{name}.png") == (480, 360)
+    assert (tmp_path / "kitchen-start.png").read_bytes() != (
+        tmp_path / "kitchen-end.png").read_bytes()
