@@ -7,6 +7,7 @@ cheap to construct, so a tree can be built and drawn without a simulation.
 
 from __future__ import annotations
 
+import threading
 import time
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any, Protocol
@@ -72,6 +73,10 @@ class RunContext:
     cleanup_started_wall: float | None = None
     cleanup_ended_wall: float | None = None
     log: list[str] = field(default_factory=list)
+    # True while a worker (the planner) runs: the tick loop then paces itself to
+    # real time instead of spinning, so it does not starve the planner of a core.
+    background_busy: bool = False
+    wake: threading.Event = field(default_factory=threading.Event)  # set when a worker finishes
 
     def note(self, event: str) -> None:
         """Mark a moment worth a tree snapshot (the runner takes it after the tick)."""

@@ -71,7 +71,10 @@ class Replan(py_trees.behaviour.Behaviour):
         ctx.scope = sorted(scope) if scope is not None else sorted(self.world.items)
         self.future = _EXECUTOR.submit(_plan_in_worker, self.world, ctx.types, scope,
                                        ctx.planner_timeout)
+        ctx.wake.clear()
+        self.future.add_done_callback(lambda _future: ctx.wake.set())
         self.feedback_message = "planning"
+        ctx.background_busy = True
         ctx.say(f"planning cleanup (attempt {ctx.cleanup_attempts}) over {len(ctx.scope)} items")
 
     def update(self) -> Status:
@@ -82,6 +85,7 @@ class Replan(py_trees.behaviour.Behaviour):
             self._install([])
             return Status.SUCCESS
         elapsed = now() - self.started
+        ctx.background_busy = not self.future.done()
         if not self.future.done():
             self.feedback_message = f"planning {elapsed:.2f} s"
             if elapsed <= ctx.planner_timeout + 2.0:
@@ -136,5 +140,7 @@ class Replan(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
     def terminate(self, new_status: Status) -> None:
+        if self.context is not None:
+            self.context.background_busy = False
         if new_status == Status.INVALID and self.future is not None and not self.future.done():
             self.future.cancel()

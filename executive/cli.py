@@ -51,6 +51,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--scene", type=Path, metavar="PATH")
     run.add_argument("--quiet", action="store_true", help="no tree snapshots on stdout")
     run.add_argument("--max-ticks", type=int, default=20_000)
+    run.add_argument("--speed", type=float, metavar="X",
+                     help="pace a headless run at X times real time (default: as fast as it goes)")
 
     abort = sub.add_parser("abort", help="send abort/drop/status to a running executive")
     abort.add_argument("--to", default=f"127.0.0.1:{DEFAULT_PORT}", metavar="HOST:PORT")
@@ -123,6 +125,8 @@ def _run(args: argparse.Namespace) -> int:
             listen = parse_host_port(args.listen)
         except ValueError as err:
             raise InputError([f"command line:1: --listen {err}"]) from err
+    if args.speed is not None and args.speed <= 0:
+        raise InputError(["command line:1: --speed must be positive"])
     if args.planner_timeout <= 0:
         raise InputError(["command line:1: --planner-timeout must be positive"])
     if args.ontology != "local" and not args.ontology.startswith(("http://", "https://")):
@@ -145,7 +149,7 @@ def _run(args: argparse.Namespace) -> int:
     options = RunOptions(
         gui=args.gui, listen=listen, report=args.report, snapshots=args.snapshots,
         planner_timeout=args.planner_timeout, ontology=args.ontology, cleanup=args.cleanup,
-        max_ticks=args.max_ticks,
+        max_ticks=args.max_ticks, speed=args.speed,
         echo=(lambda line: print(line, flush=True)))
     if args.quiet:
         options.echo = _quiet_echo

@@ -47,6 +47,7 @@ class RunOptions:
     keyboard: bool = True  # on only when stdin is a terminal
     signals: bool = True  # Ctrl-C handling (main thread only)
     max_ticks: int = 20_000
+    speed: float | None = None  # real-time factor to pace DIRECT runs; None: as fast as it goes
     echo: Callable[[str], None] | None = print
     on_listening: Callable[[tuple[str, int]], None] | None = None
     inbox: AbortQueue | None = None  # for library callers that inject requests
@@ -158,10 +159,21 @@ def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kit
         on_events()
 
     ctx.note = note_and_snapshot  # type: ignore[method-assign]
+    period = kitchen.tick_seconds
+    last = time.perf_counter()
     while True:
         ctx.tick += 1
         root.tick_once()
         kitchen.tick()
+        if not options.gui:  # the GUI kitchen paces itself to real time
+            pace = period / options.speed if options.speed else 0.0
+            if ctx.background_busy:
+                # at most real time while the planner works, instead of spinning against it
+                pace = max(pace, period)
+            if pace > 0:
+                ctx.wake.wait(max(0.0, pace - (time.perf_counter() - last)))
+                ctx.wake.clear()  # a finished worker cut the wait short: the tree sees it now
+        last = time.perf_counter()
         for line in ctx.log[printed:]:
             echo(line)
         printed = len(ctx.log)

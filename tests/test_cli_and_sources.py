@@ -6,11 +6,12 @@ from __future__ import annotations
 import json
 import os
 import pty
+import queue
 import re
-import select
 import signal
 import subprocess
 import sys
+import threading
 import time
 from pathlib import Path
 
@@ -23,38 +24,68 @@ ROOT = Path(__file__).resolve().parent.parent
 PY = sys.executable
 
 
-def _spawn(args: list[str], **kwargs) -> subprocess.Popen:
-    env = {**os.environ, "PYTHONUNBUFFERED": "1"}
-    return subprocess.Popen([PY, "-m", "executive", *args], cwd=ROOT, env=env,
-                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, text=True,
-                            **kwargs)
+class Proc:
+    """A CLI subprocess whose output lines are read by a thread, so waiting for
+    a line never blocks on pipe buffering and nothing it prints is lost."""
 
+    def __init__(self, args: list[str], **kwargs) -> None:
+        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+        self.popen = subprocess.Popen([PY, "-m", "executive", *args], cwd=ROOT, env=env,
+                                      stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
+                                      text=True, **kwargs)
+        self.lines: queue.Queue[str | None] = queue.Queue()
+        self.seen: list[str] = []
+        threading.Thread(target=self._pump, daemon=True).start()
 
-def _read_until(stream, pattern: str, timeout: float = 60.0) -> tuple[re.Match, list[str]]:
-    deadline = time.monotonic() + timeout
-    seen: list[str] = []
-    while time.monotonic() < deadline:
-        ready, _, _ = select.select([stream], [], [], 0.2)
-        if not ready:
-            continue
-        line = stream.readline()
-        if not line:
-            break
-        seen.append(line)
-        match = re.search(pattern, line)
-        if match:
-            return match, seen
-    raise AssertionError(f"never saw {pattern!r}; output:\n{''.join(seen)}")
+    def _pump(self) -> None:
+        assert self.popen.stdout is not None
+        for line in self.popen.stdout:
+            self.lines.put(line)
+        self.lines.put(None)
+
+    def wait_for(self, pattern: str, timeout: float = 60.0) -> re.Match:
+        deadline = time.monotonic() + timeout
+        while time.monotonic() < deadline:
+            try:
+                line = self.lines.get(timeout=0.1)
+            except queue.Empty:
+                continue
+            if line is None:
+                break
+            self.seen.append(line)
+            match = re.search(pattern, line)
+            if match:
+                return match
+        raise AssertionError(f"never saw {pattern!r}; output:\n{''.join(self.seen)}")
+
+    def finish(self, timeout: float = 120.0) -> str:
+        """Wait for the exit; all output, including what was already read."""
+        self.popen.wait(timeout=timeout)
+        while (line := self.lines.get(timeout=10)) is not None:
+            self.seen.append(line)
+        return "".join(self.seen)
+
+    def send_signal(self, sig: int) -> None:
+        self.popen.send_signal(sig)
+
+    @property
+    def returncode(self) -> int | None:
+        return self.popen.returncode
+
+    def kill(self) -> None:
+        if self.popen.poll() is None:
+            self.popen.kill()
+            self.popen.wait()
 
 
 def test_socket_abort_and_malformed_line(tmp_path: Path) -> None:
     report_path = tmp_path / "report.json"
-    proc = _spawn(["run", "recipes/onion_salad.yaml", "--listen", "127.0.0.1:0", "--quiet",
-                   "--report", str(report_path)])
+    proc = Proc(["run", "recipes/onion_salad.yaml", "--listen", "127.0.0.1:0", "--quiet",
+                   "--speed", "10", "--report", str(report_path)])
     try:
-        match, _ = _read_until(proc.stdout, r"listening for abort commands on ([\d.]+):(\d+)")
+        match = proc.wait_for(r"listening for abort commands on ([\d.]+):(\d+)")
         host, port = match.group(1), int(match.group(2))
-        _read_until(proc.stdout, r"step 1 begins")
+        proc.wait_for(r"step 1 begins")
         import socket
 
         with socket.create_connection((host, port), timeout=5) as conn:
@@ -67,7 +98,7 @@ def test_socket_abort_and_malformed_line(tmp_path: Path) -> None:
                                 cwd=ROOT, capture_output=True, text=True, timeout=30)
         assert client.returncode == 0, client.stdout + client.stderr
         assert json.loads(client.stdout)["ok"] is True
-        out, _ = proc.communicate(timeout=120)
+        out = proc.finish(timeout=120)
     finally:
         proc.kill()
     assert proc.returncode == 0, out
@@ -77,34 +108,73 @@ def test_socket_abort_and_malformed_line(tmp_path: Path) -> None:
     assert report["safe"] is True
 
 
-def test_keyboard_a_aborts_under_a_pseudo_terminal(tmp_path: Path) -> None:
+def _run_with_key(tmp_path: Path, recipe: str, key: bytes, after: str) -> tuple[int, str, dict]:
     report_path = tmp_path / "report.json"
     master, slave = pty.openpty()
-    proc = _spawn(["run", "recipes/onion_salad.yaml", "--quiet", "--report", str(report_path)],
+    proc = Proc(["run", recipe, "--quiet", "--speed", "10", "--report", str(report_path)],
                   stdin=slave)
     os.close(slave)
     try:
-        _read_until(proc.stdout, r"step 1 begins")
+        proc.wait_for(after)
         time.sleep(0.3)
-        os.write(master, b"a")
-        out, _ = proc.communicate(timeout=120)
+        os.write(master, key)
+        out = proc.finish(timeout=120)
     finally:
         proc.kill()
         os.close(master)
-    assert proc.returncode == 0, out
-    report = json.loads(report_path.read_text())
+    return proc.returncode, out, json.loads(report_path.read_text())
+
+
+def test_keyboard_a_aborts_under_a_pseudo_terminal(tmp_path: Path) -> None:
+    code, out, report = _run_with_key(tmp_path, "recipes/onion_salad.yaml", b"a", "step 1 begins")
+    assert code == 0, out
     assert report["abort"]["source"] == "keyboard" and report["abort"]["kind"] == "abort"
     assert report["safe"] is True
 
 
-def test_first_ctrl_c_aborts_with_cleanup(tmp_path: Path) -> None:
+def test_keyboard_d_drops_and_reports_what_is_left(tmp_path: Path) -> None:
+    code, _, report = _run_with_key(tmp_path, "recipes/onion_salad.yaml", b"d", "step 2 begins")
+    assert report["outcome"] == "dropped" and report["abort"]["kind"] == "drop"
+    assert report["abort"]["during_step"] == 2 and report["plan"] == []
+    assert report["safe"] is False and code == 1
+    assert "onion: perishable not in fridge" in report["violations"]
+
+
+def test_keyboard_q_stops_at_once(tmp_path: Path) -> None:
+    _, out, report = _run_with_key(tmp_path, "recipes/onion_salad.yaml", b"q", "step 1 begins")
+    assert "stopped at once" in out
+    assert report["steps"][0]["status"] == "preempted"
+    assert report["plan"] is None  # nothing was planned
+
+
+def test_second_ctrl_c_stops_at_once(tmp_path: Path) -> None:
     report_path = tmp_path / "report.json"
-    proc = _spawn(["run", "recipes/onion_salad.yaml", "--quiet", "--report", str(report_path)])
+    proc = Proc(["run", "recipes/onion_salad.yaml", "--quiet", "--speed", "10",
+                   "--planner-timeout", "30", "--report", str(report_path)])
     try:
-        _read_until(proc.stdout, r"step 1 begins")
+        proc.wait_for(r"step 1 begins")
         time.sleep(0.3)
         proc.send_signal(signal.SIGINT)
-        out, _ = proc.communicate(timeout=120)
+        proc.wait_for(r"abort requested by signal")
+        proc.send_signal(signal.SIGINT)
+        out = proc.finish(timeout=60)
+    finally:
+        proc.kill()
+    assert "stopped at once" in out
+    report = json.loads(report_path.read_text())
+    assert report["abort"]["source"] == "signal" and report["outcome"] == "aborted"
+    assert_valid_report(report)
+
+
+def test_first_ctrl_c_aborts_with_cleanup(tmp_path: Path) -> None:
+    report_path = tmp_path / "report.json"
+    proc = Proc(["run", "recipes/onion_salad.yaml", "--quiet", "--speed", "10",
+                   "--report", str(report_path)])
+    try:
+        proc.wait_for(r"step 1 begins")
+        time.sleep(0.3)
+        proc.send_signal(signal.SIGINT)
+        out = proc.finish(timeout=120)
     finally:
         proc.kill()
     assert proc.returncode == 0, out

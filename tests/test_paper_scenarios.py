@@ -43,6 +43,9 @@ def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixtu
     labels = [label for label, _ in result.snapshots]
     assert labels[:4] == ["start", "abort landed", "preempted", "cleanup inserted"]
     assert labels[-1] == "end"
+    events = dict((name, tick) for tick, name in report["events"])
+    # the tree kept ticking while Fast Downward planned in its worker
+    assert events["cleanup inserted"] > events["preempted"] == report["abort"]["requested_tick"]
 
 
 def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
