@@ -30,3 +30,16 @@ def assert_valid_report(report: dict[str, Any]) -> None:
 @pytest.fixture
 def root_dir() -> Path:
     return ROOT
+
+
+def assert_plan_valid(report: dict[str, Any]) -> None:
+    """Every plan the planner produced is checked by VAL against its own problem."""
+    from planning.domain import DOMAIN_PATH
+    from planning.fast_downward import PlanAction
+    from planning.val import validate
+
+    if report.get("plan_source") != "fast-downward":
+        return
+    actions = [PlanAction(name, tuple(args)) for name, args in report["plan"]]
+    result = validate(DOMAIN_PATH, report["problem_pddl"], actions)
+    assert result.ok, result.output

@@ -4,14 +4,11 @@ kinds, all end with the kitchen verified safe from a fresh snapshot."""
 from __future__ import annotations
 
 import pytest
-from conftest import assert_valid_report
+from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import recipe, run_quietly
 
 from behaviours.phases import PHASES_BY_VERB
 from executive.recipe import AbortTrigger, parse_recipe
-from planning.domain import DOMAIN_PATH
-from planning.fast_downward import PlanAction
-from planning.val import validate
 
 FETCH_PHASES = list(dict.fromkeys(PHASES_BY_VERB["fetch"]))
 CUT_PHASES = list(dict.fromkeys(PHASES_BY_VERB["cut"]))
@@ -29,15 +26,6 @@ def _assert_safe_after_abort(result, during_step: int = 1) -> None:
     assert report["abort"]["during_step"] == during_step
     assert report["abort"]["preempted_tick"] == report["abort"]["requested_tick"]
     assert_plan_valid(report)
-
-
-def assert_plan_valid(report: dict) -> None:
-    """Every plan the planner produced is checked by VAL against its problem."""
-    if report["plan_source"] != "fast-downward":
-        return
-    actions = [PlanAction(name, tuple(args)) for name, args in report["plan"]]
-    result = validate(DOMAIN_PATH, report["problem_pddl"], actions)
-    assert result.ok, result.output
 
 
 @pytest.mark.parametrize("phase", FETCH_PHASES)

@@ -16,7 +16,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import assert_valid_report
+from conftest import assert_plan_valid, assert_valid_report
 
 from executive.client import send_command
 
@@ -105,6 +105,7 @@ def test_socket_abort_and_malformed_line(tmp_path: Path) -> None:
     report = json.loads(report_path.read_text())
     assert_valid_report(report)
     assert report["outcome"] == "aborted" and report["abort"]["source"] == "socket"
+    assert_plan_valid(report)
     assert report["safe"] is True
 
 
@@ -122,7 +123,10 @@ def _run_with_key(tmp_path: Path, recipe: str, key: bytes, after: str) -> tuple[
     finally:
         proc.kill()
         os.close(master)
-    return proc.returncode, out, json.loads(report_path.read_text())
+    report = json.loads(report_path.read_text())
+    assert_valid_report(report)
+    assert_plan_valid(report)
+    return proc.returncode, out, report
 
 
 def test_keyboard_a_aborts_under_a_pseudo_terminal(tmp_path: Path) -> None:
@@ -181,6 +185,8 @@ def test_first_ctrl_c_aborts_with_cleanup(tmp_path: Path) -> None:
     report = json.loads(report_path.read_text())
     assert report["abort"]["source"] == "signal" and report["outcome"] == "aborted"
     assert report["safe"] is True
+    assert_valid_report(report)
+    assert_plan_valid(report)
 
 
 @pytest.mark.parametrize(("text", "expected"), [

@@ -6,21 +6,12 @@ from __future__ import annotations
 import re
 
 import pytest
-from conftest import assert_valid_report
+from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import recipe, run_quietly, show_snapshots
 
-from planning.domain import DOMAIN_PATH
-from planning.fast_downward import PlanAction
 from planning.problem import problem_from_pddl
-from planning.val import validate
 
 STORAGES = {"kitchen_counter", "kitchen_cabinet", "drawer"}
-
-
-def _val(report: dict) -> None:
-    actions = [PlanAction(name, tuple(args)) for name, args in report["plan"]]
-    result = validate(DOMAIN_PATH, report["problem_pddl"], actions)
-    assert result.ok, result.output
 
 
 def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixture[str]) -> None:
@@ -34,7 +25,7 @@ def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixtu
     assert report["abort"]["source"] == "script" and report["abort"]["during_step"] == 1
     assert len(report["plan"]) == 1 and report["plan"][0][0].startswith("put")
     assert report["plan"][0][1][0] == "medium_bowl3"
-    _val(report)
+    assert_plan_valid(report)
     final = report["final_state"]
     assert final["robot"]["left"] is None and final["robot"]["right"] is None
     assert final["items"]["medium_bowl3"]["at"] in STORAGES
@@ -63,7 +54,7 @@ def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
     assert any(name.startswith("put") and args[0] == "cooking_knife" for name, args in plan)
     assert ("move", ["onion", "kitchen_counter", "fridge"]) in plan
     assert ("open", ["fridge"]) in plan and ("close", ["fridge"]) in plan
-    _val(report)
+    assert_plan_valid(report)
     final = report["final_state"]
     assert final["items"]["onion"]["at"] == "fridge"
     assert final["items"]["cooking_knife"]["at"] in STORAGES
