@@ -20,7 +20,7 @@ NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 KIND_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_'\-]*$")
 
 FIXTURE_FIELDS = {"name", "kind", "opens", "switchable", "pose", "capacity", "open", "on"}
-ITEM_FIELDS = {"name", "kind", "at", "properties"}
+ITEM_FIELDS = {"name", "kind", "at", "properties", "store_in"}
 
 
 def bundled_scene_path(name: str) -> Path | None:
@@ -29,7 +29,12 @@ def bundled_scene_path(name: str) -> Path | None:
 
 
 def load_scene_file(path: Path) -> Scene:
-    """Read and validate a scene file; raise InputError listing every problem."""
+    """Read and validate a scene file (YAML, or an AbeSim world dump in JSON);
+    raise InputError listing every problem."""
+    from executive.abesim_dump import load_dump, looks_like_dump
+
+    if looks_like_dump(path):
+        return load_dump(path)
     shown = str(path)
     try:
         data = load_yaml(path)
@@ -79,6 +84,10 @@ def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
         elif item.at not in fixture_names and item.at not in item_names:
             problems.add(line, f"item {item.name!r} is at {item.at!r}, which is not a fixture "
                          f"or item of this scene")
+    for item, line in items:
+        if item.store_in is not None and item.store_in not in fixture_names:
+            problems.add(line, f"item {item.name!r} store_in {item.store_in!r} is not a fixture "
+                         f"of this scene")
     _check_cycles(items, problems)
     if robot is not None:
         spec, line = robot
@@ -210,8 +219,13 @@ def _parse_items(data: dict, problems: Problems, base: int) -> list[tuple[ItemSp
                                  f"true or false, found {describe(value)}")
                 else:
                     properties[key] = value
+        store_in = entry.get("store_in")
+        if store_in is not None and (not isinstance(store_in, str) or not store_in):
+            problems.add(line_of(entry, "store_in", line), f"{what} store_in must name a "
+                         f"fixture, found {describe(store_in)}")
+            store_in = None
         if name and kind and at:
-            result.append((ItemSpec(name, kind, at, properties), line))
+            result.append((ItemSpec(name, kind, at, properties, store_in), line))
     return result
 
 
@@ -285,3 +299,15 @@ def resolve_scene(ref: Any, base_dir: Path, path: str, line: int) -> Scene:
         raise InputError([f"{path}:{line}: scene {ref!r} is neither a bundled scene "
                           f"({names}) nor a file"])
     return load_scene_file(candidate)
+
+
+def parse_scene_records(name: str, fixtures: tuple[FixtureSpec, ...],
+                        items: tuple[ItemSpec, ...], robot: RobotSpec, path: str,
+                        fixture_names: set[str]) -> Scene:
+    """A scene built from records another format produced (AbeSim dumps): the same
+    cycle check and containers-first order as a YAML scene."""
+    problems = Problems(path)
+    _check_cycles([(i, 1) for i in items], problems)
+    problems.raise_if_any()
+    return Scene(name=name, fixtures=fixtures, items=_containers_first(items), robot=robot,
+                 source=path)

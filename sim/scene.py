@@ -32,6 +32,7 @@ class ItemSpec:
     kind: str
     at: str
     properties: dict[str, bool] = field(default_factory=dict)
+    store_in: str | None = None  # the scene's override of where this item belongs
 
 
 @dataclass(frozen=True)

@@ -108,6 +108,8 @@ BAD_SCENES = [
      "is open but does not open"),
     (SCENE_HEAD + "items:\n  - {name: knife, kind: Knife, at: counter, properties: {canCut: 1}}\n"
      "robot: {at: counter}\n", 4, "property 'canCut' must be true or false"),
+    (SCENE_HEAD + "items:\n  - {name: knife, kind: Knife, at: counter, store_in: toolbox}\n"
+     "robot: {at: counter}\n", 4, "store_in 'toolbox' is not a fixture"),
 ]
 
 

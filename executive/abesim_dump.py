@@ -1,0 +1,145 @@
+"""AbeSim world dumps (JSON written by AbeSim's worldDump()) as scenes.
+
+A dump has one entry per object: `type`, `at`, `fn` capability flags,
+`immobile`, position and orientation. Fixtures are the immobile entries that
+can contain things or open; items are the graspable ones; walls, floor,
+furniture that contains nothing and the robots are left out. Names are
+AbeSim's camelCase turned into the scene's snake_case (`mediumBowl3` ->
+`medium_bowl3`), as the paper's names map one to one.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import re
+from pathlib import Path
+from typing import Any
+
+from executive.errors import InputError
+from executive.validation import Problems
+from sim.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
+
+ROBOT_TYPES = {"Abe", "Bea"}
+NOT_FIXTURES = {"Floor", "Ceiling", "NorthWall", "EastWall", "SouthWall", "WestWall"}
+
+
+def snake_case(name: str) -> str:
+    """`mediumBowl3` -> `medium_bowl3`, `kitchenCounter` -> `kitchen_counter`."""
+    text = re.sub(r"([a-z0-9])([A-Z])", r"\1_\2", name)
+    text = re.sub(r"([A-Z]+)([A-Z][a-z])", r"\1_\2", text)
+    text = re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_").lower()
+    return text if text and text[0].isalpha() else f"x_{text}"
+
+
+def looks_like_dump(path: Path) -> bool:
+    return path.suffix.lower() == ".json"
+
+
+def _yaw(orientation: Any) -> float:
+    if not (isinstance(orientation, list) and len(orientation) == 4):
+        return 0.0
+    x, y, z, w = (float(v) for v in orientation)
+    return math.atan2(2.0 * (w * z + x * y), 1.0 - 2.0 * (y * y + z * z))
+
+
+def _flags(entry: dict[str, Any]) -> dict[str, bool]:
+    fn = entry.get("fn") or {}
+    return {k: v for k, v in fn.items() if isinstance(v, bool)} if isinstance(fn, dict) else {}
+
+
+def _entry_lines(text: str) -> dict[str, int]:
+    """The line of each top-level entry, for `path:line:` messages."""
+    lines: dict[str, int] = {}
+    for match in re.finditer(r'"([^"\\]+)"\s*:\s*\{\s*"name"', text):
+        lines.setdefault(match.group(1), text.count("\n", 0, match.start()) + 1)
+    return lines
+
+
+def load_dump(path: Path) -> Scene:
+    shown = str(path)
+    try:
+        text = path.read_text(encoding="utf-8")
+    except OSError as err:
+        raise InputError([f"{shown}:1: cannot read world dump: {err.strerror or err}"]) from err
+    except UnicodeDecodeError as err:
+        raise InputError([f"{shown}:1: world dump is not UTF-8 text"]) from err
+    try:
+        data = json.loads(text)
+    except json.JSONDecodeError as err:
+        raise InputError([f"{shown}:{err.lineno}: not valid JSON: {err.msg}"]) from err
+    return parse_dump(data, shown, _entry_lines(text), name=path.stem)
+
+
+def parse_dump(data: Any, path: str, lines: dict[str, int] | None = None,
+               name: str = "abesim") -> Scene:
+    problems = Problems(path)
+    lines = lines or {}
+    if not isinstance(data, dict) or not data:
+        problems.add(1, "an AbeSim world dump is a JSON object of named entries")
+        problems.raise_if_any()
+    entries: dict[str, dict[str, Any]] = {}
+    for key, entry in data.items():
+        if not isinstance(entry, dict) or not isinstance(entry.get("type"), str):
+            problems.add(lines.get(key, 1), f"entry {key!r} has no 'type'")
+            continue
+        entries[key] = entry
+    fixtures: list[FixtureSpec] = []
+    items: list[tuple[str, dict[str, Any]]] = []
+    robot_pos: tuple[float, float] | None = None
+    new_names: dict[str, str] = {}
+    for key, entry in entries.items():
+        kind = entry["type"]
+        flags = _flags(entry)
+        pos = entry.get("position") or [0.0, 0.0, 0.0]
+        if kind in ROBOT_TYPES:
+            if kind == "Abe" or robot_pos is None:
+                robot_pos = (float(pos[0]), float(pos[1]))
+            continue
+        if kind in NOT_FIXTURES:
+            continue
+        immobile = bool(entry.get("immobile", False))
+        if immobile:
+            opens = bool(flags.get("clopenable"))
+            if not (flags.get("canContain") or opens):
+                continue  # furniture that holds nothing (tables, chairs, the sink)
+            new = snake_case(key)
+            new_names[key] = new
+            fixtures.append(FixtureSpec(
+                name=new, kind=kind, opens=opens, switchable=bool(flags.get("turnable")),
+                pose=(float(pos[0]), float(pos[1]), _yaw(entry.get("orientation")))))
+        elif flags.get("graspable"):
+            new_names[key] = snake_case(key)
+            items.append((key, entry))
+    seen: dict[str, str] = {}
+    for old, new in new_names.items():
+        if new in seen:
+            problems.add(lines.get(old, 1), f"entries {seen[new]!r} and {old!r} both become "
+                         f"{new!r}")
+        seen[new] = old
+    fixture_names = {f.name for f in fixtures}
+    item_specs: list[ItemSpec] = []
+    for key, entry in items:
+        at = entry.get("at")
+        if not isinstance(at, str) or at not in new_names:
+            problems.add(lines.get(key, 1), f"item {key!r} is at {at!r}, which is not a fixture "
+                         "or item of this dump (items must start in or on something)")
+            continue
+        item_specs.append(ItemSpec(name=new_names[key], kind=entry["type"],
+                                   at=new_names[at], properties=_flags(entry)))
+    if not fixtures:
+        problems.add(1, "the dump has no fixture that can contain things")
+    problems.raise_if_any()
+    robot_at = _nearest_fixture(fixtures, robot_pos or (0.0, 0.0))
+    from executive.scene_file import parse_scene_records
+
+    return parse_scene_records(name, tuple(fixtures), tuple(item_specs), RobotSpec(robot_at),
+                               path, fixture_names)
+
+
+def _nearest_fixture(fixtures: list[FixtureSpec], xy: tuple[float, float]) -> str:
+    def distance(f: FixtureSpec) -> float:
+        assert f.pose is not None
+        return math.hypot(f.pose[0] - xy[0], f.pose[1] - xy[1])
+
+    return min(fixtures, key=distance).name
