@@ -66,8 +66,11 @@ class ScriptedAbort(py_trees.behaviour.Behaviour):
 class DrainAbortRequests(py_trees.behaviour.Behaviour):
     """The one place abort requests reach the blackboard. Always SUCCESS.
 
-    The first request wins; later ones are logged (nested aborts are a
-    later feature), except that a drop after an abort is recorded too.
+    The first request preempts the task. Requests that arrive while the
+    cleanup runs are nested (README, "Abort rules"): a drop stops the cleanup;
+    an abort within the escalation window of the previous one escalates to
+    the safe stop; a later abort replans from the current state, keeping the
+    union of the scopes.
     """
 
     def __init__(self) -> None:
@@ -84,19 +87,46 @@ class DrainAbortRequests(py_trees.behaviour.Behaviour):
         ctx = self.context
         assert ctx is not None
         for request in ctx.inbox.drain():
+            record = AbortRecord(kind=request.kind, source=request.source,
+                                 requested_tick=ctx.tick, requested_wall=request.wall_time,
+                                 during_step=ctx.current_step(),
+                                 requested_sim=ctx.kitchen.sim_time)
             if ctx.abort is None:
-                ctx.abort = AbortRecord(kind=request.kind, source=request.source,
-                                        requested_tick=ctx.tick, requested_wall=request.wall_time,
-                                        during_step=ctx.current_step())
+                ctx.abort = record
                 self.blackboard.set(keys.ABORT_REQUEST, ctx.abort)
                 ctx.say(f"{request.kind} requested by {request.source}")
                 ctx.note("abort landed")
+                if ctx.cleanup_attempts > 0:  # the task had failed: its cleanup is running
+                    self._nested(ctx, record, None)
             else:
-                ctx.say(f"{request.kind} from {request.source} ignored: already handling "
-                        f"{ctx.abort.kind}")
+                self._nested(ctx, record, ctx.nested[-1] if ctx.nested else ctx.abort)
         if ctx.abort is not None:
             self.feedback_message = f"{ctx.abort.kind} from {ctx.abort.source}"
+            if ctx.nested:
+                self.feedback_message += f", then {len(ctx.nested)} more"
         return Status.SUCCESS
+
+    @staticmethod
+    def _nested(ctx: RunContext, record: AbortRecord, previous: AbortRecord | None) -> None:
+        if previous is not None:
+            ctx.nested.append(record)
+        if record.kind == "drop":
+            ctx.drop_requested = True
+            ctx.say(f"drop from {record.source} during the cleanup: stopping where it is")
+        elif ctx.drop_requested:
+            ctx.say(f"abort from {record.source} ignored: the run was dropped")
+            return
+        elif previous is not None and (
+                record.requested_wall - previous.requested_wall <= ctx.escalation_window_s
+                and record.requested_sim - previous.requested_sim <= ctx.escalation_window_s):
+            ctx.escalated = True
+            ctx.say(f"second abort from {record.source} within {ctx.escalation_window_s:g} s: "
+                    "escalating to the safe stop")
+        else:
+            ctx.say(f"abort from {record.source} during the cleanup: replanning from the "
+                    "current state, keeping the scope so far")
+        ctx.cleanup_generation += 1
+        ctx.note("nested abort")
 
 
 class AbortHandler(py_trees.decorators.Decorator):
@@ -114,6 +144,7 @@ class AbortHandler(py_trees.decorators.Decorator):
         self.context: RunContext | None = None
         self.preempted = False
         self.task_failed = False
+        self.task_done = False
         self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
 
@@ -128,9 +159,23 @@ class AbortHandler(py_trees.decorators.Decorator):
             self.status = Status.FAILURE
             yield self
             return
+        if self.task_done and request is None:
+            self.status = Status.SUCCESS  # never restart a finished recipe
+            yield self
+            return
+        if self.task_done and not self.preempted:
+            # An abort after the recipe completed: clean up what it left.
+            self.preempted = True
+            if self.context is not None:
+                request.preempted_tick = self.context.tick
+                request.preempted_wall = now()
+                self.context.say(f"{request.kind} after the recipe completed: cleaning up "
+                                 "what it left")
+                self.context.note("preempted")
         if request is None and not self.preempted:
             yield from super().tick()
             self.task_failed = self.status == Status.FAILURE
+            self.task_done = self.status == Status.SUCCESS
             return
         if not self.preempted:
             self.preempted = True
@@ -145,6 +190,42 @@ class AbortHandler(py_trees.decorators.Decorator):
             f"{request.kind} from {request.source}" if request is not None else "")
         self.status = Status.FAILURE
         yield self
+
+    def update(self) -> Status:
+        return self.decorated.status
+
+
+class RestartOnNestedAbort(py_trees.decorators.Decorator):
+    """Restarts the cleanup when a nested request lands, and ends it on a drop.
+
+    The running cleanup skill is cancelled (a held item stays held), then the
+    cleanup starts again from a fresh look: Replan sees whether the request
+    escalated to the safe stop.
+    """
+
+    def __init__(self, child: py_trees.behaviour.Behaviour) -> None:
+        super().__init__(name="cleanup (restarts on a nested abort)", child=child)
+        self.context: RunContext | None = None
+        self.generation = 0
+
+    def setup(self, **kwargs: Any) -> None:
+        self.context = kwargs.get("context")
+
+    def tick(self):
+        ctx = self.context
+        assert ctx is not None
+        if ctx.cleanup_generation != self.generation:
+            self.generation = ctx.cleanup_generation
+            if self.decorated.status == Status.RUNNING:
+                self.decorated.stop(Status.INVALID)
+            if ctx.drop_requested:
+                ctx.say("cleanup stopped by the drop")
+        if ctx.drop_requested:
+            self.feedback_message = "dropped: no more cleanup"
+            self.status = Status.SUCCESS
+            yield self
+            return
+        yield from super().tick()
 
     def update(self) -> Status:
         return self.decorated.status

@@ -32,6 +32,7 @@ class AbortRecord:
     requested_tick: int
     requested_wall: float
     during_step: int | None
+    requested_sim: float = 0.0
     preempted_tick: int | None = None
     preempted_wall: float | None = None
 
@@ -57,6 +58,12 @@ class RunContext:
     max_cleanup_attempts: int = 3
     tick: int = 0
     abort: AbortRecord | None = None
+    nested: list[AbortRecord] = field(default_factory=list)  # requests during the cleanup
+    escalation_window_s: float = 2.0  # a second abort this soon (clock and sim) escalates
+    escalated: bool = False
+    drop_requested: bool = False
+    cleanup_generation: int = 0  # bumped by each nested request: the cleanup restarts
+    scope_union: set[str] = field(default_factory=set)
     steps: dict[int, StepRecord] = field(default_factory=dict)
     touched: set[str] = field(default_factory=set)
     events: list[tuple[int, str]] = field(default_factory=list)
@@ -99,10 +106,13 @@ class RunContext:
         for hand_item in (world.robot.left, world.robot.right):
             if hand_item:
                 scope.add(hand_item)
+        scope |= self.scope_union
         expanded = set(scope)
         for name in scope:
             expanded |= world.inside_transitively(name)
-        return {n for n in expanded if n in world.items}
+        result = {n for n in expanded if n in world.items}
+        self.scope_union |= result
+        return result
 
 
 def now() -> float:

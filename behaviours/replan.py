@@ -69,6 +69,9 @@ class Replan(py_trees.behaviour.Behaviour):
         ctx.timings_ms["snapshot"] = (now() - t0) * 1000
         scope = ctx.scope_items(self.world)
         ctx.scope = sorted(scope) if scope is not None else sorted(self.world.items)
+        if ctx.escalated:
+            self.feedback_message = "escalated: safe stop"
+            return
         self.future = _EXECUTOR.submit(_plan_in_worker, self.world, ctx.types, scope,
                                        ctx.planner_timeout)
         ctx.wake.clear()
@@ -80,6 +83,8 @@ class Replan(py_trees.behaviour.Behaviour):
     def update(self) -> Status:
         ctx = self.context
         assert ctx is not None
+        if self.future is None and ctx.escalated:
+            return self._fallback("a second abort came within the escalation window")
         if self.future is None:  # drop
             ctx.plan, ctx.plan_source, ctx.plan_cost = [], "none", 0
             self._install([])

@@ -24,8 +24,9 @@ def judge(ctx: RunContext) -> list[str]:
 
 class Verify(py_trees.behaviour.Behaviour):
     """SUCCESS when the kitchen is safe. When it is not, FAILURE lets the retry
-    above replan from this state, until the attempts run out. A drop is
-    judged but never retried: drop means stop."""
+    above replan from this state, until the attempts run out. A drop, and
+    the safe stop (the last rung of the fallback ladder), are judged but
+    never retried."""
 
     def __init__(self) -> None:
         super().__init__(name="verify safe")
@@ -48,6 +49,8 @@ class Verify(py_trees.behaviour.Behaviour):
             return Status.SUCCESS
         self.feedback_message = "; ".join(ctx.violations)
         ctx.say(f"not safe: {self.feedback_message}")
-        if request is not None and request.kind == "drop":
+        if ctx.drop_requested or (request is not None and request.kind == "drop"):
             return Status.SUCCESS
+        if ctx.plan_source == "safe-stop":
+            return Status.SUCCESS  # the last rung of the ladder: report, don't loop
         return Status.FAILURE

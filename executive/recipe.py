@@ -14,7 +14,7 @@ from behaviours.phases import PHASES_BY_VERB
 from executive.errors import InputError
 from executive.scene_file import resolve_scene
 from executive.validation import Problems, describe, line_of, own_line
-from executive.yaml_lines import LineDict, YamlSyntaxError, load_yaml
+from executive.yaml_lines import LineDict, LineList, YamlSyntaxError, load_yaml
 from sim.scene import Scene
 
 # verb -> (required fields, optional fields with defaults)
@@ -95,6 +95,13 @@ class Recipe:
     abort: AbortTrigger | None = None
     source: str = "<inline>"
     extra: dict[str, Any] = field(default_factory=dict)
+    # Further scripted requests after the first (`abort:` given as a list), e.g. a
+    # second abort during the cleanup, or a drop.
+    more_aborts: tuple[AbortTrigger, ...] = ()
+
+    @property
+    def triggers(self) -> tuple[AbortTrigger, ...]:
+        return ((self.abort,) if self.abort is not None else ()) + self.more_aborts
 
 
 def load_recipe(path: Path, scene_override: Scene | None = None) -> Recipe:
@@ -134,11 +141,23 @@ def parse_recipe(data: Any, path: str, base_dir: Path, scene_override: Scene | N
             problems.messages.extend(err.problems)
 
     steps = _parse_steps(data, problems, base, scene)
-    trigger = _parse_trigger(data.get("abort"), problems, line_of(data, "abort", base), steps,
-                             default_kind="abort") if "abort" in data else None
+    triggers: list[AbortTrigger] = []
+    if "abort" in data:
+        raw = data["abort"]
+        line = line_of(data, "abort", base)
+        entries = raw if isinstance(raw, list) else [raw]
+        if isinstance(raw, list) and not raw:
+            problems.add(line, "abort: an empty list; give a trigger or leave abort out")
+        for i, entry in enumerate(entries):
+            where = raw.line_of(i) if isinstance(raw, LineList) else line
+            trigger = _parse_trigger(entry, problems, where, steps, default_kind="abort")
+            if trigger is not None:
+                triggers.append(trigger)
     problems.raise_if_any()
     assert scene is not None
-    return Recipe(name=name, scene=scene, steps=tuple(steps), abort=trigger, source=path)
+    return Recipe(name=name, scene=scene, steps=tuple(steps),
+                  abort=triggers[0] if triggers else None, source=path,
+                  more_aborts=tuple(triggers[1:]))
 
 
 def _parse_steps(data: dict, problems: Problems, base: int, scene: Scene | None) -> list[Step]:

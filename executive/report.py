@@ -40,6 +40,8 @@ def build_report(recipe: Recipe, ctx: RunContext, classification: dict[str, dict
                  "during_step": a.during_step, "kind": a.kind,
                  "reaction_ticks": (a.preempted_tick - a.requested_tick)
                  if a.preempted_tick is not None else None}
+    nested = [{"source": r.source, "kind": r.kind, "requested_tick": r.requested_tick}
+              for r in ctx.nested]
     timings = {k: round(v, 2) for k, v in ctx.timings_ms.items()}
     if ctx.cleanup_started_wall is not None and ctx.cleanup_ended_wall is not None:
         timings["cleanup"] = round((ctx.cleanup_ended_wall - ctx.cleanup_started_wall) * 1000, 2)
@@ -49,6 +51,8 @@ def build_report(recipe: Recipe, ctx: RunContext, classification: dict[str, dict
         "safe": not violations,
         "violations": violations,
         "abort": abort,
+        "nested_requests": nested,
+        "escalated_to_safe_stop": ctx.escalated,
         "classification": classification,
         "scope": sorted(ctx.scope) if ctx.scope else sorted(
             ctx.scope_items(world) or world.items),

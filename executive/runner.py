@@ -161,6 +161,7 @@ def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kit
     ctx.note = note_and_snapshot  # type: ignore[method-assign]
     period = kitchen.tick_seconds
     last = time.perf_counter()
+    grace_tick_done = False
     while True:
         ctx.tick += 1
         root.tick_once()
@@ -177,6 +178,12 @@ def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kit
         for line in ctx.log[printed:]:
             echo(line)
         printed = len(ctx.log)
+        if (root.status == Status.SUCCESS and ctx.abort is None and ctx.cleanup_attempts == 0
+                and not grace_tick_done):
+            # One more tick, so that an abort landing as the recipe completes (or a
+            # trigger `after_step: LAST`) still cleans up what the recipe left.
+            grace_tick_done = True
+            continue
         if root.status in (Status.SUCCESS, Status.FAILURE):
             return None
         if inbox.hard_stop.is_set():
@@ -195,7 +202,7 @@ def _outcome(ctx: RunContext, root: py_trees.behaviour.Behaviour, stopped: str |
     if stopped == "tick limit":
         return "failed"
     if ctx.abort is not None:
-        return "dropped" if ctx.abort.kind == "drop" else "aborted"
+        return "dropped" if ctx.abort.kind == "drop" or ctx.drop_requested else "aborted"
     if stopped == "stopped":
         return "dropped"
     failed = any(s.status == "failed" for s in ctx.steps.values())

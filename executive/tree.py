@@ -7,8 +7,9 @@ and drawn without a simulation.
     └── task, or clean up            (Selector, no memory)
         ├── abort handler            preempts the recipe when an abort lands
         │   └── recipe NAME          (Sequence with memory: one child per step)
-        └── cleanup                  (Retry: replan from what is seen, bounded)
-            └── replan, execute, verify
+        └── cleanup                  restarts on a nested abort, stops on a drop
+            └── retry                (replan from what is seen, bounded)
+                └── replan, execute, verify
 """
 
 from __future__ import annotations
@@ -17,7 +18,12 @@ from typing import Any
 
 import py_trees
 
-from behaviours.abort import AbortHandler, DrainAbortRequests, ScriptedAbort
+from behaviours.abort import (
+    AbortHandler,
+    DrainAbortRequests,
+    RestartOnNestedAbort,
+    ScriptedAbort,
+)
 from behaviours.replan import Replan
 from behaviours.steps import build_step
 from behaviours.verify import Verify
@@ -33,12 +39,10 @@ def build_tree(recipe: Recipe, inbox: Any, max_cleanup_attempts: int = 3
     attempt = py_trees.composites.Sequence(
         name="replan, execute, verify", memory=True,
         children=[Replan(execute), execute, Verify()])
-    cleanup = py_trees.decorators.Retry(name="cleanup", child=attempt,
-                                        num_failures=max_cleanup_attempts)
+    cleanup = RestartOnNestedAbort(py_trees.decorators.Retry(
+        name="cleanup", child=attempt, num_failures=max_cleanup_attempts))
     choose = py_trees.composites.Selector(
         name="task, or clean up", memory=False, children=[AbortHandler(task), cleanup])
-    top: list[py_trees.behaviour.Behaviour] = []
-    if recipe.abort is not None:
-        top.append(ScriptedAbort(recipe.abort, inbox))
+    top: list[py_trees.behaviour.Behaviour] = [ScriptedAbort(t, inbox) for t in recipe.triggers]
     top += [DrainAbortRequests(), choose]
     return py_trees.composites.Sequence(name="kitchen executive", memory=False, children=top)
