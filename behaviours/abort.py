@@ -34,9 +34,6 @@ class ScriptedAbort(py_trees.behaviour.Behaviour):
         self.queue = queue
         self.fired = False
         self.context: RunContext | None = None
-        self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
-        self.blackboard.register_key(keys.STEP, access=Access.READ)
-        self.blackboard.register_key(keys.PHASE, access=Access.READ)
 
     def setup(self, **kwargs: Any) -> None:
         self.context = kwargs.get("context")
@@ -51,9 +48,9 @@ class ScriptedAbort(py_trees.behaviour.Behaviour):
         if t.after_step is not None:
             record = ctx.steps.get(t.after_step)
             return record is not None and record.status == "completed"
-        step = self.blackboard.get(keys.STEP) if self.blackboard.exists(keys.STEP) else None
-        phase = self.blackboard.get(keys.PHASE) if self.blackboard.exists(keys.PHASE) else None
-        return step == t.in_step and phase == t.phase
+        # Entered at any moment, even a phase that had nothing to do and ended
+        # within the tick it began (the door was already open).
+        return any(step == t.in_step and phase == t.phase for _, step, phase in ctx.phase_log)
 
     def update(self) -> Status:
         if not self.fired and self._due():

@@ -80,6 +80,7 @@ class RunContext:
     cleanup_started_wall: float | None = None
     cleanup_ended_wall: float | None = None
     log: list[str] = field(default_factory=list)
+    phase_log: list[tuple[int, int | None, str]] = field(default_factory=list)  # tick, step, phase
     # True while a worker (the planner) runs: the tick loop then paces itself to
     # real time instead of spinning, so it does not starve the planner of a core.
     background_busy: bool = False

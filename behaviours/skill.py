@@ -52,6 +52,7 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
     def initialise(self) -> None:
         assert self.context is not None, "setup(context=...) was not called"
         self.blackboard.set(keys.PHASE, self.phase)
+        self.context.phase_log.append((self.context.tick, self.step_index, self.phase))
         self.skill = self._start(self.context)
         self.feedback_message = self.skill.phase if self.skill else "nothing to do"
 

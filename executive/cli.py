@@ -64,6 +64,16 @@ def _parser() -> argparse.ArgumentParser:
     plan.add_argument("--planner-timeout", type=float, default=30.0, metavar="S")
     plan.add_argument("--ontology", default="local", metavar="local|URL")
 
+    sweep = sub.add_parser("sweep", help="abort every bundled recipe at every k-th tick "
+                           "and every phase, each in a fresh simulation; print the counts")
+    sweep.add_argument("recipes", nargs="*", type=Path, metavar="RECIPE",
+                       help="default: every recipe in recipes/")
+    sweep.add_argument("--every", type=int, default=1, metavar="K",
+                       help="abort at every K-th tick (default 1: every tick)")
+    sweep.add_argument("--no-drops", action="store_true", help="skip the drop at each phase")
+    sweep.add_argument("--no-phases", action="store_true", help="skip the phase entries")
+    sweep.add_argument("--quiet", action="store_true", help="only the table")
+
     classify = sub.add_parser("classify", help="how each kind is typed, and why")
     classify.add_argument("kinds", nargs="+", metavar="KIND")
     classify.add_argument("--json", action="store_true")
@@ -82,6 +92,8 @@ def main(argv: list[str] | None = None) -> int:
             from executive.plan_command import main_plan
 
             return main_plan(args.scene, args.pddl_out, args.planner_timeout, args.ontology)
+        if args.command == "sweep":
+            return _sweep(args)
         return _classify(args.kinds, args.json, args.ontology)
     except InputError as err:
         for problem in err.problems:
@@ -155,6 +167,32 @@ def _run(args: argparse.Namespace) -> int:
         options.echo = _quiet_echo
     result = run_recipe(recipe, options)
     return result.exit_code
+
+
+def _sweep(args: argparse.Namespace) -> int:
+    from executive.recipe import load_recipe
+    from executive.sweep import sweep
+
+    if args.every < 1:
+        raise InputError(["command line:1: --every must be at least 1"])
+    paths = args.recipes or sorted((Path(__file__).resolve().parent.parent / "recipes")
+                                   .glob("*.yaml"))
+    recipes = [load_recipe(p) for p in paths]
+    result = sweep(recipes, args.every, phases=not args.no_phases, drops=not args.no_drops,
+                   progress=None if args.quiet else (lambda line: print(line, flush=True)))
+    print(f"{'recipe':<20} {'runs':>5} {'passed':>7}  verdicts")
+    for name in dict.fromkeys(c.recipe for c in result.cases):
+        cases = [c for c in result.cases if c.recipe == name]
+        counts: dict[str, int] = {}
+        for c in cases:
+            counts[c.verdict] = counts.get(c.verdict, 0) + 1
+        verdicts = ", ".join(f"{k} {v}" for k, v in sorted(counts.items()))
+        print(f"{name:<20} {len(cases):>5} {sum(c.passed for c in cases):>7}  {verdicts}")
+    for case in result.failures:
+        print(f"FAILED {case.recipe}: {case.trigger.describe()}: {case.verdict} {case.detail}")
+    total = len(result.cases)
+    print(f"{total - len(result.failures)} passed, {len(result.failures)} failed")
+    return EXIT_OK if not result.failures else 1
 
 
 def _quiet_echo(line: str) -> None:

@@ -70,6 +70,7 @@ def build_report(recipe: Recipe, ctx: RunContext, classification: dict[str, dict
                    "started_tick": s.started_tick, "ended_tick": s.ended_tick}
                   for s in sorted(ctx.steps.values(), key=lambda s: s.index)],
         "events": [[tick, event] for tick, event in ctx.events],
+        "phases": [[tick, step, phase] for tick, step, phase in ctx.phase_log],
         "ticks": ctx.tick,
         "sim_time": round(world.sim_time, 3),
         "scene": recipe.scene.name,

@@ -1,0 +1,116 @@
+"""The abort-everywhere sweep: abort (and drop) a recipe at every k-th tick and
+at every phase entry, each in a fresh simulation, and count how each ends.
+
+An executive is judged by its worst moment. A run passes when it ends
+verified safe (exit 0), or, only where no cleanup can exist, with exact
+violations (exit 1); it fails on an exception, a hang (tick limit), an item
+left on the floor, or, after an abort, a robot still holding something.
+A drop is expected to leave things as they are: it passes when it ends
+with a report and the exit code that report implies.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import time
+import traceback
+from collections import Counter
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+
+from executive.recipe import AbortTrigger, Recipe
+from executive.runner import RunOptions, run_recipe
+
+
+@dataclass
+class SweepCase:
+    recipe: str
+    trigger: AbortTrigger
+    verdict: str = ""  # "safe", "violations", or a failure: "exception", "hang", ...
+    detail: str = ""
+    seconds: float = 0.0
+
+    @property
+    def passed(self) -> bool:
+        return self.verdict in ("safe", "violations", "drop-reported")
+
+
+@dataclass
+class SweepResult:
+    cases: list[SweepCase] = field(default_factory=list)
+
+    def counts(self) -> Counter[str]:
+        return Counter(c.verdict for c in self.cases)
+
+    @property
+    def failures(self) -> list[SweepCase]:
+        return [c for c in self.cases if not c.passed]
+
+
+def _options(max_ticks: int) -> RunOptions:
+    return RunOptions(echo=None, keyboard=False, signals=False, max_ticks=max_ticks)
+
+
+def plan_cases(recipe: Recipe, every: int, max_ticks: int = 8000,
+               phases: bool = True, drops: bool = True) -> list[AbortTrigger]:
+    """Triggers to try: every k-th tick of an undisturbed run, and each phase entry."""
+    reference = run_recipe(dataclasses.replace(recipe, abort=None, more_aborts=()),
+                           _options(max_ticks))
+    total = reference.report["ticks"]
+    triggers = [AbortTrigger(at_tick=t) for t in range(1, total + 1, max(1, every))]
+    if phases:
+        seen: set[tuple[int, str]] = set()
+        for _tick, step, phase in reference.report["phases"]:
+            if step is None or (step, phase) in seen:
+                continue
+            seen.add((step, phase))
+            triggers.append(AbortTrigger(in_step=step, phase=phase))
+            if drops:
+                triggers.append(AbortTrigger(kind="drop", in_step=step, phase=phase))
+    return triggers
+
+
+def judge(report: dict, code: int, kind: str) -> tuple[str, str]:
+    final = report["final_state"]
+    on_floor = [n for n, s in final["items"].items() if s["at"] is None and not s.get("held_by")]
+    held = [h for h in (final["robot"]["left"], final["robot"]["right"]) if h]
+    if report["outcome"] == "failed" and "tick limit" in " ".join(report["log"][-3:]):
+        return "hang", f"tick limit after {report['ticks']} ticks"
+    if on_floor:
+        return "item-on-floor", ", ".join(on_floor)
+    if kind == "drop":
+        expected = 0 if report["safe"] else 1
+        ok = report["outcome"] == "dropped" and code == expected and report["plan"] in ([], None)
+        return ("drop-reported", "") if ok else ("bad-drop", f"exit {code}, {report['outcome']}")
+    if report["outcome"] != "aborted":
+        return "not-aborted", f"outcome {report['outcome']}"
+    if held:
+        return "still-holding", ", ".join(held)
+    if report["safe"] and code == 0:
+        return "safe", ""
+    if not report["safe"] and code == 1 and report["violations"]:
+        return "violations", "; ".join(report["violations"])
+    return "bad-exit", f"exit {code}, safe {report['safe']}"
+
+
+def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: bool = True,
+          max_ticks: int = 8000, progress: Callable[[str], None] | None = None) -> SweepResult:
+    result = SweepResult()
+    for recipe in recipes:
+        triggers = plan_cases(recipe, every, max_ticks, phases, drops)
+        for i, trigger in enumerate(triggers, 1):
+            case = SweepCase(recipe.name, trigger)
+            t0 = time.perf_counter()
+            try:
+                run = run_recipe(dataclasses.replace(recipe, abort=trigger, more_aborts=()),
+                                 _options(max_ticks))
+                case.verdict, case.detail = judge(run.report, run.exit_code, trigger.kind)
+            except Exception as err:
+                case.verdict = "exception"
+                case.detail = "".join(traceback.format_exception_only(err)).strip()
+            case.seconds = time.perf_counter() - t0
+            result.cases.append(case)
+            if progress is not None:
+                progress(f"{recipe.name} {i}/{len(triggers)} {trigger.describe()}: "
+                         f"{case.verdict} {case.detail}".rstrip())
+    return result
