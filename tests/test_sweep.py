@@ -1,0 +1,55 @@
+"""The sampled abort-everywhere sweep (CI): every bundled recipe, aborted at
+every k-th tick and at every phase entry, and dropped at every phase entry,
+each in a fresh simulation. `python -m executive sweep` runs the full one."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import pytest
+
+from executive.recipe import load_recipe
+from executive.sweep import judge, sweep
+
+ROOT = Path(__file__).resolve().parent.parent
+EVERY = 150
+
+
+def test_sampled_sweep_over_every_bundled_recipe(capsys: pytest.CaptureFixture[str]) -> None:
+    recipes = [load_recipe(p) for p in sorted((ROOT / "recipes").glob("*.yaml"))]
+    result = sweep(recipes, every=EVERY)
+    with capsys.disabled():
+        print(f"\nsampled sweep (every {EVERY} ticks, all phases, drops): "
+              f"{dict(result.counts())}")
+    assert len({c.recipe for c in result.cases}) == len(recipes)
+    assert len(result.cases) > 100
+    assert not result.failures, [(c.recipe, c.trigger.describe(), c.verdict, c.detail)
+                                 for c in result.failures]
+
+
+def _report(**overrides) -> dict:
+    report = {"outcome": "aborted", "safe": True, "violations": [], "plan": [], "log": [],
+              "ticks": 10,
+              "final_state": {"robot": {"left": None, "right": None},
+                              "items": {"onion": {"at": "fridge"}}, "fixtures": {}}}
+    report.update(overrides)
+    return report
+
+
+@pytest.mark.parametrize(("report", "code", "kind", "verdict"), [
+    (_report(), 0, "abort", "safe"),
+    (_report(safe=False, violations=["onion: perishable not in fridge"]), 1, "abort",
+     "violations"),
+    (_report(final_state={"robot": {"left": "cooking_knife", "right": None},
+                          "items": {}, "fixtures": {}}), 0, "abort", "still-holding"),
+    (_report(final_state={"robot": {"left": None, "right": None},
+                          "items": {"onion": {"at": None, "held_by": None}}, "fixtures": {}}),
+     0, "abort", "item-on-floor"),
+    (_report(outcome="completed"), 0, "abort", "not-aborted"),
+    (_report(safe=False, violations=[]), 0, "abort", "bad-exit"),
+    (_report(outcome="dropped", safe=False, violations=["x"]), 1, "drop", "drop-reported"),
+    (_report(outcome="dropped", plan=[["close", ["fridge"]]]), 0, "drop", "bad-drop"),
+    (_report(outcome="failed", log=["tick limit 8000 reached: stopping"]), 1, "abort", "hang"),
+])
+def test_sweep_verdicts(report: dict, code: int, kind: str, verdict: str) -> None:
+    assert judge(report, code, kind)[0] == verdict
