@@ -9,6 +9,7 @@ Scripted triggers live in the tree itself (behaviours.abort).
 from __future__ import annotations
 
 import contextlib
+import hmac
 import json
 import os
 import queue
@@ -25,6 +26,8 @@ from typing import Any, TextIO
 
 MAX_LINE_BYTES = 4096
 MAX_CONNECTIONS = 32
+IDLE_TIMEOUT_S = 10.0  # a client that sends no complete line for this long is let go
+TOKEN_ENV = "KITCHEN_EXECUTIVE_TOKEN"
 
 
 @dataclass(frozen=True)
@@ -121,30 +124,38 @@ class KeyboardSource:
 
 
 class SignalSource:
-    """The first Ctrl-C asks for an abort with cleanup; the second stops at once."""
+    """The first Ctrl-C asks for an abort with cleanup; the second stops at once.
+    SIGTERM (a supervisor shutting the executive down) stops at once too, so
+    that the run still ends with its report rather than mid-motion."""
 
     def __init__(self, inbox: AbortQueue) -> None:
         self.inbox = inbox
         self._count = 0
-        self._previous: Any = None
+        self._previous: dict[int, Any] = {}
+        self.terminated = False
 
     def start(self) -> bool:
         if threading.current_thread() is not threading.main_thread():
             return False
-        self._previous = signal.signal(signal.SIGINT, self._handle)
+        self._previous[signal.SIGINT] = signal.signal(signal.SIGINT, self._interrupt)
+        self._previous[signal.SIGTERM] = signal.signal(signal.SIGTERM, self._terminate)
         return True
 
-    def _handle(self, signum: int, frame: FrameType | None) -> None:
+    def _interrupt(self, signum: int, frame: FrameType | None) -> None:
         self._count += 1
         if self._count == 1:
             self.inbox.put(AbortRequest("abort", "signal"))
         else:
             self.inbox.hard_stop.set()
 
+    def _terminate(self, signum: int, frame: FrameType | None) -> None:
+        self.terminated = True
+        self.inbox.hard_stop.set()
+
     def stop(self) -> None:
-        if self._previous is not None:
-            signal.signal(signal.SIGINT, self._previous)
-            self._previous = None
+        for signum, previous in self._previous.items():
+            signal.signal(signum, previous)
+        self._previous = {}
 
 
 StatusProvider = Callable[[], dict[str, Any]]
@@ -158,14 +169,18 @@ class SocketSource:
     MAX_CONNECTIONS at once, lines longer than 4 KiB are refused.
     """
 
-    def __init__(self, inbox: AbortQueue, host: str, port: int, status: StatusProvider) -> None:
+    def __init__(self, inbox: AbortQueue, host: str, port: int, status: StatusProvider,
+                 token: str | None = None, max_connections: int = MAX_CONNECTIONS,
+                 idle_timeout_s: float = IDLE_TIMEOUT_S) -> None:
         self.inbox = inbox
         self.status = status
+        self.token = token or None
+        self.idle_timeout_s = idle_timeout_s
         self._server = socket.create_server((host, port), reuse_port=False)
         self._server.settimeout(0.1)
         self.address: tuple[str, int] = self._server.getsockname()[:2]
         self._stop = threading.Event()
-        self._slots = threading.BoundedSemaphore(MAX_CONNECTIONS)
+        self._slots = threading.BoundedSemaphore(max_connections)
         self._thread = threading.Thread(target=self._accept, name="socket-abort", daemon=True)
 
     def start(self) -> bool:
@@ -191,13 +206,19 @@ class SocketSource:
         try:
             conn.settimeout(0.2)
             buffer = b""
+            last_line = time.monotonic()
             while not self._stop.is_set():
                 try:
                     chunk = conn.recv(4096)
                 except TimeoutError:
+                    if time.monotonic() - last_line > self.idle_timeout_s:
+                        self._reply(conn, {"ok": False, "error": "idle too long"})
+                        return
                     continue
                 if not chunk:
                     return
+                if b"\n" in chunk:
+                    last_line = time.monotonic()
                 buffer += chunk
                 while b"\n" in buffer:
                     line, buffer = buffer.split(b"\n", 1)
@@ -222,10 +243,15 @@ class SocketSource:
             return {"ok": False, "error": "line longer than 4096 bytes"}
         try:
             message = json.loads(line.decode("utf-8"))
-        except (UnicodeDecodeError, ValueError) as err:
-            return {"ok": False, "error": f"not a JSON line: {err}"}
+        except (UnicodeDecodeError, ValueError, RecursionError) as err:
+            return {"ok": False, "error": f"not a JSON line: {str(err)[:200]}"}
         if not isinstance(message, dict) or not isinstance(message.get("cmd"), str):
             return {"ok": False, "error": 'expected an object like {"cmd": "abort"}'}
+        if self.token is not None:
+            given = message.get("token")
+            if not isinstance(given, str) or not hmac.compare_digest(given.encode(),
+                                                                     self.token.encode()):
+                return {"ok": False, "error": "missing or wrong token"}
         cmd = message["cmd"]
         if cmd in ("abort", "drop"):
             self.inbox.put(AbortRequest(cmd, "socket"))
@@ -238,7 +264,8 @@ class SocketSource:
         self._stop.set()
         with contextlib.suppress(OSError):
             self._server.close()
-        self._thread.join(timeout=1.0)
+        if self._thread.is_alive():
+            self._thread.join(timeout=1.0)
 
 
 def parse_host_port(text: str, default_host: str = "127.0.0.1") -> tuple[str, int]:

@@ -9,9 +9,11 @@ from __future__ import annotations
 import argparse
 import dataclasses
 import json
+import os
 import sys
 from pathlib import Path
 
+from executive.abort_sources import TOKEN_ENV
 from executive.client import DEFAULT_PORT, main_abort
 from executive.errors import EXIT_BAD_INPUT, EXIT_OK, InputError
 from ontology_client.errors import OntologyError
@@ -42,6 +44,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--abort-kind", choices=("abort", "drop"), default=None)
     run.add_argument("--listen", metavar="HOST:PORT",
                      help="accept abort commands on TCP (host defaults to 127.0.0.1)")
+    run.add_argument("--token", metavar="SECRET",
+                     help="every socket command must carry this token "
+                     "(default: $KITCHEN_EXECUTIVE_TOKEN, if set)")
     run.add_argument("--report", type=Path, metavar="PATH")
     run.add_argument("--snapshots", type=Path, metavar="DIR")
     run.add_argument("--gui", action="store_true")
@@ -57,6 +62,8 @@ def _parser() -> argparse.ArgumentParser:
     abort = sub.add_parser("abort", help="send abort/drop/status to a running executive")
     abort.add_argument("--to", default=f"127.0.0.1:{DEFAULT_PORT}", metavar="HOST:PORT")
     abort.add_argument("--kind", choices=("abort", "drop", "status"), default="abort")
+    abort.add_argument("--token", metavar="SECRET",
+                       help="the run's token (default: $KITCHEN_EXECUTIVE_TOKEN)")
 
     plan = sub.add_parser("plan", help="map a scene to PDDL, plan its cleanup, print the plan")
     plan.add_argument("scene", help="a bundled scene name or a scene file")
@@ -87,7 +94,7 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "run":
             return _run(args)
         if args.command == "abort":
-            return main_abort(args.to, args.kind)
+            return main_abort(args.to, args.kind, args.token)
         if args.command == "plan":
             from executive.plan_command import main_plan
 
@@ -162,6 +169,7 @@ def _run(args: argparse.Namespace) -> int:
         gui=args.gui, listen=listen, report=args.report, snapshots=args.snapshots,
         planner_timeout=args.planner_timeout, ontology=args.ontology, cleanup=args.cleanup,
         max_ticks=args.max_ticks, speed=args.speed,
+        token=args.token or os.environ.get(TOKEN_ENV) or None,
         echo=(lambda line: print(line, flush=True)))
     if args.quiet:
         options.echo = _quiet_echo

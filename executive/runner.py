@@ -51,6 +51,7 @@ class RunOptions:
     echo: Callable[[str], None] | None = print
     on_listening: Callable[[tuple[str, int]], None] | None = None
     inbox: AbortQueue | None = None  # for library callers that inject requests
+    token: str | None = None  # socket commands must carry it when set
 
 
 @dataclass
@@ -68,7 +69,8 @@ class _Sources:
         self.started: list[Any] = []
         self.socket: SocketSource | None = None
         if options.listen is not None:
-            self.socket = SocketSource(inbox, options.listen[0], options.listen[1], status)
+            self.socket = SocketSource(inbox, options.listen[0], options.listen[1], status,
+                                       token=options.token)
             self.started.append(self.socket)
         if options.keyboard:
             self.started.append(KeyboardSource(inbox))
