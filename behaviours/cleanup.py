@@ -22,7 +22,9 @@ def action_subtree(name: str, args: Sequence[str]) -> py_trees.behaviour.Behavio
     children: list[py_trees.behaviour.Behaviour]
     if name == "move" and len(args) == 3:
         item, source, to = args
-        children = [c for c in fetch_phases(None, item, to, source=source)
+        # From the floor there is no fixture to go to: go to the item itself.
+        approach = None if source == "floor" else source
+        children = [c for c in fetch_phases(None, item, to, source=approach)
                     if c.phase not in ("open", "close")]
     elif name in ("put-left", "put-right", "put") and len(args) >= 2:
         item, to = args[0], args[-1]

@@ -52,6 +52,7 @@ class RunOptions:
     on_listening: Callable[[tuple[str, int]], None] | None = None
     inbox: AbortQueue | None = None  # for library callers that inject requests
     token: str | None = None  # socket commands must carry it when set
+    on_kitchen: Callable[[Kitchen], None] | None = None  # tests arm sim faults here
 
 
 @dataclass
@@ -98,6 +99,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     snapshots = TreeSnapshots(root, options.snapshots, options.echo)
     kitchen = Kitchen(recipe.scene, gui=options.gui)
     try:
+        if options.on_kitchen is not None:
+            options.on_kitchen(kitchen)
         ctx = RunContext(
             kitchen=kitchen, scene=recipe.scene, inbox=inbox, types=knowledge.types,
             step_items={s.index: s.named_items(recipe.scene) for s in recipe.steps},

@@ -28,6 +28,7 @@ from sim import perception
 from sim.bodies import DOOR_FORCE, ITEM_GROUP, ITEM_MASK, KNOB_FORCE, BodyBuilder, body_pose
 from sim.camera import camera_image as _camera_image
 from sim.camera import write_png
+from sim.faults import Faults
 from sim.geometry import Pose, Vec3, quat_yaw, wrap_angle, yaw_quat
 from sim.layout import (
     ROOM,
@@ -98,6 +99,10 @@ class Kitchen:
         self.tick_seconds = tick_seconds
         self.sim_time = 0.0
         self.ticks = 0
+        self.faults = Faults()  # armed by tests only
+        self._grasps: dict[str, int] = {}  # how often each item was grasped
+        self._grasped_tick: dict[str, int] = {}
+        self._jam_armed: set[str] = set()
         self._substeps = max(1, round(tick_seconds * PHYSICS_HZ))
         self._closed = False
         self._wall_start: float | None = None
@@ -290,6 +295,8 @@ class Kitchen:
                 reset(body, _lerp(a.pos, b.pos, f), _slerp_yaw(a.orn, b.orn, f))
             step()
         self.sim_time += self.tick_seconds
+        if self.faults.slips or self.faults.jammed:
+            self._apply_faults()
         self.ticks += 1
         if self.gui:
             now = time.monotonic()
@@ -407,6 +414,8 @@ class Kitchen:
         c.changeConstraint(h.grasp, maxForce=500.0)
         h.item = item
         h.carried = [item]
+        self._grasps[item] = self._grasps.get(item, 0) + 1
+        self._grasped_tick[item] = self.ticks
         if it.geom.vessel:
             state = self.snapshot()
             for inner in sorted(state.inside_transitively(item)):
@@ -425,6 +434,32 @@ class Kitchen:
             # a sleeping body ignores its constraint when the hand moves
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP)
+
+    def _apply_faults(self) -> None:
+        for name, h in self.hands.items():
+            if h.item is None:
+                continue
+            for slip in self.faults.slips:
+                if (slip.item == h.item and self._grasps.get(h.item) == slip.on_grasp
+                        and self.ticks - self._grasped_tick[h.item] >= slip.after_ticks):
+                    self.faults.log.append(f"tick {self.ticks}: {h.item} slipped out of "
+                                           f"the {name} hand")
+                    self.faults.slips.remove(slip)
+                    self.detach(name)
+                    break
+        for fixture, fraction in self.faults.jammed.items():
+            fb = self.fixtures[fixture]
+            door = fb.geom.door
+            if door is None or fb.door_target is None:
+                continue
+            floor = fraction * door.open_value
+            value = self.joint_value(fixture, "door") or 0.0
+            if value > floor:  # it jams only on the way shut, once it has been opened
+                self._jam_armed.add(fixture)
+            if fixture in self._jam_armed and fb.door_target < floor:
+                self.drive_joint(fixture, "door", floor)
+                if not self.faults.log or "springs back" not in self.faults.log[-1]:
+                    self.faults.log.append(f"tick {self.ticks}: {fixture} door springs back")
 
     def detach(self, hand: str) -> str | None:
         """Release: remove the grasp (and glue) constraints, restore collisions."""

@@ -1,0 +1,28 @@
+"""Faults a test can inject into the kitchen, to prove the executive copes with
+the world not doing what the plan said: a grasp that slips, a door that will
+not close. Only tests arm them; a normal run has none."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+
+@dataclass
+class Slip:
+    item: str
+    on_grasp: int = 1  # the n-th time the item is grasped (1 = the first)
+    after_ticks: int = 10  # this long after the grasp closed, it slips out of the hand
+
+
+@dataclass
+class Faults:
+    slips: list[Slip] = field(default_factory=list)
+    # fixtures whose door springs back to this fraction open whenever it is pushed further shut
+    jammed: dict[str, float] = field(default_factory=dict)
+    log: list[str] = field(default_factory=list)
+
+    def slip(self, item: str, on_grasp: int = 1, after_ticks: int = 10) -> None:
+        self.slips.append(Slip(item, on_grasp, after_ticks))
+
+    def jam(self, fixture: str, fraction_open: float = 0.4) -> None:
+        self.jammed[fixture] = fraction_open
