@@ -140,3 +140,17 @@ def test_run_keeps_ticking_under_attack_and_still_hears_the_abort() -> None:
     report = result.report
     assert report["abort"]["source"] == "socket"
     assert report["outcome"] == "aborted" and report["safe"] is True
+
+
+def test_client_that_disconnects_mid_line_changes_nothing() -> None:
+    inbox, source = _source()
+    source.start()
+    try:
+        for partial in (b'{"cmd": "ab', b'{"cmd": "abort"}', b"\xff"):
+            with socket.create_connection(source.address, timeout=5) as conn:
+                conn.sendall(partial)  # no newline: the line never completes
+        time.sleep(0.3)
+        assert not inbox.drain()
+        assert _ask(source.address, b'{"cmd": "status"}\n')["ok"] is True
+    finally:
+        source.stop()
