@@ -29,6 +29,7 @@ from executive.recipe import Recipe
 from executive.report import build_report
 from executive.snapshots import TreeSnapshots
 from executive.tree import build_tree
+from executive.view import PlainView, RunView
 from ontology_client import Classifier
 from planning.domain import DOMAIN_PATH
 from planning.evaluator import evaluator
@@ -53,6 +54,7 @@ class RunOptions:
     inbox: AbortQueue | None = None  # for library callers that inject requests
     token: str | None = None  # socket commands must carry it when set
     on_kitchen: Callable[[Kitchen], None] | None = None  # tests arm sim faults here
+    view: RunView | None = None  # None: PlainView(echo)
 
 
 @dataclass
@@ -90,13 +92,14 @@ class _Sources:
 
 def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     options = options or RunOptions()
-    echo = options.echo or (lambda _line: None)
+    view: RunView = options.view or PlainView(options.echo)
+    echo = view.line
     py_trees.blackboard.Blackboard.clear()
     knowledge = classify_scene(recipe.scene, Classifier(options.ontology))
     evaluator(DOMAIN_PATH)  # parse the domain now, so that an abort never waits on it
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
-    snapshots = TreeSnapshots(root, options.snapshots, options.echo)
+    snapshots = TreeSnapshots(root, options.snapshots, echo)
     kitchen = Kitchen(recipe.scene, gui=options.gui)
     try:
         if options.on_kitchen is not None:
@@ -109,13 +112,14 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         for node in root.iterate():
             node.setup(context=ctx)
         status = _status_provider(ctx, root)
+        view.start(root, ctx)
         with _Sources(inbox, options, status) as sources:
             if sources.socket is not None:
                 address = sources.socket.address
                 echo(f"listening for abort commands on {address[0]}:{address[1]}")
                 if options.on_listening:
                     options.on_listening(address)
-            stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo)
+            stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo, view)
         final_world = kitchen.snapshot()
         violations = judge(ctx)
         snapshots.take("end", ctx.tick)
@@ -126,6 +130,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
                               str(DOMAIN_PATH.relative_to(DOMAIN_PATH.parent.parent)))
         report["tree_snapshots"] = [label for label, _ in snapshots.taken]
     finally:
+        view.stop()
         kitchen.close()
     code = EXIT_OK if outcome == "completed" or (outcome != "failed" and report["safe"]) \
         else EXIT_UNSAFE
@@ -140,7 +145,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
 
 def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen,
                inbox: AbortQueue, snapshots: TreeSnapshots, options: RunOptions,
-               echo: Callable[[str], None]) -> str | None:
+               echo: Callable[[str], None], view: RunView) -> str | None:
     """Tick until the tree finishes. Returns why the loop stopped early, if it did:
     "stopped" (q, second Ctrl-C) or "tick limit"."""
     seen_events = 0
@@ -183,6 +188,7 @@ def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kit
         for line in ctx.log[printed:]:
             echo(line)
         printed = len(ctx.log)
+        view.tick(root, ctx)
         if (root.status == Status.SUCCESS and ctx.abort is None and ctx.cleanup_attempts == 0
                 and not grace_tick_done):
             # One more tick, so that an abort landing as the recipe completes (or a

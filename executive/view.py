@@ -1,0 +1,42 @@
+"""How a run shows itself while it runs.
+
+The runner talks to one RunView: `start` once the tree and context exist,
+`tick` after every tick (a view throttles itself), `line` for each log line
+and tree snapshot text, `stop` at the end whatever happened. PlainView prints
+lines; a live terminal view (executive.live_view) draws the tree in place.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Any, Protocol
+
+
+class RunView(Protocol):
+    def start(self, root: Any, ctx: Any) -> None: ...
+
+    def tick(self, root: Any, ctx: Any) -> None: ...
+
+    def line(self, text: str) -> None: ...
+
+    def stop(self) -> None: ...
+
+
+class PlainView:
+    """One line per event: for logs, CI and pipes."""
+
+    def __init__(self, echo: Callable[[str], None] | None = print) -> None:
+        self.echo = echo
+
+    def start(self, root: Any, ctx: Any) -> None:
+        pass
+
+    def tick(self, root: Any, ctx: Any) -> None:
+        pass
+
+    def line(self, text: str) -> None:
+        if self.echo is not None:
+            self.echo(text)
+
+    def stop(self) -> None:
+        pass
