@@ -212,10 +212,11 @@ def _classify(kinds: list[str], as_json: bool, ontology: str) -> int:
     from ontology_client import Classifier
 
     classifier = Classifier(ontology)
-    rows = []
-    for kind in kinds:
-        c = classifier.classify(kind, {})
-        rows.append({"kind": kind, "type": c.type, "source": c.source, "evidence": c.evidence})
+    decided = classifier.classify_many(list(dict.fromkeys(kinds)))
+    rows = [{"kind": kind, "type": decided[kind].type, "source": decided[kind].source,
+             "evidence": decided[kind].evidence} for kind in kinds]
+    for note in classifier.notes:
+        print(f"note: {note}", file=sys.stderr)
     if as_json:
         print(json.dumps(rows))
     else:

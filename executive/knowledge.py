@@ -1,10 +1,12 @@
 """Classification of a whole scene, done once when the scene loads so that an
-abort never waits on knowledge."""
+abort never waits on knowledge. With an endpoint, the scene's kinds go out
+in one batch per query; failures fall back to the embedded graph and are
+noted for the report."""
 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ontology_client import Classifier
 from sim.scene import Scene
@@ -15,6 +17,7 @@ class SceneKnowledge:
     types: dict[str, str]  # PDDL type of every item and fixture, by scene name
     records: dict[str, dict[str, str]]  # report's `classification`: type, source, evidence
     elapsed_ms: float
+    notes: list[str] = field(default_factory=list)  # endpoint failures and fallbacks
 
 
 def classify_scene(scene: Scene, classifier: Classifier) -> SceneKnowledge:
@@ -26,9 +29,12 @@ def classify_scene(scene: Scene, classifier: Classifier) -> SceneKnowledge:
         types[fixture.name] = c.type
         records[fixture.name] = {"kind": fixture.kind, "type": c.type, "source": c.source,
                                  "evidence": c.evidence}
+    classifier.load([item.kind for item in scene.items])
+    decided = classifier.classify_items({i.name: (i.kind, i.properties) for i in scene.items})
     for item in scene.items:
-        c = classifier.classify(item.kind, item.properties)
+        c = decided[item.name]
         types[item.name] = c.type
         records[item.name] = {"kind": item.kind, "type": c.type, "source": c.source,
                               "evidence": c.evidence}
-    return SceneKnowledge(types, records, (time.perf_counter() - t0) * 1000)
+    return SceneKnowledge(types, records, (time.perf_counter() - t0) * 1000,
+                          list(classifier.notes))

@@ -96,6 +96,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     echo = view.line
     py_trees.blackboard.Blackboard.clear()
     knowledge = classify_scene(recipe.scene, Classifier(options.ontology))
+    for note in knowledge.notes:
+        echo(f"knowledge: {note}")
     evaluator(DOMAIN_PATH)  # parse the domain now, so that an abort never waits on it
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
@@ -129,6 +131,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         report = build_report(recipe, ctx, knowledge.records, final_world, violations, outcome,
                               str(DOMAIN_PATH.relative_to(DOMAIN_PATH.parent.parent)))
         report["tree_snapshots"] = [label for label, _ in snapshots.taken]
+        report["knowledge_notes"] = knowledge.notes
     finally:
         view.stop()
         kitchen.close()

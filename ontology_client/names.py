@@ -30,16 +30,26 @@ STATE_WORDS: Final = frozenset(
         "steamed", "toasted", "frozen", "thawed", "melted", "softened", "ripe", "unripe",
         "washed", "clean", "dirty", "used", "empty", "full", "open", "opened", "closed",
         "sealed", "beaten", "whipped", "seeded", "pitted", "skinned", "trimmed", "dried",
+        "unopened", "leftover", "spare", "organic", "canned", "tinned", "bottled", "jarred",
+        "packaged", "bagged", "smoked", "salted", "unsalted", "pickled", "marinated",
+        "hot", "cold", "warm", "chilled", "iced", "rinsed", "drained", "zested", "juiced",
+        "blanched", "poached", "scrambled", "hardboiled", "softboiled", "uncooked", "prepped",
     }
 )  # fmt: skip
-#: Words for what an item comes in, or a portion of it: a sugar bag is sugar.
+#: Words for what an item comes in, or a portion or cut of it: a sugar bag is
+#: sugar, a chicken breast is chicken. Stripped only after the whole name was
+#: tried, so `Bay_leaf`, `Sunflower_seed` or `Pork_chop` are found first.
 PACKAGING_WORDS: Final = frozenset(
     {
         "bag", "bags", "jar", "jars", "bottle", "bottles", "box", "boxes", "carton",
         "can", "cans", "tin", "tins", "pack", "packet", "package", "sack", "tub", "tube",
         "pouch", "wrapper", "bunch", "head", "clove", "cloves", "piece", "pieces",
         "slice", "slices", "stick", "sticks", "sprig", "sprigs", "wedge", "wedges",
-        "portion", "block",
+        "portion", "block", "sachet", "punnet", "crate", "loaf", "bulb", "cube", "cubes",
+        "bar", "bars", "leaf", "leaves", "stalk", "stalks", "handful", "pinch", "container",
+        "fillet", "fillets", "breast", "breasts", "thigh", "thighs", "drumstick", "drumsticks",
+        "wing", "wings", "loin", "chop", "chops", "rasher", "rashers", "strip", "strips",
+        "florets", "floret", "kernels", "grains", "seeds",
     }
 )  # fmt: skip
 #: Words for size; a medium bowl is a bowl.
@@ -197,13 +207,21 @@ class Resolution:
 
 def resolve_all(kind: str, lookup: NameLookup) -> list[Resolution]:
     """Every candidate of `kind` the graph knows, most specific first."""
-    cands = candidates(kind)
-    found = lookup.resolve([c.name for c in cands])
-    return [
-        Resolution(kind, c, found[c.name].resource, found[c.name].via)
-        for c in cands
-        if c.name in found
-    ]
+    return resolve_batch([kind], lookup)[kind]
+
+
+def resolve_batch(kinds: Iterable[str], lookup: NameLookup) -> dict[str, list[Resolution]]:
+    """`resolve_all` for many kinds with one `lookup.resolve` call (one round trip remotely)."""
+    cands = {kind: candidates(kind) for kind in dict.fromkeys(kinds)}
+    found = lookup.resolve(list(dict.fromkeys(c.name for cs in cands.values() for c in cs)))
+    return {
+        kind: [
+            Resolution(kind, c, found[c.name].resource, found[c.name].via)
+            for c in cs
+            if c.name in found
+        ]
+        for kind, cs in cands.items()
+    }
 
 
 def resolve(kind: str, lookup: NameLookup) -> Resolution | None:

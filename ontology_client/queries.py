@@ -4,8 +4,13 @@ The abort paper asked DBpedia two questions: which `dbo:Food` resources sit in
 a fresh-produce, dairy or meat category (perishables, they go to the fridge),
 and which resources sit in a kitchenware, cookware, knives or utensils
 category (utensils, they are put away). The executive also needs pantry
-foods, vessels and throw-away items, so three more queries ask the same kind
-of question with other categories.
+foods, vessels, appliances and throw-away items, so four more queries ask the
+same kind of question with other categories.
+
+Two more queries (`resolve_names_query`, `resolve_variants_query`) are for
+remote endpoints only: they say which candidate names a graph knows, by
+resource name or by label, and where their redirects lead. The embedded graph
+answers the same questions from indexes built when it is parsed.
 
 Every query is one text for both the embedded graph and a remote endpoint:
 the candidate resources arrive in a `VALUES ?x { ... }` block, so a whole
@@ -30,7 +35,8 @@ from ontology_client.vocabulary import (
     DBO,
     DBR,
     DCTERMS,
-    ItemType,
+    RDFS,
+    KindType,
     category_iri,
     iri_ref,
 )
@@ -38,6 +44,9 @@ from ontology_client.vocabulary import (
 PREFIXES: Final = (
     f"PREFIX dbo: <{DBO}>\nPREFIX dbr: <{DBR}>\nPREFIX dbc: <{DBC}>\nPREFIX dcterms: <{DCTERMS}>\n"
 )
+#: How many redirects a resolution query follows in one round trip (the
+#: embedded graph follows as many, see sources.MAX_REDIRECTS).
+REDIRECT_HOPS: Final = 4
 
 
 @dataclass(frozen=True)
@@ -49,7 +58,7 @@ class CategoryQuery:
     """
 
     name: str
-    item_type: ItemType
+    item_type: KindType
     categories: tuple[str, ...]
     foods_only: bool
     doc: str
@@ -113,9 +122,11 @@ def _term(namespace: str, prefix: str, name: str) -> str:
     return iri_ref(namespace + name)
 
 
-#: The paper's first query: fresh foods that spoil outside the fridge. Sauces
-#: are here on purpose: most want the fridge once opened, and a needless trip to
-#: the fridge is harmless while a spoiled jar is not.
+#: The paper's first query: fresh foods that spoil outside the fridge. Sauces,
+#: dips, preserves, juices and plant milks are here on purpose: they want the
+#: fridge once opened (an opened mayonnaise jar spoils), and a needless trip to
+#: the fridge is harmless while a spoiled jar is not. Cooked dishes spoil like
+#: fresh food.
 PERISHABLE: Final = CategoryQuery(
     name="perishable",
     item_type="perishable",
@@ -137,9 +148,25 @@ PERISHABLE: Final = CategoryQuery(
         "Berries",
         "Citrus",
         "Onions",
+        "Shellfish",
+        "Dips",
+        "Fruit_preserves",
+        "Fruit_juice",
+        "Plant_milk",
+        "Soy-based_foods",
+        "Doughs",
+        "Frozen_desserts",
+        "Salads",
+        "Soups",
+        "Stews",
+        "Sandwiches",
+        "Pizza",
+        "Pasta_dishes",
+        "Rice_dishes",
+        "Egg_dishes",
     ),
     foods_only=True,
-    doc="dbo:Food resources in a fresh-produce, dairy, egg, meat, fish or sauce category",
+    doc="dbo:Food resources in a fresh-produce, dairy, egg, meat, fish, sauce or dish category",
 )
 
 #: Pantry foods: they keep at room temperature and are put away in a cabinet.
@@ -166,14 +193,37 @@ NONPERISHABLE: Final = CategoryQuery(
         "Chocolate",
         "Coffee",
         "Tea",
+        "Thickening_agents",
+        "Legumes",
+        "Canned_food",
+        "Convenience_foods",
+        "Breakfast_cereals",
+        "Baked_goods",
+        "Snack_foods",
+        "Dried_fruit",
+        "Confectionery",
+        "Drinks",
     ),
     foods_only=True,
     doc="dbo:Food resources in a pantry category (sugar, flour, oils, spices, condiments...)",
 )
 
+#: Appliances: the domain's `device`, which must end switched off. A device is
+#: a fixture in the kitchen domain (it cannot be carried), so this query
+#: answers only for kinds that are not movable items; for a movable one (a
+#: toaster a scene lists among its items) the classifier skips it and the
+#: next query decides: a kettle is then a vessel, a toaster a utensil.
+DEVICE: Final = CategoryQuery(
+    name="device",
+    item_type="device",
+    categories=("Home_appliances", "Cooking_appliances"),
+    foods_only=False,
+    doc="resources in a home- or cooking-appliance category",
+)
+
 #: The paper's second query: tools, which are put away in a drawer or cabinet.
-#: Small appliances are here because, once they are movable items, they are
-#: put away like any other tool.
+#: Appliances are here because, once they are movable items, they are put
+#: away like any other tool (DEVICE comes first for fixtures).
 UTENSIL: Final = CategoryQuery(
     name="utensil",
     item_type="utensil",
@@ -184,7 +234,9 @@ UTENSIL: Final = CategoryQuery(
         "Food_preparation_utensils",
         "Kitchenware",
         "Cookware_and_bakeware",
+        "Cleaning_tools",
         "Home_appliances",
+        "Cooking_appliances",
     ),
     foods_only=False,
     doc="resources in a kitchenware, cookware, knives, utensils or appliance category",
@@ -199,6 +251,7 @@ VESSEL: Final = CategoryQuery(
         "Bowls",
         "Dishware",
         "Drinkware",
+        "Food_storage_containers",
         "Containers",
     ),
     foods_only=False,
@@ -217,10 +270,97 @@ DISPOSABLE: Final = CategoryQuery(
 #: Every query, in precedence order: when one resource answers several, the
 #: first wins. Perishable before pantry (a needless trip to the fridge is
 #: harmless, a spoiled food is not); food before objects (categories of foods
-#: are the more specific); vessel before utensil (Cooking_vessels is a
-#: subcategory of Cookware_and_bakeware, and a pan holding food must be put
-#: away as a container); disposable last (throwing away is irreversible).
-QUERIES: Final[tuple[CategoryQuery, ...]] = (PERISHABLE, NONPERISHABLE, VESSEL, UTENSIL, DISPOSABLE)
+#: are the more specific); device before vessel and utensil (a kettle is an
+#: appliance that must end off, unless it is a movable item); vessel before
+#: utensil (Cooking_vessels is a subcategory of Cookware_and_bakeware, and a
+#: pan holding food must be put away as a container); disposable last
+#: (throwing away is irreversible).
+QUERIES: Final[tuple[CategoryQuery, ...]] = (
+    PERISHABLE,
+    NONPERISHABLE,
+    DEVICE,
+    VESSEL,
+    UTENSIL,
+    DISPOSABLE,
+)
 
 #: The two queries of the paper, by their role there.
 PAPER_QUERIES: Final[tuple[CategoryQuery, ...]] = (PERISHABLE, UTENSIL)
+
+
+# ------------------------------------------------------------ name lookup
+# For remote endpoints: which candidate names does the graph know, and where do
+# their redirects lead? The embedded graph answers this from indexes instead
+# (sources.LocalGraphSource.resolve); the rules are the same, see
+# endpoint.SparqlEndpointSource.resolve.
+
+
+def _redirect_chain(var: str = "x") -> str:
+    """`OPTIONAL { ?x redirects ?t1 . OPTIONAL { ?t1 redirects ?t2 ... } }`, REDIRECT_HOPS deep."""
+    text = ""
+    for hop in range(REDIRECT_HOPS, 0, -1):
+        source = var if hop == 1 else f"t{hop - 1}"
+        inner = f" {text}" if text else ""
+        text = f"OPTIONAL {{ ?{source} dbo:wikiPageRedirects ?t{hop} .{inner} }}"
+    return "  " + text
+
+
+def resolve_names_query(names: Iterable[str]) -> str:
+    """Which of these resource names exist (as subjects), and their redirect chains.
+
+    Binds `?x` and `?t1`..`?t4` (the redirect targets, hop by hop).
+    """
+    values = " ".join(_term(DBR, "dbr", n) for n in names)
+    hops = " ".join(f"?t{i}" for i in range(1, REDIRECT_HOPS + 1))
+    return (
+        PREFIXES
+        + f"SELECT ?x {hops} WHERE {{\n"
+        # The filter sits in its own group so that it cannot be read as applying
+        # to the OPTIONALs (rdflib then dropped every name without a redirect).
+        + f"  {{ VALUES ?x {{ {values} }}\n"
+        + "    FILTER EXISTS { ?x ?p ?o } }\n"
+        + _redirect_chain()
+        + "\n}\n"
+    )
+
+
+def resolve_variants_query(names: Iterable[str], labels: Iterable[str]) -> str:
+    """Which of these other spellings exist as resources, which resources carry one of
+    these labels (English or untagged), and their redirect chains: the second
+    step of a lookup, for the names the first step did not find.
+
+    Binds `?x`, `?label` (unbound for a name hit) and `?t1`..`?t4`. Categories
+    are left out of label hits, as the embedded graph leaves them out.
+    """
+    values = " ".join(_term(DBR, "dbr", n) for n in names)
+    literals = " ".join(
+        f"{lit}@en {lit}" for lit in (_string_literal(label) for label in dict.fromkeys(labels))
+    )
+    branches = []
+    if values:
+        branches.append(f"  {{ VALUES ?x {{ {values} }}\n    FILTER EXISTS {{ ?x ?p ?o }} }}\n")
+    if literals:
+        branches.append(
+            f"  {{ VALUES ?label {{ {literals} }}\n"
+            "    ?x rdfs:label ?label .\n"
+            f'    FILTER(STRSTARTS(STR(?x), "{DBR}") && !STRSTARTS(STR(?x), "{DBC}")) }}\n'
+        )
+    if not branches:
+        raise ValueError("resolve_variants_query needs names or labels")
+    hops = " ".join(f"?t{i}" for i in range(1, REDIRECT_HOPS + 1))
+    return (
+        PREFIXES
+        + f"PREFIX rdfs: <{RDFS}>\n"
+        + f"SELECT ?x ?label {hops} WHERE {{\n"
+        + "  UNION\n".join(branches)
+        + _redirect_chain()
+        + "\n}\n"
+    )
+
+
+def _string_literal(text: str) -> str:
+    """A SPARQL string literal; names come from scene files, so escape what could end it."""
+    escaped = (
+        text.replace("\\", "\\\\").replace('"', '\\"').replace("\n", "\\n").replace("\r", "\\r")
+    )
+    return f'"{escaped}"'

@@ -3,9 +3,9 @@
 The classifier only asks two things of a knowledge source: which resource a
 name denotes (following labels and redirects), and which of a batch of
 resources answer a category query. `LocalGraphSource` answers from the
-embedded Turtle graph with rdflib; a SPARQL endpoint source (the next step)
-answers the same two questions over HTTP with the same query texts, and
-reports `provenance = "endpoint"`.
+embedded Turtle graph with rdflib; `endpoint.SparqlEndpointSource` answers
+the same two questions over HTTP with the same category query texts, and
+reports `provenance = "endpoint"` (or `"cache"` for answers it had on disk).
 
 The embedded graph is parsed once per process and shared by every source and
 thread; queries are prepared once, so a batch costs a fraction of a
@@ -47,7 +47,14 @@ class Lookup:
 
 @runtime_checkable
 class KnowledgeSource(Protocol):
-    """A graph the classifier can ask; implementations must be thread-safe."""
+    """A graph the classifier can ask; implementations must be thread-safe.
+
+    Optional extras the classifier uses when a source has them (see
+    endpoint.SparqlEndpointSource): `prefetch(names, queries)` for `load()`,
+    `provenance_for(names, resources)` when answers differ in origin
+    (`endpoint` or `cache`), `notes` for the run report, `forget()` for
+    `clear_cache()`, and `vocabulary()` on a fallback, the names to prefetch.
+    """
 
     #: What a classification from this source reports as its `source`.
     provenance: Source
@@ -69,6 +76,26 @@ class KnowledgeSource(Protocol):
         matched, most telling first (the query's own order).
         """
         ...
+
+
+def lookup_via_redirects(
+    name: str, resource: str, via: str, redirects: Mapping[str, str]
+) -> Lookup:
+    """The Lookup for `name`, found as `resource` by `via`, after following redirects.
+
+    At most MAX_REDIRECTS hops, and a cycle stops at the last new resource:
+    a broken chain must not hang the classifier. Every source uses this, so
+    that a remote graph and the embedded one name the same resource.
+    """
+    chain = [resource]
+    while resource in redirects and len(chain) <= MAX_REDIRECTS:
+        resource = redirects[resource]
+        if resource in chain:
+            break
+        chain.append(resource)
+    if len(chain) > 1:
+        via += ", redirect " + " -> ".join(chain)
+    return Lookup(name=name, resource=chain[-1], via=via)
 
 
 def default_graph_path() -> Path:
@@ -209,16 +236,16 @@ class LocalGraphSource:
                 resource, via = hit
             else:
                 continue
-            chain = [resource]
-            while resource in loaded.redirects and len(chain) <= MAX_REDIRECTS:
-                resource = loaded.redirects[resource]
-                if resource in chain:
-                    break
-                chain.append(resource)
-            if len(chain) > 1:
-                via += ", redirect " + " -> ".join(chain)
-            found[name] = Lookup(name=name, resource=chain[-1], via=via)
+            found[name] = lookup_via_redirects(name, resource, via, loaded.redirects)
         return found
+
+    def vocabulary(self) -> list[str]:
+        """Every resource name of the graph, redirect pages included, sorted.
+
+        A remote source prefetches these on `load()`: they are the names a
+        scene's kinds most often resolve to.
+        """
+        return sorted(_load(self._path).names)
 
     def match(self, query: CategoryQuery, resources: Sequence[str]) -> dict[str, tuple[str, ...]]:
         """Evaluate the prepared query with the batch spliced into its `VALUES ?x` block."""

@@ -20,6 +20,9 @@ RDFS: Final = "http://www.w3.org/2000/01/rdf-schema#"
 ItemType = Literal["perishable", "nonperishable", "utensil", "vessel", "disposable"]
 #: PDDL types of immobile fixtures in the kitchen domain.
 FixtureType = Literal["fridge", "device", "clopenablestorage", "notclopenablestorage", "trash_can"]
+#: What a category query can say a kind is: a movable item type, or `device`
+#: (an appliance; a fixture type, so only for kinds the scene does not move).
+KindType = Literal["perishable", "nonperishable", "utensil", "vessel", "disposable", "device"]
 #: Where a decision came from (the run report's `source`, see CONTRACT.md).
 Source = Literal["properties", "ontology", "endpoint", "cache", "default"]
 
@@ -37,7 +40,13 @@ FIXTURE_TYPES: Final[tuple[FixtureType, ...]] = (
     "notclopenablestorage",
     "trash_can",
 )
+KIND_TYPES: Final[tuple[KindType, ...]] = (*ITEM_TYPES, "device")
 SOURCES: Final[tuple[Source, ...]] = ("properties", "ontology", "endpoint", "cache", "default")
+
+#: A SPARQL endpoint call is abandoned after this long (seconds).
+DEFAULT_DEADLINE_S: Final = 2.0
+#: How long an endpoint's answer is reused from the disk cache: a week.
+DEFAULT_CACHE_TTL_S: Final = 7 * 24 * 3600.0
 
 
 def resource_iri(name: str) -> str:

@@ -14,7 +14,7 @@ from typing import Any
 import pytest
 import yaml
 
-from ontology_client import Classification, Classifier, OntologyUnavailable, classify_fixture
+from ontology_client import Classification, Classifier, classify_fixture
 from ontology_client.classifier import DEFAULT_EVIDENCE, DEFAULT_TYPE
 from ontology_client.queries import CategoryQuery
 from ontology_client.sources import LocalGraphSource, Lookup, default_graph_path
@@ -112,7 +112,7 @@ def test_properties_that_say_nothing_leave_it_to_the_graph(
     ("kind", "type_", "evidence", "resource"),
     [
         ("CookingKnife", "utensil", "dbc:Kitchen_knives", "dbr:Chef's_knife"),
-        ("BakingTray", "utensil", "dbc:Cookware_and_bakeware", "dbr:Sheet_pan"),
+        ("BakingTray", "vessel", "dbc:Cooking_vessels", "dbr:Sheet_pan"),  # it holds cookies
         ("MediumBowl", "vessel", "dbc:Bowls", "dbr:Bowl"),
         ("Banana", "perishable", "dbc:Edible_fruits", "dbr:Banana"),
         ("PeeledRedOnion", "perishable", "dbc:Root_vegetables", "dbr:Red_onion"),
@@ -123,7 +123,9 @@ def test_properties_that_say_nothing_leave_it_to_the_graph(
         ("frying_pan", "vessel", "dbc:Cooking_vessels", "dbr:Frying_pan"),
         ("Frying_pan", "vessel", "dbc:Cooking_vessels", "dbr:Frying_pan"),
         ("Mayonnaise", "perishable", "dbc:Sauces", "dbr:Mayonnaise"),  # perishable beats pantry
-        ("Kettle", "vessel", "dbc:Cooking_vessels", "dbr:Kettle"),  # vessel beats appliance
+        ("Kettle", "device", "dbc:Home_appliances", "dbr:Kettle"),  # device beats vessel
+        ("Toaster", "device", "dbc:Home_appliances", "dbr:Toaster"),
+        ("Colander", "vessel", "dbc:Bowls", "dbr:Colander"),
         ("OnionPeel", "disposable", "dbc:Food_waste", "dbr:Peel_(fruit)"),
     ],
 )
@@ -390,16 +392,29 @@ def test_offline_even_when_loading_the_graph(
 @pytest.mark.parametrize(
     ("source", "error", "match"),
     [
-        ("http://dbpedia.org/sparql", OntologyUnavailable, "not supported yet"),
         ("dbpedia", ValueError, "'local' or an http"),
+        ("http://", ValueError, "with a host"),
+        ("ftp://dbpedia.org/sparql", ValueError, "'local' or an http"),
         (42, TypeError, "KnowledgeSource"),
     ],
 )
-def test_sources_other_than_local_are_refused_clearly(
+def test_bad_sources_are_refused_clearly(
     source: object, error: type[Exception], match: str
 ) -> None:
     with pytest.raises(error, match=match):
         Classifier(source)  # type: ignore[arg-type]
+
+
+def test_an_endpoint_classifier_is_built_offline(monkeypatch: pytest.MonkeyPatch) -> None:
+    def no_network(*args: object, **kwargs: object) -> None:
+        raise AssertionError("constructing a classifier used the network")
+
+    monkeypatch.setattr(socket, "create_connection", no_network)
+    monkeypatch.setattr(socket, "getaddrinfo", no_network)
+    c = Classifier("https://dbpedia.org/sparql", deadline_s=0.5, cache_dir="/nonexistent")
+    assert c.source.provenance == "endpoint"
+    assert isinstance(c.fallback, LocalGraphSource)
+    assert c.notes == []
 
 
 @pytest.mark.parametrize(("kind", "error"), [("", ValueError), (None, TypeError)])

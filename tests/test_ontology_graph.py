@@ -10,7 +10,7 @@ import pytest
 from ontology_client.errors import KnowledgeGraphError
 from ontology_client.queries import QUERIES
 from ontology_client.sources import LocalGraphSource, default_graph_path, graph_stats
-from ontology_client.vocabulary import DBO, DBR, RDFS, is_category, local_name
+from ontology_client.vocabulary import DBO, DBR, DCTERMS, RDFS, is_category, local_name
 
 # The concepts the first issue asked for, by resource name.
 REQUIRED = [
@@ -83,6 +83,35 @@ REQUIRED = [
     "Kettle",
     "Microwave_oven",
 ]
+# The second issue: at least 300 kitchen concepts, one or more of each group.
+REQUIRED_GROUPS = {
+    "fruit": ["Peach", "Mango", "Raspberry", "Grapefruit", "Kiwifruit"],
+    "vegetables": ["Leek", "Kale", "Asparagus", "Beetroot", "Chili_pepper"],
+    "herbs": ["Mint", "Rosemary", "Thyme", "Salvia_officinalis"],
+    "dairy and eggs": ["Sour_cream", "Ricotta", "Crème_fraîche", "Egg_yolk"],
+    "meat and fish": ["Lamb_and_mutton", "Salami", "Shrimp", "Tuna", "Cod"],
+    "prepared foods": ["Soup", "Salad", "Pizza", "Lasagna", "Omelette", "Hummus"],
+    "flours": ["Whole_wheat_flour", "Corn_starch", "Almond_meal"],
+    "sugars": ["Brown_sugar", "White_sugar", "Molasses"],
+    "oils": ["Canola_oil", "Coconut_oil", "Sesame_oil"],
+    "vinegars": ["Balsamic_vinegar", "Rice_vinegar", "Wine_vinegar"],
+    "spices": ["Turmeric", "Cardamom", "Clove", "Saffron"],
+    "grains": ["Quinoa", "Barley", "Couscous", "Basmati"],
+    "canned goods": ["Canned_food", "Baked_beans", "Coconut_milk", "Tomato_paste"],
+    "baking mixes": ["Cake_mix", "Pancake_mix", "Baking_powder", "Baker's_yeast"],
+    "cutlery": ["Tablespoon", "Steak_knife", "Santoku", "Fork"],
+    "utensils": ["Piping_bag", "Pastry_brush", "Zester", "Salad_spinner"],
+    "cookware": ["Sauté_pan", "Roasting_pan", "Pressure_cooker", "Wok"],
+    "bakeware": ["Cake_pan", "Loaf_pan", "Springform_pan", "Muffin_tin"],
+    "containers": ["Mason_jar", "Lunch_box", "Cookie_jar", "Vacuum_flask"],
+    "appliances": ["Slow_cooker", "Rice_cooker", "Air_fryer", "Dishwasher", "Oven"],
+}
+# The categories the issue names, each used by some concept and asked by some query.
+ISSUE_CATEGORIES = [
+    "Edible_fruits", "Fruit_vegetables", "Root_vegetables", "Leaf_vegetables", "Herbs",
+    "Dairy_products", "Cheeses", "Meat", "Spices", "Condiments", "Cookware_and_bakeware",
+    "Cooking_vessels", "Kitchen_knives", "Kitchenware", "Home_appliances",
+]  # fmt: skip
 
 
 @pytest.fixture(scope="module")
@@ -116,10 +145,51 @@ def test_required_concepts_are_present(source: LocalGraphSource) -> None:
     assert [name for name in REQUIRED if name not in known] == []
 
 
+@pytest.mark.parametrize("group", sorted(REQUIRED_GROUPS))
+def test_every_group_of_kitchen_concepts_is_present(source: LocalGraphSource, group: str) -> None:
+    assert [n for n in REQUIRED_GROUPS[group] if n not in set(concepts(source))] == []
+
+
 def test_graph_size_is_reported(source: LocalGraphSource) -> None:
     stats = graph_stats(source)
-    assert stats["concepts"] == len(concepts(source)) >= 60
-    assert stats["redirects"] == len(redirects(source))
+    assert stats["concepts"] == len(concepts(source)) >= 300
+    assert stats["redirects"] == len(redirects(source)) >= 150
+
+
+def test_the_issues_categories_are_used_and_queried(source: LocalGraphSource) -> None:
+    graph: Any = source.graph
+    from rdflib import URIRef
+
+    used = {local_name(str(o)) for o in graph.objects(None, URIRef(DCTERMS + "subject"))}
+    queried = {c for q in QUERIES for c in q.categories}
+    assert [c for c in ISSUE_CATEGORIES if c not in used or c not in queried] == []
+
+
+def test_every_concept_has_one_english_label(source: LocalGraphSource) -> None:
+    graph: Any = source.graph
+    from rdflib import Literal, URIRef
+
+    for name in concepts(source):
+        labels = list(graph.objects(URIRef(DBR + name), URIRef(RDFS + "label")))
+        assert len(labels) == 1 and isinstance(labels[0], Literal), name
+        assert labels[0].language == "en", name
+
+
+def test_foods_and_things_are_told_apart(source: LocalGraphSource) -> None:
+    # The food queries need `a dbo:Food`; an object typed by a food category would
+    # be a mistake in the graph (a sugar bowl is no sugar).
+    from ontology_client.queries import NONPERISHABLE, PERISHABLE
+
+    graph: Any = source.graph
+    from rdflib import RDF, URIRef
+
+    foods = {local_name(str(s)) for s in graph.subjects(RDF.type, URIRef(DBO + "Food"))}
+    food_cats = set(PERISHABLE.categories) | set(NONPERISHABLE.categories)
+    subject = URIRef(DCTERMS + "subject")
+    for name in concepts(source):
+        cats = {local_name(str(o)) for o in graph.objects(URIRef(DBR + name), subject)}
+        if name not in foods:
+            assert not cats & food_cats, (name, cats & food_cats)
 
 
 def test_every_concept_answers_exactly_one_type_first(source: LocalGraphSource) -> None:

@@ -79,6 +79,25 @@ def test_candidates_are_ordered_most_specific_first(
         ("Orange", "Orange_(fruit)", "as given; label 'Orange'"),
         ("Eggs", "Egg_as_food", "as given; singular; label 'Egg'"),
         ("FRYING_PAN", "Frying_pan", "as given; case-insensitive name"),
+        ("ChickenBreast", "Chicken_as_food", "stripped 'breast'; label 'Chicken'"),
+        ("SalmonFillet", "Salmon_as_food", "stripped 'fillet'; label 'Salmon'"),
+        ("ChocolateBar", "Chocolate", "stripped 'bar'"),
+        ("GarlicBulb", "Garlic", "stripped 'bulb'"),
+        ("UnopenedMilkCarton", "Milk", "stripped 'unopened', 'carton'"),
+        ("SmokedSalmon", "Smoked_salmon", "CamelCase"),  # the whole name first
+        ("SunflowerSeeds", "Sunflower_seed", "CamelCase; singular"),
+        ("BayLeaves", "Bay_leaf", "CamelCase; redirect Bay_leaves -> Bay_leaf"),
+        ("WheatFlourBag", "Flour", "stripped 'bag'; redirect Wheat_flour -> Flour"),
+        ("ElectricKettle", "Kettle", "CamelCase; redirect Electric_kettle -> Kettle"),
+        ("Skillet", "Frying_pan", "as given; redirect Skillet -> Frying_pan"),
+        ("SautePan", "Sauté_pan", "CamelCase; redirect Saute_pan -> Sauté_pan"),
+        ("CannedTomatoes", "Tomato", "stripped 'canned'; singular"),
+        ("Parmigiano-reggiano", "Parmigiano-Reggiano", "as given; case-insensitive name"),
+        (
+            "button mushroom",
+            "Agaricus_bisporus",
+            "words; redirect Button_mushroom -> Agaricus_bisporus",
+        ),
     ],
 )
 def test_kinds_resolve_to_graph_resources(

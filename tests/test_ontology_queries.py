@@ -7,6 +7,7 @@ from typing import Any
 import pytest
 
 from ontology_client.queries import (
+    DEVICE,
     NONPERISHABLE,
     PAPER_QUERIES,
     PERISHABLE,
@@ -14,6 +15,8 @@ from ontology_client.queries import (
     UTENSIL,
     VESSEL,
     CategoryQuery,
+    resolve_names_query,
+    resolve_variants_query,
 )
 from ontology_client.sources import LocalGraphSource
 from ontology_client.vocabulary import local_name
@@ -135,3 +138,47 @@ def test_names_cannot_escape_the_values_block() -> None:
     text = PERISHABLE.render(["Onion> } ?x ?y ?z . {"])
     assert "Onion%3E%20%7D%20" in text
     assert text.count("{") == text.count("}")
+
+
+def test_device_query_finds_appliances_only(source: LocalGraphSource) -> None:
+    found = run_text(source, DEVICE.render(None))
+    for device in ("Toaster", "Blender", "Kettle", "Microwave_oven", "Oven", "Slow_cooker"):
+        assert device in found, device
+    for other in ("Whisk", "Frying_pan", "Bowl", "Onion", "Chef's_knife"):
+        assert other not in found, other
+
+
+def test_precedence_puts_foods_first_and_devices_before_vessels() -> None:
+    order = [q.name for q in QUERIES]
+    assert order == ["perishable", "nonperishable", "device", "vessel", "utensil", "disposable"]
+
+
+def _rows(source: LocalGraphSource, text: str) -> list[dict[str, str]]:
+    graph: Any = source.graph
+    return [
+        {str(k): str(v) for k, v in row.asdict().items()}  # type: ignore[union-attr]
+        for row in graph.query(text)
+    ]
+
+
+def test_the_name_lookup_query_finds_resources_and_redirects(source: LocalGraphSource) -> None:
+    # The endpoint's lookup, run here with rdflib: the same answers as the local index.
+    rows = _rows(source, resolve_names_query(["Onion", "Cilantro", "Chef's_knife", "Nope"]))
+    by_x = {local_name(r["x"]): r for r in rows}
+    assert set(by_x) == {"Onion", "Cilantro", "Chef's_knife"}
+    assert local_name(by_x["Cilantro"]["t1"]) == "Coriander"
+    assert "t1" not in by_x["Onion"]
+
+
+def test_the_variant_lookup_query_finds_spellings_and_labels(source: LocalGraphSource) -> None:
+    rows = _rows(source, resolve_variants_query(["Frying_pan", "Zz"], ["Orange", 'Say "hi"']))
+    spelled = {local_name(r["x"]) for r in rows if "label" not in r}
+    labelled = {local_name(r["x"]): r["label"] for r in rows if "label" in r}
+    assert spelled == {"Frying_pan"}
+    assert labelled == {"Orange_(fruit)": "Orange"}
+
+
+def test_lookup_queries_escape_what_scene_files_could_inject() -> None:
+    text = resolve_variants_query(["A> } ?s ?p ?o {"], ['x" } DROP ALL { "'])
+    assert "A%3E%20%7D%20" in text
+    assert 'x\\" } DROP ALL { \\"' in text
