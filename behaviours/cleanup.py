@@ -1,5 +1,10 @@
 """The cleanup subtree built from a plan: one Sequence per plan action, its
-children the same multi-tick skills the recipe steps use."""
+children the same multi-tick skills the recipe steps use.
+
+Each action starts by walking to the place it needs (a no-op when the plan's
+own `navigate` already brought the robot there), so a plan that skips a
+walk (the safe stop, the paper's domain) is still carried out correctly.
+"""
 
 from __future__ import annotations
 
@@ -11,18 +16,33 @@ from behaviours.skill import SkillBehaviour
 from behaviours.steps import fetch_phases
 
 
-def _navigate(target: str) -> SkillBehaviour:
-    return SkillBehaviour(f"go to {target}", "navigate",
-                          lambda ctx, t=target: ctx.kitchen.navigate(t))
+def _navigate(target: str, phase: str = "navigate") -> SkillBehaviour:
+    return SkillBehaviour(f"go to {target}", phase, lambda ctx, t=target: ctx.kitchen.navigate(t))
+
+
+def _touch(item: str):
+    return lambda ctx: ctx.touched.add(item)
 
 
 def action_subtree(name: str, args: Sequence[str]) -> py_trees.behaviour.Behaviour:
     """Skills for one ground plan action of the kitchen domain."""
     label = f"({name} {' '.join(args)})"
     children: list[py_trees.behaviour.Behaviour]
-    if name == "move" and len(args) == 3:
+    if name == "navigate" and len(args) == 2:
+        children = [_navigate(args[1])]
+    elif name in ("pick-left", "pick-right") and len(args) == 2:
+        item, hand = args[0], name.removeprefix("pick-")
+        children = [
+            # to the item itself: from a fixture this is where the plan stands; from
+            # the floor it is next to the item
+            SkillBehaviour(f"approach {item}", "approach",
+                           lambda ctx, i=item: ctx.kitchen.navigate(i)),
+            SkillBehaviour(f"grasp {item} ({hand})", "grasp",
+                           lambda ctx, i=item, h=hand: ctx.kitchen.grasp(i, h),
+                           on_success=_touch(item)),
+        ]
+    elif name == "move" and len(args) == 3:  # the paper's domain, and older plans
         item, source, to = args
-        # From the floor there is no fixture to go to: go to the item itself.
         approach = None if source == "floor" else source
         children = [c for c in fetch_phases(None, item, to, source=approach)
                     if c.phase not in ("open", "close")]

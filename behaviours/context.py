@@ -55,6 +55,10 @@ class RunContext:
     step_items: dict[int, list[str]]  # the items each step names (cleanup scope)
     cleanup_scope: str = "relevant"  # or "all"
     planner_timeout: float = 10.0
+    improve_s: float | None = 0.5  # cost-aware improvement after the first plan
+    planner_configs: Any = None  # None: the planning ladder's defaults (tests force faults)
+    store_in: dict[str, str] = field(default_factory=dict)  # the scene's per-item overrides
+    evidence: dict[str, str] = field(default_factory=dict)  # classification evidence per item
     max_cleanup_attempts: int = 3
     tick: int = 0
     abort: AbortRecord | None = None
@@ -73,6 +77,9 @@ class RunContext:
     plan_cost: float | None = None
     plan_source: str | None = None  # "fast-downward", "safe-stop" or "none"
     planner_status: str | None = None
+    planner_config: str | None = None
+    planner_attempts: list[str] = field(default_factory=list)
+    plan_explanations: list[str] = field(default_factory=list)
     planning_notes: list[str] = field(default_factory=list)
     scope: list[str] = field(default_factory=list)
     violations: list[str] = field(default_factory=list)

@@ -19,20 +19,21 @@ from py_trees.common import Access, Status
 from behaviours import keys
 from behaviours.cleanup import action_subtree
 from behaviours.context import RunContext, now
-from planning import fast_downward, mapper
-from planning.domain import DOMAIN_PATH
-from planning.fast_downward import PlanAction, PlanStatus
+from planning import mapper
+from planning.cleanup import CleanupPlan, plan_cleanup
+from planning.plan import PlanAction
 from planning.safe_stop import safe_stop_plan
 
 _EXECUTOR = concurrent.futures.ThreadPoolExecutor(max_workers=2, thread_name_prefix="planner")
 
 
-def _plan_in_worker(world: Any, types: dict[str, str], scope: set[str] | None, timeout: float
-                    ) -> tuple[Any, Any, float, float]:
+def _plan_in_worker(world: Any, ctx: RunContext, scope: set[str] | None
+                    ) -> tuple[Any, CleanupPlan, float, float]:
     t0 = now()
-    problem = mapper.map_world(world, types, scope)
+    problem = mapper.map_world(world, ctx.types, scope, store_in=ctx.store_in)
     t1 = now()
-    result = fast_downward.plan(DOMAIN_PATH, problem.text, timeout_s=timeout)
+    result = plan_cleanup(problem, deadline_s=ctx.planner_timeout, improve_s=ctx.improve_s,
+                          configs=ctx.planner_configs, evidence=ctx.evidence)
     return problem, result, (t1 - t0) * 1000, (now() - t1) * 1000
 
 
@@ -72,8 +73,7 @@ class Replan(py_trees.behaviour.Behaviour):
         if ctx.escalated:
             self.feedback_message = "escalated: safe stop"
             return
-        self.future = _EXECUTOR.submit(_plan_in_worker, self.world, ctx.types, scope,
-                                       ctx.planner_timeout)
+        self.future = _EXECUTOR.submit(_plan_in_worker, self.world, ctx, scope)
         ctx.wake.clear()
         self.future.add_done_callback(lambda _future: ctx.wake.set())
         self.feedback_message = "planning"
@@ -101,17 +101,23 @@ class Replan(py_trees.behaviour.Behaviour):
             problem, result, mapping_ms, planning_ms = self.future.result()
         except Exception as err:
             return self._fallback(f"planning raised {type(err).__name__}: {err}")
-        ctx.problem_pddl = problem.text
+        ctx.problem_pddl = result.problem.text
         ctx.scope = list(problem.scope)
         ctx.timings_ms["mapping"] = mapping_ms
         ctx.timings_ms["planning"] = planning_ms
-        ctx.planner_status = result.status.name
+        if result.first_plan_ms is not None:
+            ctx.timings_ms["first_plan"] = result.first_plan_ms
+        ctx.planner_status = result.status
+        ctx.planner_attempts = [str(a) for a in result.attempts]
+        ctx.planning_notes.extend(result.notes)
         self._record_abort_to_plan()
-        if result.status is not PlanStatus.SOLVED:
-            return self._fallback(f"planner: {result.status.name}")
+        if not result.solved:
+            return self._fallback("no configuration of the planner found a checked plan")
         ctx.plan, ctx.plan_cost = list(result.actions), result.cost
-        ctx.plan_source = "fast-downward"
-        ctx.say(f"plan of {len(result.actions)} actions in {planning_ms:.0f} ms")
+        ctx.plan_source, ctx.planner_config = "fast-downward", result.config
+        ctx.plan_explanations = list(result.explanation)
+        ctx.say(f"plan of {len(result.actions)} actions, cost {result.cost}, by {result.config} "
+                f"in {planning_ms:.0f} ms")
         return self._install(result.actions)
 
     def _record_abort_to_plan(self) -> None:
@@ -127,8 +133,9 @@ class Replan(py_trees.behaviour.Behaviour):
         ctx.say(f"{reason}: safe stop")
         self._record_abort_to_plan()
         world = self.world if self.world is not None else ctx.kitchen.snapshot()
-        actions = safe_stop_plan(world, ctx.types)
-        ctx.plan, ctx.plan_cost, ctx.plan_source = actions, float(len(actions)), "safe-stop"
+        actions = safe_stop_plan(world, ctx.types, store_in=ctx.store_in)
+        ctx.plan, ctx.plan_cost, ctx.plan_source = actions, None, "safe-stop"
+        ctx.plan_explanations = [f"{a}: safe stop" for a in actions]
         return self._install(actions)
 
     def _install(self, actions: list[PlanAction]) -> Status:

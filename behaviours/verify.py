@@ -17,7 +17,7 @@ def judge(ctx: RunContext) -> list[str]:
     """Violations of the safety rules on a fresh snapshot, over the run's scope."""
     world = ctx.kitchen.snapshot()
     scope = ctx.scope_items(world)
-    problem = mapper.map_world(world, ctx.types, scope)
+    problem = mapper.map_world(world, ctx.types, scope, store_in=ctx.store_in)
     ctx.scope = list(problem.scope)
     return [v.message for v in safety.violations(problem)]
 

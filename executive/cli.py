@@ -51,6 +51,9 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--snapshots", type=Path, metavar="DIR")
     run.add_argument("--gui", action="store_true")
     run.add_argument("--planner-timeout", type=float, default=10.0, metavar="S")
+    run.add_argument("--improve", type=float, default=0.5, metavar="S",
+                     help="after the first plan, search S seconds for a cheaper one "
+                     "(0: take the first plan)")
     run.add_argument("--ontology", default="local", metavar="local|URL")
     run.add_argument("--cleanup", choices=("relevant", "all"), default="relevant")
     run.add_argument("--scene", type=Path, metavar="PATH")
@@ -170,6 +173,7 @@ def _run(args: argparse.Namespace) -> int:
         planner_timeout=args.planner_timeout, ontology=args.ontology, cleanup=args.cleanup,
         max_ticks=args.max_ticks, speed=args.speed,
         token=args.token or os.environ.get(TOKEN_ENV) or None,
+        improve_s=args.improve if args.improve > 0 else 0.0,
         echo=(lambda line: print(line, flush=True)))
     if args.quiet:
         options.echo = _quiet_echo

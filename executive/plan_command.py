@@ -14,9 +14,9 @@ from executive.errors import EXIT_OK, EXIT_UNSAFE, InputError
 from executive.knowledge import classify_scene
 from executive.scene_file import bundled_scene_path, load_scene_file
 from ontology_client import Classifier
-from planning import fast_downward, mapper, safety
+from planning import mapper, safety
+from planning.cleanup import plan_cleanup
 from planning.domain import DOMAIN_PATH
-from planning.fast_downward import PlanStatus
 from sim.kitchen import Kitchen
 
 
@@ -29,29 +29,37 @@ def _scene_path(ref: str) -> Path:
     return path
 
 
-def main_plan(ref: str, pddl_out: Path | None, timeout: float, ontology: str) -> int:
+def main_plan(ref: str, pddl_out: Path | None, timeout: float, ontology: str,
+              improve_s: float = 1.0) -> int:
     scene = load_scene_file(_scene_path(ref))
     knowledge = classify_scene(scene, Classifier(ontology))
     with Kitchen(scene) as kitchen:
         world = kitchen.snapshot()
-    problem = mapper.map_world(world, knowledge.types, None)
+    store_in = {i.name: i.store_in for i in scene.items if i.store_in}
+    problem = mapper.map_world(world, knowledge.types, None, store_in=store_in)
     before = safety.violations(problem)
     print(f"scene {scene.name}: {len(scene.items)} items, {len(scene.fixtures)} fixtures")
     for name, record in knowledge.records.items():
         print(f"  {name:<18} {record['type']:<22} {record['source']:<10} {record['evidence']}")
+    for note in knowledge.notes:
+        print(f"knowledge: {note}")
     print("unsafe now: " + ("; ".join(v.message for v in before) if before else "nothing"))
+    t0 = time.perf_counter()
+    evidence = {n: r["evidence"] for n, r in knowledge.records.items()}
+    result = plan_cleanup(problem, deadline_s=timeout, improve_s=improve_s, evidence=evidence)
+    elapsed = (time.perf_counter() - t0) * 1000
     if pddl_out is not None:
         pddl_out.mkdir(parents=True, exist_ok=True)
-        (pddl_out / "problem.pddl").write_text(problem.text, encoding="utf-8")
+        (pddl_out / "problem.pddl").write_text(result.problem.text, encoding="utf-8")
         shutil.copyfile(DOMAIN_PATH, pddl_out / "domain.pddl")
         print(f"wrote {pddl_out / 'domain.pddl'} and {pddl_out / 'problem.pddl'}")
-    t0 = time.perf_counter()
-    result = fast_downward.plan(DOMAIN_PATH, problem.text, timeout_s=timeout)
-    elapsed = (time.perf_counter() - t0) * 1000
-    if result.status is not PlanStatus.SOLVED:
-        print(f"no plan: {result.status.name} after {elapsed:.0f} ms")
+    for note in result.notes:
+        print(f"note: {note}")
+    if not result.solved:
+        print(f"no plan after {elapsed:.0f} ms: " + "; ".join(str(a) for a in result.attempts))
         return EXIT_UNSAFE
-    print(f"plan ({len(result.actions)} actions, cost {result.cost}, {elapsed:.0f} ms):")
-    for i, action in enumerate(result.actions, 1):
-        print(f"  {i}. {action}")
+    print(f"plan ({len(result.actions)} actions, cost {result.cost}, by {result.config}, "
+          f"{elapsed:.0f} ms):")
+    for i, line in enumerate(result.explanation or [str(a) for a in result.actions], 1):
+        print(f"  {i}. {line}")
     return EXIT_OK

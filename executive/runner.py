@@ -55,6 +55,8 @@ class RunOptions:
     token: str | None = None  # socket commands must carry it when set
     on_kitchen: Callable[[Kitchen], None] | None = None  # tests arm sim faults here
     view: RunView | None = None  # None: PlainView(echo)
+    improve_s: float | None = 0.5  # cost-aware plan improvement after the first plan
+    planner_configs: Any = None  # the planner's fallback ladder; tests force faults here
 
 
 @dataclass
@@ -109,7 +111,10 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         ctx = RunContext(
             kitchen=kitchen, scene=recipe.scene, inbox=inbox, types=knowledge.types,
             step_items={s.index: s.named_items(recipe.scene) for s in recipe.steps},
-            cleanup_scope=options.cleanup, planner_timeout=options.planner_timeout)
+            cleanup_scope=options.cleanup, planner_timeout=options.planner_timeout,
+            improve_s=options.improve_s, planner_configs=options.planner_configs,
+            store_in={i.name: i.store_in for i in recipe.scene.items if i.store_in},
+            evidence={n: r["evidence"] for n, r in knowledge.records.items()})
         ctx.timings_ms["ontology"] = knowledge.elapsed_ms
         for node in root.iterate():
             node.setup(context=ctx)

@@ -11,7 +11,17 @@ One job per module:
 - `safety`: which goal atoms a state violates, in words; plan simulation.
 - `val`: VAL's `Validate`, an independent plan checker.
 - `errors`: the package's exceptions (`PlanningError` and below).
+- `places`: fixture roles from kinds, capacities, cookware (facts for the placement rules).
+- `check`: `check_plan(problem, actions) -> (ok, reason)` before a plan is executed;
+  `plan_cost`.
+- `cleanup`: `plan_cleanup(problem, deadline_s)`: the planner's fallback ladder.
+- `explain`: one line per plan action, naming the rule it serves.
+- `safe_stop`: the rule-based last rung, checked step by step against the domain.
 
 Nothing here imports pybullet or py_trees, and nothing blocks on a global: every
 call can run on a worker thread.
 """
+
+from planning.check import check_plan, plan_cost
+
+__all__ = ["check_plan", "plan_cost"]

@@ -9,12 +9,17 @@ says which of its derived predicates is the goal for which type, so the mapper
 from __future__ import annotations
 
 import functools
+import re
 from pathlib import Path
 
 from pddl.core import Domain
 from pddl.parser.domain import DomainParser
 
 DOMAIN_PATH: Path = Path(__file__).resolve().parent.parent / "pddl" / "kitchen.pddl"
+# The paper's domain: unit costs, any storage will do, no capacity, no robot
+# position (the domain as it was before placement and costs were added). Kept
+# for comparison (benchmarks/plan_quality.py) and as its problems' domain.
+PAPER_DOMAIN_PATH: Path = DOMAIN_PATH.parent / "kitchen_paper.pddl"
 PROBLEMS_DIR: Path = DOMAIN_PATH.parent / "problems"
 
 # The goal atom that says an object of this type (or of a subtype) is safe.
@@ -43,13 +48,28 @@ FIXTURE_TYPES: tuple[str, ...] = (
     "trash_can",
 )
 FLOOR = "floor"  # the object (and type) every dropped item is `at`
+LEVEL_TYPE = "level"  # the type of the count objects (capacity)
+LEVEL_PREFIX = "lvl-"  # count objects are lvl-0, lvl-1, ...
+
+
+def level_name(n: int) -> str:
+    """The object that stands for the number `n` in count facts."""
+    return f"{LEVEL_PREFIX}{n}"
+
+
+# Fast Downward rejects the :numeric-fluents requirement and the `pddl` library
+# insists on it for cost functions other than total-cost (IPC's :action-costs
+# allows them): the library is given the requirement, Fast Downward and VAL
+# read the file as it is.
+_ACTION_COSTS = re.compile(r"(\(:requirements[^)]*:action-costs)")
 
 
 @functools.lru_cache(maxsize=8)
 def _parse(path: str, mtime_ns: int) -> Domain:
     # mtime in the key: an edited domain file is parsed again, an unchanged one never.
     # (DomainParser rather than `import pddl`: ruff counts the data folder pddl/ as first-party.)
-    return DomainParser()(Path(path).read_text())
+    text = Path(path).read_text()
+    return DomainParser()(_ACTION_COSTS.sub(r"\1 :numeric-fluents", text, count=1))
 
 
 def load_domain(path: Path | str = DOMAIN_PATH) -> Domain:

@@ -34,6 +34,7 @@ from pddl.logic.base import (
 )
 from pddl.logic.effects import Forall as ForallEffect
 from pddl.logic.effects import When
+from pddl.logic.functions import Increase, NumericFunction, NumericValue
 from pddl.logic.predicates import EqualTo, Predicate
 from pddl.logic.terms import Constant, Term, Variable
 
@@ -42,6 +43,7 @@ from planning.errors import DomainError
 from planning.problem import Atom
 
 Binding = dict[str, str]  # variable name (without "?") -> object name
+CostTable = Mapping[tuple[str, ...], int]  # ground function term -> value
 _Rule = tuple[tuple[Variable, ...], Formula]
 
 
@@ -330,6 +332,18 @@ def _dependencies(f: object, positive: bool, out: set[tuple[str, bool]]) -> None
         raise DomainError(f"unsupported formula {f!r}")
 
 
+def _effect_dependencies(eff: object, out: set[tuple[str, bool]]) -> None:
+    """The predicates the conditions of conditional effects mention."""
+    if isinstance(eff, And):
+        for op in eff.operands:
+            _effect_dependencies(op, out)
+    elif isinstance(eff, When):
+        _dependencies(eff.condition, True, out)
+        _effect_dependencies(eff.effect, out)
+    elif isinstance(eff, ForallEffect):
+        _effect_dependencies(eff.effect, out)
+
+
 def _components(graph: dict[str, set[str]]) -> list[list[str]]:
     """Strongly connected components (Tarjan), dependencies before dependents."""
     index: dict[str, int] = {}
@@ -384,6 +398,7 @@ class Evaluator:
             str(c.name): sorted(str(t) for t in c.type_tags) for c in domain.constants
         }
         self.components, self._recursive = self._stratify()
+        self._needed_cache: dict[frozenset[str], frozenset[str]] = {}
 
     @property
     def derived_predicates(self) -> frozenset[str]:
@@ -397,6 +412,7 @@ class Evaluator:
             for _, body in rules:
                 _dependencies(body, True, deps[head])
         graph = {h: {p for p, _ in d if p in self.rules} for h, d in deps.items()}
+        self._graph = graph
         components = _components(graph)
         for comp in components:
             members = set(comp)
@@ -416,9 +432,32 @@ class Evaluator:
             merged.setdefault(name, tags[0] if tags else "object")
         return _Objects(merged, self._parents)
 
-    def _close(self, facts: _Facts, objects: _Objects) -> None:
+    def needed(self, predicates: Iterable[str]) -> frozenset[str]:
+        """The derived predicates that deciding `predicates` needs (themselves included)."""
+        key = frozenset(p for p in predicates if p in self.rules)
+        if key not in self._needed_cache:
+            seen: set[str] = set()
+            todo = list(key)
+            while todo:
+                head = todo.pop()
+                if head not in seen:
+                    seen.add(head)
+                    todo += self._graph.get(head, ())
+            self._needed_cache[key] = frozenset(seen)
+        return self._needed_cache[key]
+
+    def _action_needs(self, action: Action) -> frozenset[str]:
+        out: set[tuple[str, bool]] = set()
+        if action.precondition is not None:
+            _dependencies(action.precondition, True, out)
+        _effect_dependencies(action.effect, out)
+        return self.needed(p for p, _ in out)
+
+    def _close(self, facts: _Facts, objects: _Objects, only: frozenset[str] | None = None) -> None:
         query = _Query(facts, objects)
         for comp, recursive in zip(self.components, self._recursive, strict=True):
+            if only is not None and not only.intersection(comp):
+                continue
             while True:
                 new: list[Atom] = []
                 for head in comp:
@@ -431,9 +470,16 @@ class Evaluator:
                 if not added or not recursive:
                     break
 
-    def closure(self, facts: Iterable[Atom], objects: Mapping[str, str]) -> frozenset[Atom]:
-        """`facts` (basic atoms; derived ones given are ignored) plus every derived atom."""
-        return frozenset(self._closed(facts, self._objects(objects)).atoms)
+    def closure(
+        self,
+        facts: Iterable[Atom],
+        objects: Mapping[str, str],
+        only: Iterable[str] | None = None,
+    ) -> frozenset[Atom]:
+        """`facts` (basic atoms; derived ones given are ignored) plus every derived
+        atom, or (with `only`) the derived atoms of those predicates and what they need."""
+        needed = None if only is None else self.needed(only)
+        return frozenset(self._closed(facts, self._objects(objects), needed).atoms)
 
     def holds(self, atom: Atom, facts: Iterable[Atom], objects: Mapping[str, str]) -> bool:
         """Whether a ground atom (basic or derived) holds in the state `facts`."""
@@ -454,9 +500,11 @@ class Evaluator:
             binding[str(p.name)] = value
         return action, binding
 
-    def _closed(self, facts: Iterable[Atom], objects: _Objects) -> _Facts:
+    def _closed(
+        self, facts: Iterable[Atom], objects: _Objects, only: frozenset[str] | None = None
+    ) -> _Facts:
         state = _Facts(a for a in facts if a[0] not in self.rules)
-        self._close(state, objects)
+        self._close(state, objects, only)
         return state
 
     @staticmethod
@@ -476,7 +524,8 @@ class Evaluator:
         empty when the action is applicable. Raises ValueError for a bad action."""
         objs = self._objects(objects)
         action, binding = self._bind(name, args, objs)
-        return self._unmet(action, binding, _Query(self._closed(facts, objs), objs))
+        closed = self._closed(facts, objs, self._action_needs(action))
+        return self._unmet(action, binding, _Query(closed, objs))
 
     def apply(
         self, name: str, args: tuple[str, ...], facts: Iterable[Atom], objects: Mapping[str, str]
@@ -486,7 +535,7 @@ class Evaluator:
         basic = frozenset(a for a in facts if a[0] not in self.rules)
         objs = self._objects(objects)
         action, binding = self._bind(name, args, objs)
-        query = _Query(self._closed(basic, objs), objs)
+        query = _Query(self._closed(basic, objs, self._action_needs(action)), objs)
         unmet = self._unmet(action, binding, query)
         if unmet:
             raise ValueError("unmet precondition " + ", ".join(unmet))
@@ -515,8 +564,43 @@ class Evaluator:
             free = tuple(sorted(eff.variables, key=lambda v: str(v.name)))
             for nb in query._enumerate(free, b):
                 self._effects(eff.effect, nb, query, adds, dels)
+        elif isinstance(eff, Increase):
+            return  # the cost: see action_cost
         else:
             raise DomainError(f"unsupported effect {eff!r}")
+
+    def action_cost(self, name: str, args: tuple[str, ...], functions: CostTable) -> int:
+        """What `(name args...)` adds to (total-cost): its constant, or its cost
+        function's value in `functions`; 1 when the action states no cost (unit
+        cost, as planners count a domain without costs). Raises ValueError for an
+        unknown action or a cost term the problem does not define."""
+        action = self.actions.get(name)
+        if action is None:
+            raise ValueError(f"unknown action {name!r}")
+        params = [str(p.name) for p in action.parameters]
+        if len(params) != len(args):
+            raise ValueError(f"{name} takes {len(params)} arguments, got {len(args)}")
+        binding = dict(zip(params, args, strict=True))
+        total = 0
+        found = False
+        for eff in _flatten_and(action.effect) if action.effect is not None else []:
+            if not isinstance(eff, Increase):
+                continue
+            target, amount = eff.operands
+            if not (isinstance(target, NumericFunction) and str(target.name) == "total-cost"):
+                continue
+            found = True
+            if isinstance(amount, NumericValue):
+                total += int(float(amount.value))
+            elif isinstance(amount, NumericFunction):
+                term = (str(amount.name), *(binding.get(str(t.name), str(t.name))
+                                            for t in amount.terms))
+                if term not in functions:
+                    raise ValueError(f"cost ({' '.join(term)}) is not defined")
+                total += int(functions[term])
+            else:
+                raise DomainError(f"unsupported cost expression {amount!r}")
+        return total if found else 1
 
 
 @functools.lru_cache(maxsize=8)

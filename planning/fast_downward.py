@@ -22,6 +22,7 @@ import subprocess
 import sys
 import tempfile
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -93,7 +94,12 @@ def status_for_exit_code(code: int) -> PlanStatus:
 
 @dataclass(frozen=True)
 class PlanResult:
-    """What a planner call produced; `actions` is empty unless SOLVED."""
+    """What a planner call produced; `actions` is empty unless SOLVED.
+
+    An anytime search writes one plan file per improvement; the result is the
+    last (cheapest) one, also when the call was cut short by its deadline or
+    by `improve_s` (then `stopped` says so).
+    """
 
     status: PlanStatus
     actions: list[PlanAction] = field(default_factory=list)
@@ -101,6 +107,9 @@ class PlanResult:
     planner_ms: float = 0.0  # wall time of the subprocess, start to exit (or kill)
     exit_code: int | None = None  # None when we killed it
     stdout_tail: str = ""  # the end of the driver's output (stdout and stderr), for diagnosis
+    plans_found: int = 0  # plan files written (an anytime search writes several)
+    first_plan_ms: float | None = None  # when the first plan file was seen
+    stopped: str | None = None  # "deadline" or "improve_s" when killed with a plan in hand
 
     @property
     def solved(self) -> bool:
@@ -127,31 +136,69 @@ def _kill_group(proc: subprocess.Popen[bytes]) -> None:
         os.killpg(proc.pid, signal.SIGKILL)
 
 
-def _drain(proc: subprocess.Popen[bytes]) -> bytes:
-    """What is left of the output of a killed run, without waiting on a stray holder of the pipe."""
-    try:
-        out, _ = proc.communicate(timeout=5)
-        return out or b""
-    except subprocess.TimeoutExpired:
-        if proc.stdout is not None:
-            proc.stdout.close()
-        proc.wait()
-        return b""
-
-
 def _tail(data: bytes) -> str:
     return data.decode("utf-8", errors="replace")[-_TAIL_CHARS:]
 
 
-def _read_plan(workdir: Path) -> tuple[list[PlanAction], int | None] | None:
+def _plan_files(workdir: Path) -> list[Path]:
     single = workdir / "sas_plan"
     if single.exists():
-        return parse_plan(single.read_text())
-    # Anytime aliases write sas_plan.1, sas_plan.2, ...: the last one is the best.
-    numbered = sorted(workdir.glob("sas_plan.*"), key=lambda p: int(p.suffix[1:] or 0))
-    if numbered:
-        return parse_plan(numbered[-1].read_text())
+        return [single]
+    # Anytime searches write sas_plan.1, sas_plan.2, ...: the last one is the best.
+    return sorted(
+        (p for p in workdir.glob("sas_plan.*") if p.suffix[1:].isdigit()),
+        key=lambda p: int(p.suffix[1:]),
+    )
+
+
+def _read_plan(
+    workdir: Path, *, complete_only: bool
+) -> tuple[list[PlanAction], int | None, int] | None:
+    """The best plan written, its cost and how many plan files there are.
+
+    With `complete_only` (the planner was killed), a file without its closing
+    `; cost = ...` line may have been cut off mid-write and is skipped.
+    """
+    files = _plan_files(workdir)
+    for path in reversed(files):
+        actions, cost = parse_plan(path.read_text())
+        if cost is not None or not complete_only:
+            return actions, cost, len(files)
     return None
+
+
+def _command(
+    driver: Path,
+    workdir: Path,
+    domain: Path,
+    problem: Path,
+    timeout_s: float,
+    alias: str | None,
+    search: Sequence[str] | None,
+    translate_options: Sequence[str],
+) -> list[str]:
+    launcher = [sys.executable, str(driver)] if driver.suffix == ".py" else [str(driver)]
+    cmd = [
+        *launcher,
+        # A CPU-time backstop in case this process dies before it can kill the group.
+        "--overall-time-limit",
+        f"{math.ceil(timeout_s) + 1}s",
+    ]
+    if search is None:
+        cmd += ["--alias", alias or "lama-first"]
+    cmd += [
+        "--plan-file",
+        str(workdir / "sas_plan"),
+        "--sas-file",
+        str(workdir / "output.sas"),
+        str(domain),
+        str(problem),
+    ]
+    if translate_options:
+        cmd += ["--translate-options", *translate_options]
+    if search is not None:
+        cmd += ["--search-options", *search]
+    return cmd
 
 
 def plan(
@@ -161,62 +208,73 @@ def plan(
     alias: str = "lama-first",
     *,
     tmp_parent: Path | str | None = None,
+    search: Sequence[str] | None = None,
+    translate_options: Sequence[str] = (),
+    driver: Path | str | None = None,
+    improve_s: float | None = None,
 ) -> PlanResult:
     """Plan with Fast Downward, killing it (and its children) after `timeout_s` seconds.
+
+    `alias` names one of the driver's configurations; `search` (the search
+    component's arguments, e.g. `["--search", "astar(blind())"]`) replaces it.
+    `translate_options` go to the translator. `driver` runs another
+    `fast-downward.py` (SymK's, or a test's stand-in) instead of the bundled one.
+    With an anytime search, `improve_s` bounds how long the search may go on
+    improving after its first plan: the best plan by then is the result, and a
+    deadline that passes with a plan in hand also gives that plan.
 
     `tmp_parent` is where the per-call temporary directory goes (default: the
     system's); it is removed before returning.
     """
     if timeout_s <= 0:
         raise ValueError(f"timeout_s must be positive, got {timeout_s}")
-    driver = driver_path()
+    driver = Path(driver) if driver is not None else driver_path()
     domain = Path(domain_path).resolve()
     with tempfile.TemporaryDirectory(prefix="fd-", dir=tmp_parent) as tmp:
         workdir = Path(tmp)
         problem = workdir / "problem.pddl"
         problem.write_text(problem_text)
-        cmd = [
-            sys.executable,
-            str(driver),
-            # A CPU-time backstop in case this process dies before it can kill the group.
-            "--overall-time-limit",
-            f"{math.ceil(timeout_s) + 1}s",
-            "--alias",
-            alias,
-            "--plan-file",
-            str(workdir / "sas_plan"),
-            "--sas-file",
-            str(workdir / "output.sas"),
-            str(domain),
-            str(problem),
-        ]
+        log_path = workdir / "planner.log"
+        cmd = _command(driver, workdir, domain, problem, timeout_s, alias, search,
+                       translate_options)
         start = time.perf_counter()
-        proc = subprocess.Popen(
-            cmd,
-            cwd=workdir,
-            stdin=subprocess.DEVNULL,
-            stdout=subprocess.PIPE,
-            stderr=subprocess.STDOUT,
-            start_new_session=True,  # its own process group: one kill reaches every child
-        )
-        try:
-            out, _ = proc.communicate(timeout=timeout_s)
-        except subprocess.TimeoutExpired:
-            _kill_group(proc)
-            out = _drain(proc)
-            elapsed = (time.perf_counter() - start) * 1000
-            return PlanResult(PlanStatus.TIMEOUT, planner_ms=elapsed, stdout_tail=_tail(out))
-        except BaseException:
-            _kill_group(proc)
-            proc.wait()
-            raise
+        with log_path.open("wb") as log:
+            proc = subprocess.Popen(
+                cmd,
+                cwd=workdir,
+                stdin=subprocess.DEVNULL,
+                stdout=log,  # a file, not a pipe: a chatty anytime search never blocks on it
+                stderr=subprocess.STDOUT,
+                start_new_session=True,  # its own process group: one kill reaches every child
+            )
+            try:
+                stopped, first_seen = _wait(proc, workdir, start, timeout_s, improve_s)
+            except BaseException:
+                _kill_group(proc)
+                proc.wait()
+                raise
         elapsed = (time.perf_counter() - start) * 1000
+        tail = _tail(log_path.read_bytes())
+        first_ms = None if first_seen is None else (first_seen - start) * 1000
+        found = _read_plan(workdir, complete_only=stopped is not None)
+        if stopped is not None:
+            if found is None:
+                return PlanResult(PlanStatus.TIMEOUT, planner_ms=elapsed, stdout_tail=tail)
+            actions, cost, count = found
+            return PlanResult(
+                PlanStatus.SOLVED,
+                actions=actions,
+                cost=cost if cost is not None else len(actions),
+                planner_ms=elapsed,
+                stdout_tail=tail,
+                plans_found=count,
+                first_plan_ms=first_ms,
+                stopped=stopped,
+            )
         code = proc.returncode
         status = status_for_exit_code(code)
-        tail = _tail(out)
         if status is not PlanStatus.SOLVED:
             return PlanResult(status, planner_ms=elapsed, exit_code=code, stdout_tail=tail)
-        found = _read_plan(workdir)
         if found is None:
             return PlanResult(
                 PlanStatus.CRASHED,
@@ -224,7 +282,7 @@ def plan(
                 exit_code=code,
                 stdout_tail=tail + "\n[plan(): exit code 0 but no plan file]",
             )
-        actions, cost = found
+        actions, cost, count = found
         return PlanResult(
             PlanStatus.SOLVED,
             actions=actions,
@@ -232,4 +290,41 @@ def plan(
             planner_ms=elapsed,
             exit_code=code,
             stdout_tail=tail,
+            plans_found=count,
+            first_plan_ms=first_ms if first_ms is not None else elapsed,
         )
+
+
+_POLL_S = 0.005
+
+
+def _wait(
+    proc: subprocess.Popen[bytes],
+    workdir: Path,
+    start: float,
+    timeout_s: float,
+    improve_s: float | None,
+) -> tuple[str | None, float | None]:
+    """Wait for the planner to end; kill it at the deadline, or `improve_s` after its
+    first plan. Returns why it was killed (None: it ended) and when a plan was first seen."""
+    first_seen: float | None = None
+    deadline = start + timeout_s
+    while True:
+        try:
+            proc.wait(timeout=_POLL_S)
+            if first_seen is None and _plan_files(workdir):
+                first_seen = time.perf_counter()
+            return None, first_seen
+        except subprocess.TimeoutExpired:
+            pass
+        now = time.perf_counter()
+        if first_seen is None and _plan_files(workdir):
+            first_seen = now
+        if now >= deadline:
+            _kill_group(proc)
+            proc.wait()
+            return "deadline", first_seen
+        if improve_s is not None and first_seen is not None and now >= first_seen + improve_s:
+            _kill_group(proc)
+            proc.wait()
+            return "improve_s", first_seen

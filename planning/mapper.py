@@ -8,12 +8,20 @@ atoms to ask for (one per in-scope item, one per door or device, empty hands).
 Types are given, not guessed: the classifier decides every item's and
 fixture's PDDL type (and records why); a type the domain cannot use is an
 error here rather than a silently wrong problem.
+
+Beside where things are, the mapper states what the domain's placement and
+cost rules need (see pddl/kitchen.pddl): each fixture's role from its kind
+(planning.places), the scene's `store_in` choices, which containers could be
+overfilled and how full they are (count facts), where the robot stands, and
+the walking cost between every two fixtures from their positions.
 """
 
 from __future__ import annotations
 
+import math
 import re
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping
+from dataclasses import replace
 
 from pddl.core import Domain
 
@@ -22,18 +30,34 @@ from planning.domain import (
     FLOOR,
     HANDS_EMPTY,
     ITEM_TYPES,
+    LEVEL_PREFIX,
+    LEVEL_TYPE,
     goal_predicate,
+    level_name,
     load_domain,
     type_ancestors,
 )
 from planning.errors import MappingError
-from planning.problem import Atom, MappedProblem, render_problem
+from planning.evaluator import Evaluator, evaluator
+from planning.places import (
+    STORAGE_ROLES,
+    VESSEL_CAPACITY,
+    fixture_capacity,
+    fixture_roles,
+    is_cookware,
+)
+from planning.problem import ROLE_PREFIX, Atom, MappedProblem, Term, render_problem
 from sim.world_state import WorldState
 
 # PDDL names are case-insensitive and Fast Downward lowercases them; plans
 # must name the scene's objects exactly, so only lowercase names are accepted.
 _NAME = re.compile(r"^[a-z][a-z0-9_-]*$")
 _RESERVED = {FLOOR, "object", "either"}
+
+# Walking cost: this much per step, plus one per tenth of a metre.
+WALK_BASE_COST = 2
+WALK_COST_PER_METRE = 10
+CATEGORIES = ("perishable", "nonperishable", "utensil", "cookware", "vessel", "disposable")
 
 
 def expand_scope(world: WorldState, scope: Iterable[str] | None) -> set[str]:
@@ -61,7 +85,7 @@ def _check_names(world: WorldState) -> None:
     for name in sorted(set(world.items) | set(world.fixtures)):
         if not _NAME.match(name):
             problems.append(f"{name!r} is not a lowercase PDDL name")
-        elif name in _RESERVED:
+        elif name in _RESERVED or name.startswith(LEVEL_PREFIX):
             problems.append(f"{name!r} is reserved by the domain")
     clash = sorted(set(world.items) & set(world.fixtures))
     problems += [f"{n!r} is both an item and a fixture" for n in clash]
@@ -129,6 +153,8 @@ def _location_facts(world: WorldState, types: dict[str, str], domain: Domain) ->
                 raise MappingError(f"{hand} hand holds {name!r}, which is not an item")
             facts.add((f"holding-{hand}", name))
     _check_acyclic(facts)
+    held = {a[0] for a in facts if a[0].startswith("holding-")}
+    facts |= {(f"{hand}-free",) for hand in ("left", "right") if f"holding-{hand}" not in held}
     return facts
 
 
@@ -167,6 +193,263 @@ def _item_goal(typ: str, domain: Domain) -> str:
     return predicate
 
 
+def _categories(
+    world: WorldState, types: Mapping[str, str], given: Mapping[str, str] | None, domain: Domain
+) -> dict[str, str]:
+    """Each item's category: its PDDL item type, or `cookware` for a utensil or
+    vessel that is one (given, or from its kind and properties)."""
+    given = dict(given or {})
+    unknown = sorted(set(given) - set(world.items))
+    if unknown:
+        raise MappingError(f"categories name unknown items: {', '.join(unknown)}")
+    out: dict[str, str] = {}
+    problems: list[str] = []
+    for name, item in sorted(world.items.items()):
+        base = next(t for t in type_ancestors(types[name], domain) if t in ITEM_TYPES)
+        category = given.get(name)
+        if category is None:
+            cook = base in ("utensil", "vessel") and is_cookware(item.kind, item.properties)
+            category = "cookware" if cook else base
+        elif category not in CATEGORIES:
+            problems.append(f"{name}: unknown category {category!r}")
+        elif category != base and not (category == "cookware" and base in ("utensil", "vessel")):
+            problems.append(f"{name}: category {category} contradicts its type {types[name]}")
+        out[name] = category
+    if problems:
+        raise MappingError("; ".join(problems))
+    return out
+
+
+def _store_in_facts(
+    world: WorldState, store_in: Mapping[str, str] | None
+) -> tuple[dict[str, str], set[Atom]]:
+    chosen = dict(store_in or {})
+    problems = [f"store_in: {i!r} is not an item" for i in sorted(chosen) if i not in world.items]
+    problems += [
+        f"store_in: {i} -> {f!r} is not a fixture"
+        for i, f in sorted(chosen.items())
+        if f not in world.fixtures
+    ]
+    if problems:
+        raise MappingError("; ".join(problems))
+    return chosen, {("store-in", i, f) for i, f in chosen.items()}
+
+
+def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain) -> set[Atom]:
+    """The domain's placement rules (its derived place0..place3), evaluated on the
+    static facts and stated as the basic rank0..rank3 facts the planner uses."""
+    ev = evaluator() if domain is load_domain() else Evaluator(domain)
+    static = [a for a in init if a[0] in _RANK_INPUTS or a[0].startswith(ROLE_PREFIX)]
+    items = {n for n, t in objects.items() if set(type_ancestors(t, domain)) & set(ITEM_TYPES)}
+    return {
+        ("rank" + atom[0].removeprefix("place"), atom[1], atom[2])
+        for atom in ev.closure(static, objects)
+        if atom[0] in _PLACES and atom[1] in items
+    }
+
+
+_PLACES = ("place0", "place1", "place2", "place3")
+_RANK_INPUTS = ("immobile", "cookware", "store-in")
+
+
+def _xy_distance(a: tuple[float, ...], b: tuple[float, ...]) -> float:
+    return math.hypot(a[0] - b[0], a[1] - b[1])
+
+
+def nearest_fixture(world: WorldState, position: tuple[float, ...]) -> str | None:
+    """The fixture whose position is nearest to `position` (ties: by name)."""
+    if not world.fixtures:
+        return None
+    return min(sorted(world.fixtures), key=lambda f: _xy_distance(world.fixtures[f].position,
+                                                                   position))
+
+
+def travel_costs(world: WorldState) -> dict[Term, int]:
+    """(travel-cost a b) for every two fixtures: a base cost per walk plus one per
+    tenth of a metre between their positions (on the floor plane)."""
+    out: dict[Term, int] = {}
+    names = sorted(world.fixtures)
+    for a in names:
+        for b in names:
+            if a != b:
+                metres = _xy_distance(world.fixtures[a].position, world.fixtures[b].position)
+                out[("travel-cost", a, b)] = WALK_BASE_COST + round(metres * WALK_COST_PER_METRE)
+    return out
+
+
+def _robot_facts(world: WorldState) -> tuple[set[Atom], list[str]]:
+    at = world.robot.at if world.robot.at in world.fixtures else None
+    notes: list[str] = []
+    if at is None:
+        at = nearest_fixture(world, world.robot.position)
+        if at is not None:
+            notes.append(f"robot stands at no fixture: planned from the nearest, {at}")
+    facts: set[Atom] = {("robot-at", at)} if at is not None else set()
+    for name, item in sorted(world.items.items()):
+        if item.on_floor and _holder(world, name) is None:
+            near = nearest_fixture(world, item.position)
+            if near is not None:
+                facts.add(("dropped-near", name, near))
+    return facts, notes
+
+
+def capacities(
+    world: WorldState,
+    objects: Mapping[str, str],
+    roles: Mapping[str, str],
+    capacity: Mapping[str, int] | None,
+    domain: Domain,
+) -> dict[str, int]:
+    """Every container's capacity: `capacity` where given, else the fixture's own,
+    else its role's default (planning.places); a vessel holds VESSEL_CAPACITY."""
+    given = dict(capacity or {})
+    unknown = sorted(set(given) - set(objects))
+    if unknown:
+        raise MappingError(f"capacity names unknown containers: {', '.join(unknown)}")
+    caps: dict[str, int] = {}
+    for c, t in sorted(objects.items()):
+        if c == FLOOR or "container" not in type_ancestors(t, domain):
+            continue
+        if c in given:
+            caps[c] = fixture_capacity("", given[c])
+        elif c in world.fixtures:
+            caps[c] = fixture_capacity(roles[c], world.fixtures[c].capacity)
+        else:
+            caps[c] = VESSEL_CAPACITY
+    return caps
+
+
+def direct_contents(containers: Iterable[str], facts: Iterable[Atom]) -> dict[str, int]:
+    """How many things rest directly in each container (held things rest nowhere)."""
+    out = dict.fromkeys(containers, 0)
+    for a in facts:
+        if a[0] == "at" and a[2] in out:
+            out[a[2]] += 1
+    return out
+
+
+# Room left for what a cleanup puts down on the way (two hands' worth).
+SLOT_MARGIN = 2
+SLOT_PREDICATES = ("uncapped", "filled", "cap-level", "first-level", "top-level", "next")
+
+
+def _ranked_places(init: Iterable[Atom]) -> dict[str, list[list[str]]]:
+    """item -> its places by rank (rank0 .. rank3), each list sorted."""
+    out: dict[str, list[list[str]]] = {}
+    for a in init:
+        if a[0] in _RANKS:
+            out.setdefault(a[1], [[], [], [], []])[int(a[0][-1])].append(a[2])
+    for ranks in out.values():
+        for places in ranks:
+            places.sort()
+    return out
+
+
+def tight_fixtures(
+    fixtures: Iterable[str],
+    init: Iterable[Atom],
+    scoped: Iterable[str],
+    caps: Mapping[str, int],
+) -> set[str]:
+    """The fixtures a cleanup may fill: those whose contents, after a greedy
+    estimate of where every in-scope item will go (its best place with room),
+    come within SLOT_MARGIN of their capacity, or start there.
+
+    Only these get slots (see the domain); planning.check counts the others
+    along every plan, and planning.cleanup gives a fixture slots when a plan
+    would overfill it."""
+    init = set(init)
+    fixtures = sorted(fixtures)
+    direct = direct_contents(fixtures, init)
+    parent = {a[1]: a[2] for a in init if a[0] == "at"}
+    scoped = set(scoped)
+    ranked = _ranked_places(init)
+    load = dict.fromkeys(fixtures, 0)
+    for x, c in parent.items():
+        if c in load and x not in scoped:
+            load[c] += 1
+    leftover: list[str] = []
+    for x in sorted(scoped):
+        ranks = ranked.get(x)
+        if not ranks:
+            continue
+        best = next((r for r in ranks if r), [])
+        if parent.get(x) in best:
+            load[parent[x]] += 1
+        else:
+            leftover.append(x)
+    for x in leftover:
+        for places in ranked[x]:
+            free = [f for f in places if f in load and load[f] < caps.get(f, 0)]
+            if free:
+                load[free[0]] += 1
+                break
+    return {f for f in fixtures if max(direct[f], load[f]) + SLOT_MARGIN > caps.get(f, 0)}
+
+
+def slot_facts(
+    fixtures: Iterable[str],
+    counted: Iterable[str],
+    caps: Mapping[str, int],
+    direct: Mapping[str, int],
+) -> tuple[set[Atom], dict[str, str]]:
+    """The capacity facts (see the domain): slots for the `counted` fixtures,
+    `uncapped` for the other `fixtures`; and the level objects the slots need."""
+    counted = sorted(set(counted))
+    facts: set[Atom] = {("uncapped", f) for f in fixtures if f not in counted}
+    if not counted:
+        return facts, {}
+    top = max(1, *(max(caps[c], direct[c]) for c in counted))
+    levels = {level_name(i): LEVEL_TYPE for i in range(1, top + 1)}
+    facts |= {("next", level_name(i), level_name(i + 1)) for i in range(1, top)}
+    facts |= {("first-level", level_name(1)), ("top-level", level_name(top))}
+    for c in counted:
+        facts |= {("filled", c, level_name(i)) for i in range(1, direct[c] + 1)}
+        if caps[c] > 0:
+            facts.add(("cap-level", c, level_name(caps[c])))
+    return facts, levels
+
+
+def counted_fixtures(problem: MappedProblem) -> set[str]:
+    """The fixtures of `problem` that have slots."""
+    uncapped = {a[1] for a in problem.init if a[0] == "uncapped"}
+    return set(problem.roles) - uncapped
+
+
+def recount(problem: MappedProblem, also: Iterable[str]) -> MappedProblem:
+    """`problem` with slots for the fixtures `also` too (a plan overfilled them)."""
+    counted = counted_fixtures(problem) | set(also)
+    unknown = sorted(counted - set(problem.roles))
+    if unknown:
+        raise MappingError(f"no such fixtures: {', '.join(unknown)}")
+    init = {a for a in problem.init if a[0] not in SLOT_PREDICATES}
+    objects = {n: t for n, t in problem.objects.items() if t != LEVEL_TYPE}
+    direct = direct_contents(problem.roles, init)
+    facts, levels = slot_facts(problem.roles, counted, problem.capacity, direct)
+    init |= facts
+    objects |= levels
+    domain_name = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
+    text = render_problem(
+        objects, init, problem.goal, name=problem.name,
+        domain_name=domain_name.group(1) if domain_name else "kitchen",
+        functions=problem.functions if problem.functions else None,
+    )  # fmt: skip
+    return replace(problem, text=text, objects=dict(sorted(objects.items())),
+                   init=frozenset(init))
+
+
+_RANKS = ("rank0", "rank1", "rank2", "rank3")
+
+
+def _stowed_at_best(x: str, init: set[Atom], ranked: Mapping[str, list[list[str]]],
+                    world: WorldState) -> bool:
+    ranks = ranked.get(x)
+    if not ranks or world.contents(x):
+        return False
+    best = next((r for r in ranks if r), [])
+    return any(("at", x, f) in init for f in best)
+
+
 def map_world(
     world: WorldState,
     types: dict[str, str],
@@ -174,6 +457,11 @@ def map_world(
     *,
     domain: Domain | None = None,
     name: str = "cleanup",
+    store_in: Mapping[str, str] | None = None,
+    roles: Mapping[str, str] | None = None,
+    categories: Mapping[str, str] | None = None,
+    capacity: Mapping[str, int] | None = None,
+    prune_stowed: bool = False,
 ) -> MappedProblem:
     """The cleanup problem for `world`.
 
@@ -183,12 +471,27 @@ def map_world(
     its type's safe-* goal; every door and device gets its goal whatever the
     scope, and both hands must end empty.
 
+    Optional, each overriding what the world says:
+    `store_in` (item -> fixture): the scene's own place for an item, preferred
+    to its category's; `roles` (fixture -> fridge, drawer, cabinet, pantry,
+    counter, trash or appliance), else from the fixture's kind
+    (planning.places); `categories` (item -> `cookware`, ...), else from the
+    type, kind and properties; `capacity` (container -> how many things it
+    holds directly), else the fixture's own `capacity` or its role's default.
+
+    `prune_stowed` leaves out of the scope the items already in a place of
+    their best rank (directly in a fixture, holding nothing): they are safe
+    and a plan has no reason to move them, and each one left out saves
+    operators (FINDINGS: 2.5x at 50 items). Off by default, so that the scope
+    stays the caller's.
+
     An item resting on an item that holds nothing (an onion on a knife) is
     `at` the nearest container below it: that is where it is, for safety.
 
     Raises MappingError, naming every offending object, when the world cannot
     be stated in the domain (missing or unusable types, bad names, dangling or
-    cyclic `at`, a door on a fixture typed without one).
+    cyclic `at`, a door on a fixture typed without one, unknown names in the
+    optional mappings).
     """
     domain = domain or load_domain()
     _check_names(world)
@@ -198,7 +501,33 @@ def map_world(
     objects = {n: types[n] for n in (*world.items, *world.fixtures)}
     objects[FLOOR] = FLOOR
     init = _location_facts(world, types, domain) | _fixture_facts(world, types, domain)
+
+    fixture_role = fixture_roles(world, types, roles)
+    init |= {(ROLE_PREFIX + r, f) for f, r in fixture_role.items() if r in STORAGE_ROLES}
+    category = _categories(world, types, categories, domain)
+    init |= {("cookware", n) for n, c in category.items() if c == "cookware"}
+    chosen, facts = _store_in_facts(world, store_in)
+    init |= facts
+    init |= rank_facts(objects, init, domain)
+    facts, notes = _robot_facts(world)
+    init |= facts
+
+    if prune_stowed:
+        ranked = _ranked_places(init)
+        pruned = {x for x in scoped if _stowed_at_best(x, init, ranked, world)}
+        if pruned:
+            scoped -= pruned
+            notes.append(f"{len(pruned)} item(s) already in their place left out of the plan")
     init |= {("in-scope", n) for n in scoped}
+
+    caps = capacities(world, objects, fixture_role, capacity, domain)
+    direct = direct_contents(caps, init)
+    counted = tight_fixtures(world.fixtures, init, scoped, caps)
+    facts, levels = slot_facts(world.fixtures, counted, caps, direct)
+    init |= facts
+    objects |= levels
+
+    functions = travel_costs(world)
 
     goal: list[Atom] = [(_item_goal(types[item], domain), item) for item in sorted(scoped)]
     for fixture in sorted(world.fixtures):
@@ -207,7 +536,13 @@ def map_world(
             goal.append((predicate, fixture))
     goal.append(HANDS_EMPTY)
 
-    text = render_problem(objects, init, goal, name=name, domain_name=str(domain.name))
+    for c in sorted(world.fixtures):
+        if direct[c] >= caps[c] and fixture_role[c] in STORAGE_ROLES:
+            notes.append(f"{c} full ({direct[c]}/{caps[c]})")
+
+    text = render_problem(
+        objects, init, goal, name=name, domain_name=str(domain.name), functions=functions
+    )
     return MappedProblem(
         text=text,
         objects=dict(sorted(objects.items())),
@@ -215,4 +550,11 @@ def map_world(
         goal=goal,
         scope=sorted(scoped),
         name=name,
+        functions=functions,
+        roles=fixture_role,
+        capacity=caps,
+        contents=direct,
+        categories=category,
+        store_in=chosen,
+        notes=notes,
     )

@@ -7,24 +7,40 @@ Python evaluator reasons about.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from dataclasses import dataclass
+from collections.abc import Iterable, Mapping
+from dataclasses import dataclass, field
 
 from pddl.logic.base import And
+from pddl.logic.functions import EqualTo as FunctionEqualTo
+from pddl.logic.functions import NumericFunction, NumericValue
 from pddl.logic.predicates import Predicate
 from pddl.parser.problem import ProblemParser
 
 from planning.errors import MappingError
 
 Atom = tuple[str, ...]  # ("at", "onion", "kitchen_counter"), ("hands-empty",)
+Term = tuple[str, ...]  # a ground function term: ("travel-cost", "fridge", "drawer")
 
 # Order of the init section: fixtures first, then where things are, then the rest.
-_INIT_ORDER = ("immobile", "opened", "turned-on", "at", "holding-left", "holding-right", "in-scope")
+_INIT_ORDER = (
+    "immobile", "role-fridge", "role-drawer", "role-cabinet", "role-pantry", "role-counter",
+    "role-trash", "opened", "turned-on", "robot-at", "at", "holding-left", "holding-right",
+    "left-free", "right-free", "dropped-near", "in-scope", "cookware", "store-in",
+    "rank0", "rank1", "rank2", "rank3",
+    "uncapped", "cap-level", "filled", "first-level", "top-level", "next",
+)  # fmt: skip
+ROLE_PREFIX = "role-"
 
 
 @dataclass(frozen=True)
 class MappedProblem:
-    """A PDDL problem for the kitchen domain and the facts it states."""
+    """A PDDL problem for the kitchen domain and the facts it states.
+
+    Beside the PDDL (`text`, and the same as facts: `objects`, `init`, `goal`,
+    `functions`), what the mapper read off the world to state it, for
+    explanations and reports: each fixture's role, each container's capacity
+    and initial direct count, each item's category, the scene's `store_in`.
+    """
 
     text: str
     objects: dict[str, str]  # name -> PDDL type
@@ -32,6 +48,18 @@ class MappedProblem:
     goal: list[Atom]
     scope: list[str]  # sorted names of the items the cleanup may move and must make safe
     name: str = "cleanup"
+    functions: dict[Term, int] = field(default_factory=dict)  # static costs (no total-cost)
+    roles: dict[str, str] = field(default_factory=dict)  # fixture -> fridge, drawer, ...
+    capacity: dict[str, int] = field(default_factory=dict)  # container -> capacity
+    contents: dict[str, int] = field(default_factory=dict)  # container -> things directly in it
+    categories: dict[str, str] = field(default_factory=dict)  # item -> perishable, cookware, ...
+    store_in: dict[str, str] = field(default_factory=dict)  # item -> fixture (the scene's choice)
+    notes: list[str] = field(default_factory=list)  # what the mapper noticed ("fridge full (8/8)")
+
+    @property
+    def costed(self) -> bool:
+        """The problem states action costs (the domain's cost functions)."""
+        return bool(self.functions)
 
 
 def atom_str(atom: Atom) -> str:
@@ -51,8 +79,13 @@ def render_problem(
     *,
     name: str = "cleanup",
     domain_name: str = "kitchen",
+    functions: Mapping[Term, int] | None = None,
 ) -> str:
-    """PDDL text, deterministic: objects grouped by type, init and goal in a fixed order."""
+    """PDDL text, deterministic: objects grouped by type, init and goal in a fixed order.
+
+    With `functions` (the static cost terms), the init also sets `(total-cost)`
+    to 0 and the problem asks to minimize it.
+    """
     by_type: dict[str, list[str]] = {}
     for obj, typ in objects.items():
         by_type.setdefault(typ, []).append(obj)
@@ -61,10 +94,16 @@ def render_problem(
     lines[-1] += ")"
     lines.append("  (:init")
     lines += [f"    {atom_str(a)}" for a in sorted(init, key=_init_key)]
+    if functions is not None:
+        lines.append("    (= (total-cost) 0)")
+        lines += [f"    (= {atom_str(t)} {v})" for t, v in sorted(functions.items())]
     lines[-1] += ")"
     lines.append("  (:goal (and")
     lines += [f"    {atom_str(a)}" for a in goal]
-    lines[-1] += ")))"
+    lines[-1] += "))"
+    if functions is not None:
+        lines.append("  (:metric minimize (total-cost))")
+    lines[-1] += ")"
     return "\n".join(lines) + "\n"
 
 
@@ -87,11 +126,65 @@ def problem_from_pddl(text: str) -> MappedProblem:
         if len(tags) != 1:
             raise MappingError(f"object {const.name} has several types {tags}")
         objects[str(const.name)] = tags[0]
-    init = frozenset(_atom(f) for f in parsed.init)
+    atoms: set[Atom] = set()
+    functions: dict[Term, int] = {}
+    for f in parsed.init:
+        if isinstance(f, FunctionEqualTo):
+            term, value = _function_value(f)
+            if term != ("total-cost",):
+                functions[term] = value
+        else:
+            atoms.add(_atom(f))
+    init = frozenset(atoms)
     goal_f = parsed.goal
     operands = goal_f.operands if isinstance(goal_f, And) else (goal_f,)
     goal = [_atom(f) for f in operands]
     scope = sorted(a[1] for a in init if a[0] == "in-scope")
     return MappedProblem(
-        text=text, objects=objects, init=init, goal=goal, scope=scope, name=str(parsed.name)
+        text=text,
+        objects=objects,
+        init=init,
+        goal=goal,
+        scope=scope,
+        name=str(parsed.name),
+        functions=functions,
+        **facts_metadata(objects, init),
     )
+
+
+def _function_value(f: FunctionEqualTo) -> tuple[Term, int]:
+    left, right = f.operands
+    if isinstance(left, NumericValue):
+        left, right = right, left
+    if not isinstance(left, NumericFunction) or not isinstance(right, NumericValue):
+        raise MappingError(f"expected (= (function ...) number), found {f}")
+    value = float(right.value)
+    if value != int(value) or value < 0:
+        raise MappingError(f"costs must be whole non-negative numbers, found {f}")
+    return (str(left.name), *(str(t.name) for t in left.terms)), int(value)
+
+
+def facts_metadata(objects: Mapping[str, str], init: Iterable[Atom]) -> dict[str, dict]:
+    """Roles, capacities, contents, categories and store_in as far as the facts state
+    them (for a problem read from a file; the mapper knows them first-hand)."""
+    init = set(init)
+    roles = {a[1]: a[0].removeprefix(ROLE_PREFIX) for a in init if a[0].startswith(ROLE_PREFIX)}
+    contents: dict[str, int] = {}
+    for a in init:
+        if a[0] == "at":
+            contents[a[2]] = contents.get(a[2], 0) + 1
+    capacity = {a[1]: int(a[2].rsplit("-", 1)[-1]) for a in init if a[0] == "cap-level"}
+    cookware = {a[1] for a in init if a[0] == "cookware"}
+    categories = {
+        n: "cookware" if n in cookware else t
+        for n, t in objects.items()
+        if t in ("perishable", "nonperishable", "utensil", "vessel", "disposable")
+    }
+    store_in = {a[1]: a[2] for a in init if a[0] == "store-in"}
+    return {
+        "roles": roles,
+        "capacity": capacity,
+        "contents": contents,
+        "categories": categories,
+        "store_in": store_in,
+    }

@@ -106,7 +106,7 @@ def violations(
     basic = frozenset(
         a for a in (problem.init if facts is None else facts) if a[0] not in ev.derived_predicates
     )
-    state = ev.closure(basic, problem.objects)
+    state = ev.closure(basic, problem.objects, only={a[0] for a in problem.goal})
     found: list[Violation] = []
     for atom in problem.goal:
         if atom not in state:

@@ -232,7 +232,8 @@ def test_plan_command_prints_a_plan_and_writes_pddl(tmp_path: Path) -> None:
     proc = subprocess.run([PY, "-m", "executive", "plan", "default", "--pddl-out",
                            str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "(move onion kitchen_counter fridge)" in proc.stdout
+    assert "onion is perishable (dbc:Root_vegetables) and belongs in the fridge" in proc.stdout
+    assert re.search(r"\d+\. put-(left|right) onion fridge: ", proc.stdout), proc.stdout
     assert (tmp_path / "problem.pddl").read_text().startswith("(define")
 
 

@@ -10,7 +10,13 @@ import pddl
 import pytest
 from pddl.parser.domain import DomainParser
 
-from planning.domain import DOMAIN_PATH, GOAL_PREDICATES, PROBLEMS_DIR, load_domain
+from planning.domain import (
+    DOMAIN_PATH,
+    GOAL_PREDICATES,
+    PAPER_DOMAIN_PATH,
+    PROBLEMS_DIR,
+    load_domain,
+)
 from planning.errors import PlanExecutionError
 from planning.fast_downward import PlanAction, PlanStatus, plan
 from planning.problem import problem_from_pddl
@@ -29,28 +35,39 @@ def test_import_pddl_is_the_library_not_the_data_folder():
 
 
 def test_domain_parses_with_the_library():
-    domain = pddl.parse_domain(DOMAIN_PATH)
+    domain = load_domain()
     assert domain.name == "kitchen"
     assert {str(a.name) for a in domain.actions} == {
+        "navigate",
         "open",
         "close",
         "turn-off",
-        "move",
+        "pick-left",
+        "pick-right",
         "put-left",
         "put-right",
     }
 
 
-def test_type_hierarchy_is_the_papers_plus_floor():
+def test_paper_domain_is_kept_for_comparison():
+    domain = load_domain(PAPER_DOMAIN_PATH)
+    assert {str(a.name) for a in domain.actions} == {
+        "open", "close", "turn-off", "move", "put-left", "put-right",
+    }  # fmt: skip
+
+
+def test_type_hierarchy_is_the_papers_plus_fixture_floor_and_level():
     assert load_domain().types == {
         "locatable": None,
+        "level": None,
         "container": "locatable",
         "utensil": "locatable",
         "food": "locatable",
         "disposable": "locatable",
         "vessel": "container",
-        "storage": "container",
-        "trash_can": "container",
+        "fixture": "container",
+        "storage": "fixture",
+        "trash_can": "fixture",
         "floor": "container",
         "clopenable": "storage",
         "notclopenablestorage": "storage",
@@ -67,6 +84,10 @@ def test_domain_round_trips_through_the_library_formatter():
     assert DomainParser()(str(domain)) == domain
 
 
+def _library_text(text: str) -> str:
+    return text.replace(":action-costs)", ":action-costs :numeric-fluents)", 1)
+
+
 @pytest.mark.parametrize(
     "requirement",
     [":typing", ":disjunctive-preconditions", ":equality", ":existential-preconditions"],
@@ -77,9 +98,14 @@ def test_each_strict_requirement_is_needed(requirement):
     assert block is not None and requirement in block.group(0).split()
     stripped_block = re.sub(rf"{re.escape(requirement)}(?=[\s)])", "", block.group(0))
     stripped = text.replace(block.group(0), stripped_block)
-    with pytest.raises(Exception, match="Missing PDDL requirement"):
-        DomainParser()(stripped)
-    DomainParser()(text)
+    with pytest.raises(Exception, match=r"Missing PDDL requirement|requirement is not specified"):
+        DomainParser()(_library_text(stripped))
+    DomainParser()(_library_text(text))
+
+
+def test_fast_downward_reads_the_file_as_it_is():
+    # No :numeric-fluents in the file (Fast Downward rejects it); the library gets it added.
+    assert ":numeric-fluents" not in DOMAIN_PATH.read_text().split("(define", 1)[1]
 
 
 def test_goal_predicates_are_derived_predicates_of_the_right_type():
@@ -94,18 +120,19 @@ def test_goal_predicates_are_derived_predicates_of_the_right_type():
 
 @pytest.mark.parametrize("path", REFERENCE_PROBLEMS, ids=lambda p: p.stem)
 def test_reference_problem_parses_and_fits_the_domain(path):
-    problem = pddl.parse_problem(path)
-    problem.domain = load_domain()  # runs the library's type checks against the domain
-    assert problem.domain_name == "kitchen"
+    mapped = problem_from_pddl(path.read_text())
+    assert mapped.roles["fridge"] == "fridge" and mapped.functions
+    assert mapped.name.startswith("paper")
 
 
 @pytest.fixture(scope="module")
 def reference_plans():
-    """Each reference problem solved once with lama-first."""
+    """Each reference problem solved once with the costed anytime configuration."""
     out = {}
     for path in REFERENCE_PROBLEMS:
         mapped = problem_from_pddl(path.read_text())
-        result = plan(DOMAIN_PATH, mapped.text, timeout_s=30)
+        result = plan(DOMAIN_PATH, mapped.text, timeout_s=30, alias="seq-sat-lama-2011",
+                      improve_s=1.0)
         out[path.stem] = (mapped, result)
     return out
 
@@ -120,23 +147,26 @@ def test_reference_problem_solves_and_val_accepts(reference_plans, name):
     assert violations(mapped, apply_plan(mapped, result.actions)) == []
 
 
-def test_fetch_bowl_plan_is_a_single_put_of_the_bowl(reference_plans):
-    mapped, result = reference_plans["paper_fetch_bowl"]
-    (action,) = result.actions
-    assert action.name == "put-right"
-    assert action.args[0] == "medium_bowl3"
-    assert mapped.objects[action.args[1]] in {"notclopenablestorage", "clopenablestorage"}
-    assert result.cost == 1
+def test_fetch_bowl_plan_puts_the_bowl_into_the_cabinet(reference_plans):
+    _mapped, result = reference_plans["paper_fetch_bowl"]
+    steps = [str(a) for a in result.actions]
+    assert steps == [
+        "(navigate kitchen_counter kitchen_cabinet)",
+        "(open kitchen_cabinet)",
+        "(put-right medium_bowl3 kitchen_cabinet)",
+        "(close kitchen_cabinet)",
+    ]
+    assert result.cost == 92 + 5 + 4 + 5  # 9 m walked, open, put, close
 
 
 def test_cut_onion_plan_stores_knife_and_fridges_onion(reference_plans):
-    mapped, result = reference_plans["paper_cut_onion"]
+    _mapped, result = reference_plans["paper_cut_onion"]
     steps = [str(a) for a in result.actions]
-    (put,) = [a for a in result.actions if a.name == "put-right"]
-    assert put.args[0] == "cooking_knife"
-    assert mapped.objects[put.args[1]] in {"notclopenablestorage", "clopenablestorage"}
-    move = steps.index("(move onion kitchen_counter fridge)")
-    assert steps.index("(open fridge)") < move < steps.index("(close fridge)")
+    assert "(put-right cooking_knife drawer)" in steps
+    put = steps.index("(put-left onion fridge)")
+    assert steps.index("(open fridge)") < put < steps.index("(close fridge)")
+    assert steps.index("(open drawer)") < steps.index("(put-right cooking_knife drawer)")
+    assert result.cost == 144
 
 
 def _reference(stem: str, *edits: tuple[str, str]) -> str:
@@ -147,44 +177,46 @@ def _reference(stem: str, *edits: tuple[str, str]) -> str:
     return text
 
 
-_SCOPE_MORE = ("(in-scope onion))", "(in-scope onion) (in-scope butter) (in-scope apple))")
-_KNIFE_DOWN = "(put-right cooking_knife kitchen_counter)"
+_SCOPE_MORE = ("(in-scope onion)", "(in-scope onion) (in-scope butter) (in-scope apple)")
+_AT_FRIDGE = ("(robot-at kitchen_counter)", "(robot-at fridge)")
+_AT_DRAWER = ("(robot-at kitchen_counter)", "(robot-at drawer)")
 
 # Plans a planner must never produce: VAL and the Python replay both reject
 # them, at the last step. (problem, edits to it, plan)
 BROKEN_PLANS: dict[str, tuple[str, tuple[tuple[str, str], ...], list[str]]] = {
     "take from a closed fridge": (
-        "paper_cut_onion",
-        (_SCOPE_MORE,),
-        [_KNIFE_DOWN, "(open drawer)", "(move butter fridge drawer)"],
+        "paper_cut_onion", (_SCOPE_MORE, _AT_FRIDGE), ["(pick-left butter fridge)"],
     ),
-    "put into a closed drawer": ("paper_cut_onion", (), ["(put-right cooking_knife drawer)"]),
-    "move an out-of-scope item": (
-        "paper_cut_onion",
-        (),
-        [_KNIFE_DOWN, "(open kitchen_cabinet)", "(move sugar_bag kitchen_cabinet kitchen_counter)"],
+    "put into a closed drawer": (
+        "paper_cut_onion", (_AT_DRAWER,), ["(put-right cooking_knife drawer)"],
+    ),
+    "pick an out-of-scope item": (
+        "paper_cut_onion", (("(robot-at kitchen_counter)", "(robot-at kitchen_cabinet)"),),
+        ["(open kitchen_cabinet)", "(pick-left sugar_bag kitchen_cabinet)"],
     ),
     "apple in a bowl in a closed cabinet": (
-        "paper_cut_onion",
-        (_SCOPE_MORE,),
-        [_KNIFE_DOWN, "(move apple medium_bowl2 kitchen_counter)"],
+        "paper_cut_onion", (_SCOPE_MORE,),
+        ["(navigate kitchen_counter kitchen_cabinet)", "(pick-left apple medium_bowl2)"],
     ),
+    "pick from afar": ("paper_cut_onion", (_AT_FRIDGE,), ["(pick-left onion kitchen_counter)"]),
     "put onto the floor": ("paper_cut_onion", (), ["(put-right cooking_knife floor)"]),
+    "knife into the fridge": (
+        "paper_cut_onion", (_AT_FRIDGE,), ["(open fridge)", "(put-right cooking_knife fridge)"],
+    ),
     "open with both hands full": (
         "paper_cut_onion",
         (
             ("(holding-right cooking_knife)", "(holding-right cooking_knife) (holding-left whisk)"),
+            ("(left-free)", ""),
             ("(at whisk drawer)", ""),
+            _AT_FRIDGE,
         ),
         ["(open fridge)"],
     ),
-    "bowl into itself": ("paper_fetch_bowl", (), ["(put-right medium_bowl3 medium_bowl3)"]),
-    "bowl into a bowl inside it": (
-        "paper_fetch_bowl",
-        (("(at medium_bowl1 kitchen_cabinet)", "(at medium_bowl1 medium_bowl3)"),),
-        ["(put-right medium_bowl3 medium_bowl1)"],
+    "pick with a full hand": (
+        "paper_cut_onion", (), ["(pick-right onion kitchen_counter)"],
     ),
-    "knife is not a container": ("paper_cut_onion", (), ["(put-right cooking_knife onion)"]),
+    "knife is not a fixture": ("paper_cut_onion", (), ["(put-right cooking_knife onion)"]),
 }
 
 
@@ -192,12 +224,12 @@ BROKEN_PLANS: dict[str, tuple[str, tuple[tuple[str, str], ...], list[str]]] = {
 BROKEN_REASONS = {
     "take from a closed fridge": "(reachable fridge)",
     "put into a closed drawer": "(placeable drawer)",
-    "move an out-of-scope item": "(in-scope sugar_bag)",
+    "pick an out-of-scope item": "(in-scope sugar_bag)",
     "apple in a bowl in a closed cabinet": "(reachable medium_bowl2)",
-    "put onto the floor": "(placeable floor)",
+    "pick from afar": "(within-reach onion)",
+    "knife into the fridge": "(acceptable cooking_knife fridge)",
     "open with both hands full": "(robot-can-grasp)",
-    "bowl into itself": "(= medium_bowl3 medium_bowl3)",
-    "bowl into a bowl inside it": "(inside medium_bowl1 medium_bowl3)",
+    "pick with a full hand": "(right-free)",
 }
 
 
@@ -223,27 +255,32 @@ def test_nested_item_is_reachable_once_the_cabinet_is_open():
     actions = [
         PlanAction.parse(s)
         for s in (
-            "(put-right cooking_knife kitchen_counter)",
+            "(navigate kitchen_counter kitchen_cabinet)",
             "(open kitchen_cabinet)",
-            "(move apple medium_bowl2 kitchen_counter)",
-            "(close kitchen_cabinet)",
+            "(pick-left apple medium_bowl2)",
         )
     ]
     assert validate(DOMAIN_PATH, mapped.text, actions).executed
     final = apply_plan(mapped, actions)
-    assert ("at", "apple", "kitchen_counter") in final
+    assert ("holding-left", "apple") in final and ("left-free",) not in final
+    # Both hands full now: the cabinet cannot be closed until one is free.
+    close = [*actions, PlanAction("close", ("kitchen_cabinet",))]
+    assert not validate(DOMAIN_PATH, mapped.text, close).executed
+    with pytest.raises(PlanExecutionError, match="robot-can-grasp"):
+        apply_plan(mapped, close)
 
 
-def test_nothing_goes_into_an_oven_that_is_on():
+def test_nothing_is_taken_from_an_oven_that_is_on():
     hot = (
-        "(holding-right cooking_knife)",
-        "(holding-right cooking_knife) (opened oven) (turned-on oven)",
+        "(at baking_tray kitchen_cabinet)",
+        "(at baking_tray oven) (opened oven) (turned-on oven) (in-scope baking_tray)",
     )
-    mapped = problem_from_pddl(_reference("paper_cut_onion", hot))
-    into_hot = [PlanAction("put-right", ("cooking_knife", "oven"))]
-    assert not validate(DOMAIN_PATH, mapped.text, into_hot).executed
-    with pytest.raises(PlanExecutionError, match="placeable oven"):
-        apply_plan(mapped, into_hot)
-    after_off = [PlanAction("turn-off", ("oven",)), *into_hot]
+    mapped = problem_from_pddl(_reference("paper_cut_onion", hot,
+                                          ("(robot-at kitchen_counter)", "(robot-at oven)")))
+    from_hot = [PlanAction("pick-left", ("baking_tray", "oven"))]
+    assert not validate(DOMAIN_PATH, mapped.text, from_hot).executed
+    with pytest.raises(PlanExecutionError, match="reachable oven"):
+        apply_plan(mapped, from_hot)
+    after_off = [PlanAction("turn-off", ("oven",)), *from_hot]
     assert validate(DOMAIN_PATH, mapped.text, after_off).executed
-    assert ("at", "cooking_knife", "oven") in apply_plan(mapped, after_off)
+    assert ("holding-left", "baking_tray") in apply_plan(mapped, after_off)

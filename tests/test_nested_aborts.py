@@ -38,7 +38,8 @@ def test_second_abort_within_the_window_escalates_to_the_safe_stop() -> None:
     assert_valid_report(report)
     assert report["escalated_to_safe_stop"] is True
     assert report["plan_source"] == "safe-stop"
-    assert [name for name, _ in report["plan"]] == ["put-right"]  # knife down on the counter
+    # the safe stop: walk somewhere the knife may go, put it down; nothing else to do
+    assert [name for name, _ in report["plan"] if name != "navigate"] == ["put-right"]
     final = report["final_state"]
     assert final["robot"]["left"] is None and final["robot"]["right"] is None
     assert all(f["open"] in (False, None) and f["on"] in (False, None)

@@ -11,8 +11,6 @@ from scenario_helpers import recipe, run_quietly, show_snapshots
 
 from planning.problem import problem_from_pddl
 
-STORAGES = {"kitchen_counter", "kitchen_cabinet", "drawer"}
-
 
 def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixture[str]) -> None:
     result = run_quietly(recipe("paper_fetch_bowl"))
@@ -23,12 +21,15 @@ def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixtu
     assert problem_from_pddl(problem).objects["medium_bowl3"] == "vessel"
     assert re.search(r"\(holding-(left|right) medium_bowl3\)", problem), problem
     assert report["abort"]["source"] == "script" and report["abort"]["during_step"] == 1
-    assert len(report["plan"]) == 1 and report["plan"][0][0].startswith("put")
-    assert report["plan"][0][1][0] == "medium_bowl3"
+    puts = [(name, args) for name, args in report["plan"] if name.startswith("put")]
+    assert len(puts) == 1 and puts[0][1][0] == "medium_bowl3"
+    assert puts[0][1][1] == "kitchen_cabinet"  # vessels belong in the cabinet (issue 4)
+    assert len(report["plan_explanations"]) == len(report["plan"])
     assert_plan_valid(report)
     final = report["final_state"]
     assert final["robot"]["left"] is None and final["robot"]["right"] is None
-    assert final["items"]["medium_bowl3"]["at"] in STORAGES
+    assert final["items"]["medium_bowl3"]["at"] == "kitchen_cabinet"
+    assert final["fixtures"]["kitchen_cabinet"]["open"] is False
     assert report["outcome"] == "aborted" and report["safe"] is True
     assert result.exit_code == 0
     labels = [label for label, _ in result.snapshots]
@@ -51,13 +52,19 @@ def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
     assert re.search(r"\(holding-(left|right) cooking_knife\)", problem)
     assert "(at onion kitchen_counter)" in problem
     plan = [(name, args) for name, args in report["plan"]]
-    assert any(name.startswith("put") and args[0] == "cooking_knife" for name, args in plan)
-    assert ("move", ["onion", "kitchen_counter", "fridge"]) in plan
+    assert ("put-right", ["cooking_knife", "drawer"]) in plan  # knives go in the drawer
+    assert any(name.startswith("pick") and args == ["onion", "kitchen_counter"]
+               for name, args in plan)
+    assert any(name.startswith("put") and args == ["onion", "fridge"] for name, args in plan)
     assert ("open", ["fridge"]) in plan and ("close", ["fridge"]) in plan
+    explained = "\n".join(report["plan_explanations"])
+    assert "onion is perishable (dbc:Root_vegetables) and belongs in the fridge" in explained
+    assert "cooking_knife is a utensil" in explained and "drawer" in explained
     assert_plan_valid(report)
     final = report["final_state"]
     assert final["items"]["onion"]["at"] == "fridge"
-    assert final["items"]["cooking_knife"]["at"] in STORAGES
+    assert final["items"]["cooking_knife"]["at"] == "drawer"
+    assert final["fixtures"]["drawer"]["open"] is False
     assert final["fixtures"]["fridge"]["open"] is False
     assert final["robot"]["left"] is None and final["robot"]["right"] is None
     assert report["safe"] is True and result.exit_code == 0

@@ -11,6 +11,7 @@ from pathlib import Path
 import pytest
 from test_planning_worlds import DEFAULT_TYPES, FLOOR, kitchen_world
 
+from planning.check import plan_cost
 from planning.domain import DOMAIN_PATH, PROBLEMS_DIR
 from planning.fast_downward import (
     PlanAction,
@@ -22,9 +23,11 @@ from planning.fast_downward import (
 )
 from planning.mapper import map_world
 from planning.plan import format_plan, parse_plan
+from planning.problem import problem_from_pddl
 
 CUT_ONION = (PROBLEMS_DIR / "paper_cut_onion.pddl").read_text()
 
+# No rank facts: the onion has no place it may go, so it cannot be put away.
 NO_FRIDGE = """(define (problem no-fridge) (:domain kitchen)
   (:objects floor - floor kitchen_counter - notclopenablestorage onion - perishable)
   (:init (immobile kitchen_counter) (at onion kitchen_counter) (in-scope onion))
@@ -51,7 +54,9 @@ def test_solved_result_has_actions_cost_and_timing():
     assert isinstance(result, PlanResult)
     assert result.status is PlanStatus.SOLVED and result.solved
     assert result.exit_code == 0
-    assert result.cost == len(result.actions) == 4
+    # Walking costs: the planner's reported cost is the domain's, as plan_cost prices it.
+    assert result.cost == plan_cost(problem_from_pddl(CUT_ONION), result.actions)
+    assert result.cost > len(result.actions) and result.plans_found == 1
     assert all(isinstance(a, PlanAction) for a in result.actions)
     assert 0 < result.planner_ms < 30_000
     assert "Solution found" in result.stdout_tail
@@ -64,9 +69,17 @@ def test_perishable_without_a_fridge_is_unsolvable():
     assert not result.status.error and not result.status.resource_limit
 
 
-def test_mapped_world_without_a_fridge_is_unsolvable():
+def test_mapped_world_without_a_fridge_keeps_the_onion_on_the_counter():
     world = kitchen_world(without=("fridge", "butter"))
     types = {k: v for k, v in DEFAULT_TYPES.items() if k not in ("fridge", "butter")}
+    result = plan(DOMAIN_PATH, map_world(world, types, {"onion"}).text, timeout_s=30)
+    assert result.status is PlanStatus.SOLVED and result.actions == []  # the fallback
+
+
+def test_held_onion_with_nowhere_to_go_is_unsolvable():
+    gone = ("fridge", "butter", "kitchen_counter")
+    world = kitchen_world(right="onion", without=gone)
+    types = {k: v for k, v in DEFAULT_TYPES.items() if k not in gone}
     result = plan(DOMAIN_PATH, map_world(world, types, {"onion"}).text, timeout_s=30)
     assert result.status is PlanStatus.UNSOLVABLE
 
@@ -113,7 +126,7 @@ def test_plan_runs_from_worker_threads_without_interference():
         PlanStatus.SOLVED,
     ]
     assert results[0].actions == results[2].actions
-    assert [str(a) for a in results[3].actions] == ["(put-right medium_bowl3 kitchen_counter)"]
+    assert "(put-right medium_bowl3 kitchen_cabinet)" in [str(a) for a in results[3].actions]
     assert os.getcwd() == cwd
     assert not list(Path(cwd).glob("sas_plan*")) and not Path(cwd, "output.sas").exists()
 

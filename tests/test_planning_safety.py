@@ -90,7 +90,8 @@ def test_each_rule_has_its_message(world, message, detail):
 
 def test_disposables_go_to_a_storage_or_the_trash():
     types = dict(DEFAULT_TYPES, paper_towel="disposable", trash_can="trash_can")
-    for where_, safe in ((FLOOR, False), ("trash_can", True), ("kitchen_counter", True)):
+    # The counter is only the fallback: with room in the trash can, not put away.
+    for where_, safe in ((FLOOR, False), ("trash_can", True), ("kitchen_counter", False)):
         world = kitchen_world(at=dict(TIDY, paper_towel=where_))
         world = _with_fixture(world, "trash_can", "TrashCan")
         msgs = _messages(world, types=types)
@@ -175,9 +176,9 @@ def test_apply_plan_names_the_failing_step():
     mapped = map_world(kitchen_world(right="cooking_knife"), DEFAULT_TYPES, {"onion"})
     actions = [
         PlanAction("put-right", ("cooking_knife", "kitchen_counter")),
-        PlanAction("move", ("onion", "kitchen_counter", "fridge")),
+        PlanAction("pick-left", ("onion", "fridge")),
     ]
-    with pytest.raises(PlanExecutionError, match=r"step 2 \(move onion kitchen_counter fridge\)"):
+    with pytest.raises(PlanExecutionError, match=r"step 2 \(pick-left onion fridge\)"):
         apply_plan(mapped, actions)
     with pytest.raises(PlanExecutionError, match="unknown action 'fly'"):
         apply_plan(mapped, [PlanAction("fly", ("onion",))])
@@ -189,7 +190,11 @@ def test_apply_plan_moves_contents_with_their_vessel():
     mapped = map_world(kitchen_world(right="medium_bowl2"), DEFAULT_TYPES, None)
     final = apply_plan(
         mapped,
-        [PlanAction("open", ("fridge",)), PlanAction("put-right", ("medium_bowl2", "fridge"))],
+        [
+            PlanAction("navigate", ("kitchen_counter", "fridge")),
+            PlanAction("open", ("fridge",)),
+            PlanAction("put-right", ("medium_bowl2", "fridge")),
+        ],
     )
     assert ("at", "medium_bowl2", "fridge") in final
     assert ("at", "apple", "medium_bowl2") in final

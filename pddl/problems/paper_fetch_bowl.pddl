@@ -1,37 +1,99 @@
 ; The paper's first scenario: fetching medium_bowl3 to the counter, aborted
 ; while the bowl is carried in the right hand; the cabinet is closed again.
-; Scope "relevant": the interrupted step names medium_bowl3 only.
-; Expected cleanup: put the bowl down in a storage, e.g. on the counter.
+; Scope "relevant": the interrupted step names medium_bowl3 only. The robot
+; stands at the counter; distances from the default scene's layout.
+; Expected cleanup: walk to the cabinet, open it, put the bowl in (a vessel
+; belongs in the cabinet; the counter is only a fallback), close it.
 (define (problem paper-fetch-bowl)
   (:domain kitchen)
   (:objects
-    floor - floor
-    kitchen_counter - notclopenablestorage
-    kitchen_cabinet drawer - clopenablestorage
-    fridge - fridge
+    drawer kitchen_cabinet - clopenablestorage
     oven - device
-    medium_bowl1 medium_bowl2 medium_bowl3 - vessel
-    baking_tray cooking_knife whisk - utensil
+    floor - floor
+    fridge - fridge
     sugar_bag - nonperishable
-    apple butter onion - perishable)
+    kitchen_counter - notclopenablestorage
+    apple butter onion - perishable
+    baking_tray cooking_knife whisk - utensil
+    medium_bowl1 medium_bowl2 medium_bowl3 - vessel)
   (:init
-    (immobile kitchen_counter) (immobile kitchen_cabinet) (immobile drawer)
-    (immobile fridge) (immobile oven)
+    (immobile drawer)
+    (immobile fridge)
+    (immobile kitchen_cabinet)
+    (immobile kitchen_counter)
+    (immobile oven)
+    (role-fridge fridge)
+    (role-drawer drawer)
+    (role-cabinet kitchen_cabinet)
+    (role-counter kitchen_counter)
+    (robot-at kitchen_counter)
+    (at apple medium_bowl2)
+    (at baking_tray kitchen_cabinet)
+    (at butter fridge)
+    (at cooking_knife drawer)
     (at medium_bowl1 kitchen_cabinet)
     (at medium_bowl2 kitchen_cabinet)
-    (at baking_tray kitchen_cabinet)
-    (at sugar_bag kitchen_cabinet)
-    (at apple medium_bowl2)
-    (at cooking_knife drawer)
-    (at whisk drawer)
-    (at butter fridge)
     (at onion kitchen_counter)
+    (at sugar_bag kitchen_cabinet)
+    (at whisk drawer)
     (holding-right medium_bowl3)
-    (in-scope medium_bowl3))
+    (left-free)
+    (in-scope medium_bowl3)
+    (cookware baking_tray)
+    (rank1 apple fridge)
+    (rank1 baking_tray kitchen_cabinet)
+    (rank1 butter fridge)
+    (rank1 cooking_knife drawer)
+    (rank1 medium_bowl1 kitchen_cabinet)
+    (rank1 medium_bowl2 kitchen_cabinet)
+    (rank1 medium_bowl3 kitchen_cabinet)
+    (rank1 onion fridge)
+    (rank1 sugar_bag kitchen_cabinet)
+    (rank1 whisk drawer)
+    (rank2 baking_tray drawer)
+    (rank2 cooking_knife kitchen_cabinet)
+    (rank2 whisk kitchen_cabinet)
+    (rank3 apple kitchen_counter)
+    (rank3 baking_tray kitchen_counter)
+    (rank3 butter kitchen_counter)
+    (rank3 cooking_knife kitchen_counter)
+    (rank3 medium_bowl1 kitchen_counter)
+    (rank3 medium_bowl2 kitchen_counter)
+    (rank3 medium_bowl3 kitchen_counter)
+    (rank3 onion kitchen_counter)
+    (rank3 sugar_bag kitchen_counter)
+    (rank3 whisk kitchen_counter)
+    (uncapped drawer)
+    (uncapped fridge)
+    (uncapped kitchen_cabinet)
+    (uncapped kitchen_counter)
+    (uncapped oven)
+    (= (total-cost) 0)
+    (= (travel-cost drawer fridge) 80)
+    (= (travel-cost drawer kitchen_cabinet) 94)
+    (= (travel-cost drawer kitchen_counter) 22)
+    (= (travel-cost drawer oven) 66)
+    (= (travel-cost fridge drawer) 80)
+    (= (travel-cost fridge kitchen_cabinet) 52)
+    (= (travel-cost fridge kitchen_counter) 68)
+    (= (travel-cost fridge oven) 34)
+    (= (travel-cost kitchen_cabinet drawer) 94)
+    (= (travel-cost kitchen_cabinet fridge) 52)
+    (= (travel-cost kitchen_cabinet kitchen_counter) 92)
+    (= (travel-cost kitchen_cabinet oven) 80)
+    (= (travel-cost kitchen_counter drawer) 22)
+    (= (travel-cost kitchen_counter fridge) 68)
+    (= (travel-cost kitchen_counter kitchen_cabinet) 92)
+    (= (travel-cost kitchen_counter oven) 48)
+    (= (travel-cost oven drawer) 66)
+    (= (travel-cost oven fridge) 34)
+    (= (travel-cost oven kitchen_cabinet) 80)
+    (= (travel-cost oven kitchen_counter) 48))
   (:goal (and
     (safe-vessel medium_bowl3)
     (safe-clopenable drawer)
     (safe-clopenable fridge)
     (safe-clopenable kitchen_cabinet)
     (safe-device oven)
-    (hands-empty))))
+    (hands-empty)))
+  (:metric minimize (total-cost)))

@@ -1,0 +1,130 @@
+"""Is a plan safe to execute? Checked against the mapped problem before the
+executive inserts it, with the domain's own formulas (planning.evaluator):
+
+- every step is applicable where it comes (preconditions, derived predicates);
+- no fixture ever holds more than its capacity, the uncapped ones included
+  (the domain counts only the fixtures a cleanup may fill, see the mapper);
+- the state after the last step meets every goal atom (planning.safety);
+- optionally, VAL's `Validate` agrees (an independent implementation).
+
+`plan_cost` prices a plan with the domain's action costs and the problem's
+cost table, so a plan from any source (planner, safe stop, a test) has a cost.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+from planning.domain import DOMAIN_PATH
+from planning.errors import PlanExecutionError, ToolNotInstalled
+from planning.evaluator import evaluator
+from planning.mapper import direct_contents
+from planning.plan import PlanAction
+from planning.problem import Atom, MappedProblem
+from planning.safety import violations
+
+
+class PlanCheck(tuple):
+    """`ok, reason = check_plan(...)`: a pair; `.overfilled` names the fixtures a plan
+    overfills (for the ladder, which then gives them slots)."""
+
+    def __new__(cls, ok: bool, reason: str, overfilled: tuple[str, ...] = ()) -> PlanCheck:
+        made = super().__new__(cls, (ok, reason))
+        made.overfilled = overfilled
+        return made
+
+    @property
+    def ok(self) -> bool:
+        return bool(self[0])
+
+    @property
+    def reason(self) -> str:
+        return str(self[1])
+
+
+def plan_cost(
+    problem: MappedProblem,
+    actions: Iterable[PlanAction],
+    *,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> int:
+    """The plan's total cost under the domain's action costs (unit cost for a
+    domain without costs). Raises ValueError for an action the domain lacks."""
+    ev = evaluator(domain_path)
+    return sum(ev.action_cost(a.name, tuple(a.args), problem.functions) for a in actions)
+
+
+def states(
+    problem: MappedProblem,
+    actions: Sequence[PlanAction],
+    *,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> list[frozenset[Atom]]:
+    """The basic facts before the first step and after each step (len(actions) + 1
+    states). Raises PlanExecutionError at the first inapplicable step."""
+    ev = evaluator(domain_path)
+    state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
+    out = [state]
+    for step, action in enumerate(actions, start=1):
+        try:
+            state = ev.apply(action.name, tuple(action.args), state, problem.objects)
+        except ValueError as err:
+            raise PlanExecutionError(step, str(action), str(err)) from err
+        out.append(state)
+    return out
+
+
+def overfilled(problem: MappedProblem, trace: Sequence[frozenset[Atom]]) -> dict[str, str]:
+    """Fixtures whose direct contents exceed their capacity at some state of
+    `trace` (and more than they held at the start: a fixture found overfull
+    may stay so, but nothing more goes in), with the first such step."""
+    fixtures = [f for f in problem.roles if f in problem.capacity]
+    start = direct_contents(fixtures, trace[0]) if trace else {}
+    found: dict[str, str] = {}
+    for step, state in enumerate(trace):
+        counts = direct_contents(fixtures, state)
+        for f in fixtures:
+            limit = max(problem.capacity[f], start[f])
+            if counts[f] > limit and f not in found:
+                cap = problem.capacity[f]
+                found[f] = f"{f} holds {counts[f]} (capacity {cap}) after step {step}"
+    return found
+
+
+def check_plan(
+    problem: MappedProblem,
+    actions: Sequence[PlanAction],
+    *,
+    use_val: bool | None = False,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> PlanCheck:
+    """(ok, reason): whether `actions` may be executed from the problem's state.
+
+    `use_val`: True runs VAL too (ToolNotInstalled when it is missing); None
+    runs it when installed; False (the default, fast) does not.
+    """
+    actions = list(actions)
+    try:
+        trace = states(problem, actions, domain_path=domain_path)
+    except PlanExecutionError as err:
+        return PlanCheck(False, f"not applicable: {err}")
+    over = overfilled(problem, trace)
+    if over:
+        return PlanCheck(False, "overfills " + "; ".join(over.values()), tuple(sorted(over)))
+    left = violations(problem, trace[-1], domain_path=domain_path)
+    if left:
+        return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
+    if use_val is not False:
+        from planning.val import validate
+
+        try:
+            result = validate(domain_path, problem.text, actions)
+        except ToolNotInstalled:
+            if use_val:
+                raise
+        else:
+            if not result.ok:
+                return PlanCheck(False, f"VAL rejects the plan: {result.advice or 'invalid'}")
+    cost = plan_cost(problem, actions, domain_path=domain_path)
+    return PlanCheck(True, f"ok: {len(actions)} actions, cost {cost}")
