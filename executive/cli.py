@@ -49,6 +49,8 @@ def _parser() -> argparse.ArgumentParser:
                      "(default: $KITCHEN_EXECUTIVE_TOKEN, if set)")
     run.add_argument("--report", type=Path, metavar="PATH")
     run.add_argument("--snapshots", type=Path, metavar="DIR")
+    run.add_argument("--report-html", type=Path, metavar="PATH",
+                     help="write the run as one self-contained HTML page")
     run.add_argument("--gui", action="store_true")
     run.add_argument("--planner-timeout", type=float, default=10.0, metavar="S")
     run.add_argument("--improve", type=float, default=0.5, metavar="S",
@@ -84,6 +86,12 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--no-phases", action="store_true", help="skip the phase entries")
     sweep.add_argument("--quiet", action="store_true", help="only the table")
 
+    rep = sub.add_parser("report", help="a run's report as one self-contained HTML page")
+    rep.add_argument("report_json", type=Path, metavar="REPORT.json")
+    rep.add_argument("--html", type=Path, required=True, metavar="OUT")
+    rep.add_argument("--snapshots", type=Path, metavar="DIR",
+                     help="the folder `run --snapshots DIR` wrote (camera and tree pictures)")
+
     classify = sub.add_parser("classify", help="how each kind is typed, and why")
     classify.add_argument("kinds", nargs="+", metavar="KIND")
     classify.add_argument("--json", action="store_true")
@@ -104,6 +112,10 @@ def main(argv: list[str] | None = None) -> int:
             return main_plan(args.scene, args.pddl_out, args.planner_timeout, args.ontology)
         if args.command == "sweep":
             return _sweep(args)
+        if args.command == "report":
+            from executive.html_report import main_report
+
+            return main_report(args.report_json, args.html, args.snapshots)
         return _classify(args.kinds, args.json, args.ontology)
     except InputError as err:
         for problem in err.problems:
@@ -177,7 +189,22 @@ def _run(args: argparse.Namespace) -> int:
         echo=(lambda line: print(line, flush=True)))
     if args.quiet:
         options.echo = _quiet_echo
-    result = run_recipe(recipe, options)
+    else:
+        from executive.live_view import choose_view
+
+        options.view = choose_view(options.echo, keys=sys.stdin.isatty())
+    if args.report_html is None:
+        return run_recipe(recipe, options).exit_code
+    import tempfile
+
+    from executive.html_report import write_html
+
+    with tempfile.TemporaryDirectory(prefix="kitchen-run-") as scratch:
+        if options.snapshots is None:  # the page needs the pictures: take them anyway
+            options.snapshots = Path(scratch)
+        result = run_recipe(recipe, options)
+        write_html(result.report, args.report_html, options.snapshots)
+    print(f"run page: {args.report_html}")
     return result.exit_code
 
 
