@@ -84,6 +84,8 @@ def _parser() -> argparse.ArgumentParser:
                        help="abort at every K-th tick (default 1: every tick)")
     sweep.add_argument("--no-drops", action="store_true", help="skip the drop at each phase")
     sweep.add_argument("--no-phases", action="store_true", help="skip the phase entries")
+    sweep.add_argument("--distinct-phases", action="store_true",
+                       help="each phase name once per recipe (the sampled CI sweep)")
     sweep.add_argument("--quiet", action="store_true", help="only the table")
 
     rep = sub.add_parser("report", help="a run's report as one self-contained HTML page")
@@ -218,6 +220,7 @@ def _sweep(args: argparse.Namespace) -> int:
                                    .glob("*.yaml"))
     recipes = [load_recipe(p) for p in paths]
     result = sweep(recipes, args.every, phases=not args.no_phases, drops=not args.no_drops,
+                   distinct_phases=args.distinct_phases,
                    progress=None if args.quiet else (lambda line: print(line, flush=True)))
     print(f"{'recipe':<20} {'runs':>5} {'passed':>7}  verdicts")
     for name in dict.fromkeys(c.recipe for c in result.cases):

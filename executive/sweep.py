@@ -48,22 +48,29 @@ class SweepResult:
 
 
 def _options(max_ticks: int) -> RunOptions:
-    return RunOptions(echo=None, keyboard=False, signals=False, max_ticks=max_ticks)
+    # First plans only: the sweep judges where every abort ends, not what it costs,
+    # and the cost-aware improvement would double the time of each of its runs.
+    return RunOptions(echo=None, keyboard=False, signals=False, max_ticks=max_ticks,
+                      improve_s=0.0)
 
 
 def plan_cases(recipe: Recipe, every: int, max_ticks: int = 8000,
-               phases: bool = True, drops: bool = True) -> list[AbortTrigger]:
-    """Triggers to try: every k-th tick of an undisturbed run, and each phase entry."""
+               phases: bool = True, drops: bool = True,
+               distinct_phases: bool = False) -> list[AbortTrigger]:
+    """Triggers to try: every k-th tick of an undisturbed run, and each phase entry
+    (of every step; with `distinct_phases`, the first entry of each phase name only,
+    the sampled sweep CI runs)."""
     reference = run_recipe(dataclasses.replace(recipe, abort=None, more_aborts=()),
                            _options(max_ticks))
     total = reference.report["ticks"]
     triggers = [AbortTrigger(at_tick=t) for t in range(1, total + 1, max(1, every))]
     if phases:
-        seen: set[tuple[int, str]] = set()
+        seen: set[tuple[int, str] | str] = set()
         for _tick, step, phase in reference.report["phases"]:
-            if step is None or (step, phase) in seen:
+            key = phase if distinct_phases else (step, phase)
+            if step is None or key in seen:
                 continue
-            seen.add((step, phase))
+            seen.add(key)
             triggers.append(AbortTrigger(in_step=step, phase=phase))
             if drops:
                 triggers.append(AbortTrigger(kind="drop", in_step=step, phase=phase))
@@ -94,10 +101,11 @@ def judge(report: dict, code: int, kind: str) -> tuple[str, str]:
 
 
 def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: bool = True,
-          max_ticks: int = 8000, progress: Callable[[str], None] | None = None) -> SweepResult:
+          max_ticks: int = 8000, progress: Callable[[str], None] | None = None,
+          distinct_phases: bool = False) -> SweepResult:
     result = SweepResult()
     for recipe in recipes:
-        triggers = plan_cases(recipe, every, max_ticks, phases, drops)
+        triggers = plan_cases(recipe, every, max_ticks, phases, drops, distinct_phases)
         for i, trigger in enumerate(triggers, 1):
             case = SweepCase(recipe.name, trigger)
             t0 = time.perf_counter()

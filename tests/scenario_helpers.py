@@ -25,6 +25,9 @@ def recipe(name: str, abort: AbortTrigger | str | None = "keep") -> Recipe:
 def run_quietly(r: Recipe, **options: Any) -> RunResult:
     options.setdefault("keyboard", False)
     options.setdefault("signals", False)
+    # first plans only: the tests judge safety, not cost; the paper scenario tests and
+    # benchmarks/plan_quality.py exercise the cost-aware improvement
+    options.setdefault("improve_s", 0.0)
     lines: list[str] = []
     result = run_recipe(r, RunOptions(echo=lines.append, **options))
     return result

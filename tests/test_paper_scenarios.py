@@ -13,7 +13,7 @@ from planning.problem import problem_from_pddl
 
 
 def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixture[str]) -> None:
-    result = run_quietly(recipe("paper_fetch_bowl"))
+    result = run_quietly(recipe("paper_fetch_bowl"), improve_s=0.5)  # the run's default
     show_snapshots(capsys, result, "paper scenario 1")
     report = result.report
     assert_valid_report(report)
@@ -42,7 +42,7 @@ def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixtu
 
 def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
         capsys: pytest.CaptureFixture[str]) -> None:
-    result = run_quietly(recipe("paper_cut_onion"))
+    result = run_quietly(recipe("paper_cut_onion"), improve_s=0.5)  # the run's default
     show_snapshots(capsys, result, "paper scenario 2")
     report = result.report
     assert_valid_report(report)

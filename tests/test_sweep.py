@@ -1,6 +1,7 @@
 """The sampled abort-everywhere sweep (CI): every bundled recipe, aborted at
-every k-th tick and at every phase entry, and dropped at every phase entry,
-each in a fresh simulation. `python -m executive sweep` runs the full one."""
+every k-th tick and at the first entry of each of its phases, and dropped
+there too, each in a fresh simulation. `python -m executive sweep` runs the
+full one (every tick, every phase of every step)."""
 
 from __future__ import annotations
 
@@ -17,12 +18,12 @@ EVERY = 150
 
 def test_sampled_sweep_over_every_bundled_recipe(capsys: pytest.CaptureFixture[str]) -> None:
     recipes = [load_recipe(p) for p in sorted((ROOT / "recipes").glob("*.yaml"))]
-    result = sweep(recipes, every=EVERY)
+    result = sweep(recipes, every=EVERY, distinct_phases=True)
     with capsys.disabled():
-        print(f"\nsampled sweep (every {EVERY} ticks, all phases, drops): "
+        print(f"\nsampled sweep (every {EVERY} ticks, each phase once per recipe, drops): "
               f"{dict(result.counts())}")
     assert len({c.recipe for c in result.cases}) == len(recipes)
-    assert len(result.cases) > 100
+    assert len(result.cases) > 60
     assert not result.failures, [(c.recipe, c.trigger.describe(), c.verdict, c.detail)
                                  for c in result.failures]
 
