@@ -170,9 +170,7 @@ class AbortHandler(py_trees.decorators.Decorator):
                                  "what it left")
                 self.context.note("preempted")
         if request is None and not self.preempted:
-            yield from super().tick()
-            self.task_failed = self.status == Status.FAILURE
-            self.task_done = self.status == Status.SUCCESS
+            yield from super().tick()  # update() latches the task's end
             return
         if not self.preempted:
             self.preempted = True
@@ -189,7 +187,12 @@ class AbortHandler(py_trees.decorators.Decorator):
         yield self
 
     def update(self) -> Status:
-        return self.decorated.status
+        # Latched here, inside Decorator.tick: a parent selector stops iterating this
+        # generator as soon as it sees SUCCESS, so code after `yield from` never runs.
+        status = self.decorated.status
+        self.task_done = status == Status.SUCCESS
+        self.task_failed = status == Status.FAILURE
+        return status
 
 
 class RestartOnNestedAbort(py_trees.decorators.Decorator):

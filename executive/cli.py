@@ -88,6 +88,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="each phase name once per recipe (the sampled CI sweep)")
     sweep.add_argument("--quiet", action="store_true", help="only the table")
 
+    sub.add_parser("bench", help="benchmark abort handling (python -m executive bench --help)",
+                   add_help=False)
+
     rep = sub.add_parser("report", help="a run's report as one self-contained HTML page")
     rep.add_argument("report_json", type=Path, metavar="REPORT.json")
     rep.add_argument("--html", type=Path, required=True, metavar="OUT")
@@ -102,6 +105,11 @@ def _parser() -> argparse.ArgumentParser:
 
 
 def main(argv: list[str] | None = None) -> int:
+    argv = sys.argv[1:] if argv is None else argv
+    if argv[:1] == ["bench"]:  # its own options: executive.bench parses them
+        from executive.bench import main as main_bench
+
+        return main_bench(argv[1:])
     args = _parser().parse_args(argv)
     try:
         if args.command == "run":

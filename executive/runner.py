@@ -31,6 +31,7 @@ from executive.snapshots import TreeSnapshots
 from executive.tree import build_tree
 from executive.view import PlainView, RunView
 from ontology_client import Classifier
+from planning import worker as planning_worker
 from planning.domain import DOMAIN_PATH
 from planning.evaluator import evaluator
 from sim.kitchen import Kitchen, write_png
@@ -101,6 +102,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     for note in knowledge.notes:
         echo(f"knowledge: {note}")
     evaluator(DOMAIN_PATH)  # parse the domain now, so that an abort never waits on it
+    planning_worker.start()  # the warm planner (translator imported once), if not running
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
     snapshots = TreeSnapshots(root, options.snapshots, echo)

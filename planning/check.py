@@ -13,6 +13,9 @@ cost table, so a plan from any source (planner, safe stop, a test) has a cost.
 
 from __future__ import annotations
 
+import os
+import threading
+from collections import OrderedDict
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
@@ -55,6 +58,17 @@ def plan_cost(
     return sum(ev.action_cost(a.name, tuple(a.args), problem.functions) for a in actions)
 
 
+# The last few replays: check_plan, plan_cost's callers, explain and
+# placement_notes replay the same plan on the same (frozen) problem one after
+# the other. Keyed by the problem's identity (the entry holds the problem, so
+# its id cannot be reused while cached), the actions and the domain.
+_TRACES: OrderedDict[tuple[int, tuple[PlanAction, ...], str], tuple[MappedProblem,
+                                                                   list[frozenset[Atom]]]]
+_TRACES = OrderedDict()
+_TRACES_LOCK = threading.Lock()
+_TRACES_MAX = 8
+
+
 def states(
     problem: MappedProblem,
     actions: Sequence[PlanAction],
@@ -63,6 +77,23 @@ def states(
 ) -> list[frozenset[Atom]]:
     """The basic facts before the first step and after each step (len(actions) + 1
     states). Raises PlanExecutionError at the first inapplicable step."""
+    key = (id(problem), tuple(actions), f"{domain_path}@{os.stat(domain_path).st_mtime_ns}")
+    with _TRACES_LOCK:
+        hit = _TRACES.get(key)
+        if hit is not None and hit[0] is problem:
+            _TRACES.move_to_end(key)
+            return list(hit[1])
+    out = _replay(problem, key[1], domain_path)
+    with _TRACES_LOCK:
+        _TRACES[key] = (problem, out)
+        while len(_TRACES) > _TRACES_MAX:
+            _TRACES.popitem(last=False)
+    return list(out)
+
+
+def _replay(
+    problem: MappedProblem, actions: Sequence[PlanAction], domain_path: Path | str
+) -> list[frozenset[Atom]]:
     ev = evaluator(domain_path)
     state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     out = [state]

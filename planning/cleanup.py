@@ -78,6 +78,8 @@ class Attempt:
     first_plan_ms: float | None = None
     plans: int = 0
     detail: str = ""
+    peak_rss_kb: int | None = None  # the planner's max RSS, when known (warm worker)
+    via: str = ""  # "worker" or "driver"
 
     def __str__(self) -> str:
         cost = f", cost {self.cost}" if self.cost is not None else ""
@@ -117,6 +119,7 @@ def plan_cleanup(
     evidence: Mapping[str, str] | None = None,
     domain_path: Path | str = DOMAIN_PATH,
     use_val: bool = False,
+    use_worker: bool | None = None,
 ) -> CleanupPlan:
     """Plan the cleanup of `problem` within `deadline_s` seconds (wall, all rungs).
 
@@ -124,6 +127,7 @@ def plan_cleanup(
     (None: until its share of the deadline). `configs` replaces the ladder.
     `evidence` (item -> classification evidence) goes into the explanation.
     `use_val` also runs VAL on the plan (slower; the tests do).
+    `use_worker` goes to `fast_downward.plan` (None: its default, the warm worker).
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
@@ -142,7 +146,8 @@ def plan_cleanup(
             continue
         last = index == len(ladder) - 1
         budget = left if last else max(_MIN_RUNG_S, left * config.share)
-        found = _run_rung(current, config, budget, improve_s, domain_path, use_val, attempts)
+        found = _run_rung(current, config, budget, improve_s, domain_path, use_val, attempts,
+                          use_worker)
         if found is None:
             notes.append(f"{config.name} failed ({attempts[-1].status}): "
                          + ("next configuration" if not last else "no plan; safe stop next"))
@@ -184,6 +189,7 @@ def _run_rung(
     domain_path: Path | str,
     use_val: bool,
     attempts: list[Attempt],
+    use_worker: bool | None = None,
 ) -> tuple[MappedProblem, list[PlanAction], float | None, float] | None:
     """Plan with one configuration (and once more with slots for the fixtures a plan
     overfilled); the checked plan, or None."""
@@ -193,20 +199,22 @@ def _run_rung(
         left = budget_s - (time.perf_counter() - rung_start)
         if left < _MIN_RUNG_S:
             break
-        result = _call(current, config, left, improve_s, domain_path)
+        result = _call(current, config, left, improve_s, domain_path, use_worker)
+        mem = {"peak_rss_kb": result.peak_rss_kb, "via": result.via}
         if not result.solved:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms,
-                                    detail=_why(result)))
+                                    detail=_why(result), **mem))
             return None
         verdict = check_plan(current, result.actions, use_val=use_val, domain_path=domain_path)
         cost = plan_cost(current, result.actions, domain_path=domain_path)
         if verdict.ok:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms, cost,
                                     result.first_plan_ms, result.plans_found,
-                                    f"stopped at {result.stopped}" if result.stopped else ""))
+                                    f"stopped at {result.stopped}" if result.stopped else "",
+                                    **mem))
             return current, list(result.actions), result.first_plan_ms, rung_start
         attempts.append(Attempt(config.name, "INVALID", result.planner_ms, cost,
-                                result.first_plan_ms, result.plans_found, verdict.reason))
+                                result.first_plan_ms, result.plans_found, verdict.reason, **mem))
         if not verdict.overfilled:
             return None
         current = recount(current, verdict.overfilled)
@@ -219,6 +227,7 @@ def _call(
     timeout_s: float,
     improve_s: float | None,
     domain_path: Path | str,
+    use_worker: bool | None = None,
 ) -> fast_downward.PlanResult:
     try:
         return fast_downward.plan(
@@ -230,6 +239,7 @@ def _call(
             translate_options=config.translate_options,
             driver=config.driver,
             improve_s=improve_s if config.anytime else None,
+            use_worker=use_worker,
         )
     except OSError as err:  # the driver could not be started
         return fast_downward.PlanResult(PlanStatus.CRASHED, stdout_tail=f"{err}")

@@ -262,6 +262,18 @@ class _Query:
         free_names = {str(v.name): v for v in free}
         sides = [f.left, f.right]
         unbound = [t for t in sides if isinstance(t, Variable) and str(t.name) in free_names]
+        if len(unbound) == 2 and str(unbound[0].name) != str(unbound[1].name):
+            # (= ?x ?p), both free: one value for both, of both types (linear, where
+            # enumerating the pairs is quadratic in the objects).
+            first, second = (free_names[str(t.name)] for t in unbound)
+            rest = tuple(v for v in free if v is not first and v is not second)
+            for value in self.objects.of_type(_tags(first)):
+                if self.objects.has_type(value, _tags(second)):
+                    nb = dict(b)
+                    nb[str(first.name)] = value
+                    nb[str(second.name)] = value
+                    yield from self._enumerate(rest, nb)
+            return
         if len(unbound) != 1:
             yield from self._filter(free, f, b)
             return

@@ -29,7 +29,14 @@ from pathlib import Path
 from planning.errors import ToolNotInstalled
 from planning.plan import PlanAction, parse_plan
 
-__all__ = ["PlanAction", "PlanResult", "PlanStatus", "driver_path", "plan", "status_for_exit_code"]
+__all__ = [
+    "USE_WORKER", "PlanAction", "PlanResult", "PlanStatus", "driver_path", "plan",
+    "status_for_exit_code",
+]
+
+# Whether `plan()` uses the warm worker (planning.worker) by default. Set the
+# environment variable KITCHEN_FD_WORKER=0 to always run the driver subprocess.
+USE_WORKER = os.environ.get("KITCHEN_FD_WORKER", "1") != "0"
 
 _TAIL_CHARS = 4000
 
@@ -110,6 +117,8 @@ class PlanResult:
     plans_found: int = 0  # plan files written (an anytime search writes several)
     first_plan_ms: float | None = None  # when the first plan file was seen
     stopped: str | None = None  # "deadline" or "improve_s" when killed with a plan in hand
+    peak_rss_kb: int | None = None  # the translator's or search's max RSS (warm worker only)
+    via: str = "driver"  # "driver" (the fast-downward.py subprocess) or "worker" (planning.worker)
 
     @property
     def solved(self) -> bool:
@@ -212,6 +221,7 @@ def plan(
     translate_options: Sequence[str] = (),
     driver: Path | str | None = None,
     improve_s: float | None = None,
+    use_worker: bool | None = None,
 ) -> PlanResult:
     """Plan with Fast Downward, killing it (and its children) after `timeout_s` seconds.
 
@@ -225,9 +235,24 @@ def plan(
 
     `tmp_parent` is where the per-call temporary directory goes (default: the
     system's); it is removed before returning.
+
+    `use_worker` (default `USE_WORKER`) runs the call on the warm worker
+    (planning.worker: same translator and search, same result, without the
+    driver's ~0.1 s of start-up) when it can: the bundled driver, a search
+    alias (not a portfolio) and the worker free; otherwise, or with False, the
+    driver subprocess runs. `result.via` says which.
     """
     if timeout_s <= 0:
         raise ValueError(f"timeout_s must be positive, got {timeout_s}")
+    if (USE_WORKER if use_worker is None else use_worker) and driver is None:
+        from planning import worker
+
+        result = worker.try_plan(
+            domain_path, problem_text, timeout_s, alias, search=search,
+            translate_options=translate_options, improve_s=improve_s, tmp_parent=tmp_parent,
+        )
+        if result is not None:
+            return result
     driver = Path(driver) if driver is not None else driver_path()
     domain = Path(domain_path).resolve()
     with tempfile.TemporaryDirectory(prefix="fd-", dir=tmp_parent) as tmp:

@@ -235,6 +235,22 @@ def _store_in_facts(
     return chosen, {("store-in", i, f) for i, f in chosen.items()}
 
 
+def _touchable(world: WorldState, scoped: set[str]) -> set[str]:
+    """The items a plan may move or that matter to one it moves: in scope, held,
+    everything inside those, and the items they rest in (up to the fixture)."""
+    keep = set(scoped) | {n for n, s in world.items.items() if s.held_by is not None}
+    for name in list(keep):
+        keep |= world.inside_transitively(name)
+    for name in list(keep):
+        seen: set[str] = set()
+        at = world.items[name].at
+        while at in world.items and at not in seen:
+            seen.add(at)
+            keep.add(at)
+            at = world.items[at].at
+    return keep
+
+
 def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain) -> set[Atom]:
     """The domain's placement rules (its derived place0..place3), evaluated on the
     static facts and stated as the basic rank0..rank3 facts the planner uses."""
@@ -462,6 +478,8 @@ def map_world(
     categories: Mapping[str, str] | None = None,
     capacity: Mapping[str, int] | None = None,
     prune_stowed: bool = False,
+    prune_ranks: bool = False,
+    prune_objects: bool = False,
 ) -> MappedProblem:
     """The cleanup problem for `world`.
 
@@ -484,6 +502,21 @@ def map_world(
     and a plan has no reason to move them, and each one left out saves
     operators (FINDINGS: 2.5x at 50 items). Off by default, so that the scope
     stays the caller's.
+
+    `prune_ranks` states rank0..rank3 only for the items a
+    plan may move or put down: the in-scope and the held ones. An out-of-scope
+    item can be neither picked (`in-scope` precondition) nor put (not held),
+    and its ranks feed only its own `acceptable`/`free*`/`stowed`, which no
+    goal asks for; left in, they make the translator ground every item x
+    fixture pair of those axioms (100 items, 5 in scope: 0.8 s -> 0.5 s, the
+    same plan). Off by default: the reference problems state every rank.
+
+    `prune_objects` leaves out of the PDDL text (not of the returned objects
+    and init, which `check_plan` replays the plan on) the items a plan cannot
+    touch: not in scope, not held, not holding or inside one of those. They
+    cannot be picked, their places count only through the slot facts already
+    stated, and no goal names them (200 items, 5 in scope: 1.5 s -> 0.85 s).
+    A plan for the smaller text is checked against the whole world.
 
     An item resting on an item that holds nothing (an onion on a knife) is
     `at` the nearest container below it: that is where it is, for safety.
@@ -526,6 +559,9 @@ def map_world(
     facts, levels = slot_facts(world.fixtures, counted, caps, direct)
     init |= facts
     objects |= levels
+    if prune_ranks:
+        movable = scoped | {n for n, s in world.items.items() if s.held_by is not None}
+        init = {a for a in init if a[0] not in _RANKS or a[1] in movable}
 
     functions = travel_costs(world)
 
@@ -540,8 +576,17 @@ def map_world(
         if direct[c] >= caps[c] and fixture_role[c] in STORAGE_ROLES:
             notes.append(f"{c} full ({direct[c]}/{caps[c]})")
 
+    shown_objects, shown_init = objects, init
+    if prune_objects:
+        keep = _touchable(world, scoped)
+        gone = {n for n in world.items if n not in keep}
+        if gone:
+            shown_objects = {o: t for o, t in objects.items() if o not in gone}
+            shown_init = {a for a in init if not any(x in gone for x in a[1:])}
+            notes.append(f"{len(gone)} item(s) no plan can touch left out of the planner's problem")
     text = render_problem(
-        objects, init, goal, name=name, domain_name=str(domain.name), functions=functions
+        shown_objects, shown_init, goal, name=name, domain_name=str(domain.name),
+        functions=functions,
     )
     return MappedProblem(
         text=text,

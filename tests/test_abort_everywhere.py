@@ -94,3 +94,11 @@ def test_failed_step_is_cleaned_up_and_never_restarted(tmp_path) -> None:
     assert report["final_state"]["items"]["onion"]["at"] == "fridge"
     assert report["cleanup_attempts"] == 1
     assert_plan_valid(report)
+
+
+def test_completed_recipe_runs_once_and_is_never_restarted() -> None:
+    # regression: the grace tick after completion restarted the recipe
+    result = run_quietly(recipe("paper_cut_onion", None))
+    log = "\n".join(result.report["log"])
+    assert log.count("step 1 begins") == 1, log
+    assert result.report["outcome"] == "completed" and result.exit_code == 0

@@ -1,0 +1,122 @@
+"""Map + plan time of generated kitchens as they grow (used by `executive.bench`).
+
+    python benchmarks/scaling.py [--sizes 10 25 50 100] [--timeout 20]
+
+Scenes come from benchmarks.generated_scenes, made harder the way an abort
+finds a kitchen: both hands full, some items nested in bowls and cups, doors
+open, the oven on. Each size is planned for scope `relevant` (the held items
+plus three named ones: what a task touched) and `all` (every item), with
+planning.cleanup.plan_cleanup asked for its first plan (`improve_s=0`)
+within `--timeout` seconds; a size that does not finish says "timeout".
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+
+from benchmarks.generated_scenes import Scene, generated_scene
+from planning.check import check_plan
+from planning.cleanup import plan_cleanup
+from planning.mapper import map_world
+from sim.world_state import ItemState, WorldState
+
+SIZES = (10, 25, 50, 100, 200, 400)
+_NESTABLE = ("perishable", "utensil", "nonperishable")
+
+
+def scaling_scene(n_items: int, seed: int | None = None) -> Scene:
+    """A generated kitchen with two held items, ~1 item in 8 nested in a vessel,
+    30% of the doors open and the oven on."""
+    scene = generated_scene(n_items, seed=n_items if seed is None else seed, held=2,
+                            open_doors=0.3, oven_on=True)
+    world = scene.world
+    items = dict(world.items)
+    vessels = [n for n, s in items.items() if scene.types[n] == "vessel" and s.at is not None]
+    load: dict[str, int] = dict.fromkeys(vessels, 0)
+    for i, (name, state) in enumerate(sorted(items.items())):
+        if not vessels or state.at is None or scene.types[name] not in _NESTABLE or i % 8:
+            continue
+        vessel = vessels[i % len(vessels)]
+        if load[vessel] >= 2 or vessel == name:
+            continue
+        load[vessel] += 1
+        host = items[vessel]
+        items[name] = ItemState(name, state.kind, vessel, None, host.position, host.aabb,
+                                dict(state.properties))
+    nested = WorldState(sim_time=world.sim_time, robot=world.robot, items=items,
+                        fixtures=world.fixtures)
+    return Scene(nested, scene.types, set(items))
+
+
+def relevant_scope(scene: Scene) -> set[str]:
+    """What a task touched: the held items and three named others."""
+    held = {n for n, s in scene.world.items.items() if s.held_by is not None}
+    others = sorted(n for n in scene.world.items if n not in held)
+    return held | set(others[:3])
+
+
+@dataclass(frozen=True)
+class ScaleRow:
+    size: int
+    scope: str
+    scope_items: int
+    map_ms: float
+    plan_ms: float | None  # plan_cleanup total (first plan, checked); None: timeout/failed
+    total_ms: float
+    peak_rss_mb: float | None
+    plan_length: int | None
+    status: str  # "solved", "timeout", "failed"
+    valid: bool | None
+    via: str
+
+    def to_json(self) -> dict[str, object]:
+        return dict(self.__dict__)
+
+
+def measure(size: int, scope: str, *, timeout_s: float = 20.0, prune: bool = True,
+            use_worker: bool | None = None) -> ScaleRow:
+    """One size and scope: map, plan (first plan), check."""
+    scene = scaling_scene(size)
+    items = relevant_scope(scene) if scope == "relevant" else set(scene.world.items)
+    t0 = time.perf_counter()
+    problem = map_world(scene.world, scene.types, items, prune_stowed=prune,
+                         prune_ranks=prune, prune_objects=prune)
+    map_ms = (time.perf_counter() - t0) * 1000
+    t1 = time.perf_counter()
+    result = plan_cleanup(problem, timeout_s, improve_s=0.0, use_worker=use_worker)
+    plan_ms = (time.perf_counter() - t1) * 1000
+    rss = [a.peak_rss_kb for a in result.attempts if a.peak_rss_kb]
+    via = ",".join(sorted({a.via for a in result.attempts if a.via}))
+    peak = max(rss) / 1024 if rss else None
+    if not result.solved:
+        timed_out = any(a.status in ("TIMEOUT", "SKIPPED") for a in result.attempts)
+        return ScaleRow(size, scope, len(items), map_ms, None, map_ms + plan_ms, peak, None,
+                        "timeout" if timed_out else "failed", None, via)
+    valid = check_plan(result.problem, result.actions).ok
+    return ScaleRow(size, scope, len(items), map_ms, plan_ms, map_ms + plan_ms, peak,
+                    len(result.actions), "solved", valid, via)
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--sizes", type=int, nargs="*", default=list(SIZES))
+    parser.add_argument("--timeout", type=float, default=20.0)
+    parser.add_argument("--no-prune", action="store_true")
+    parser.add_argument("--driver", action="store_true", help="the driver subprocess, no worker")
+    args = parser.parse_args(argv)
+    for size in args.sizes:
+        for scope in ("relevant", "all"):
+            row = measure(size, scope, timeout_s=args.timeout, prune=not args.no_prune,
+                          use_worker=False if args.driver else None)
+            print(row, flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,239 @@
+"""`python -m executive.bench`: how fast abort-to-plan, planning at scale and the sim are.
+
+    python -m executive.bench [--runs 5] [--sizes 10 25 50 100 200 400] [--json out.json]
+    python -m executive.bench --quick          # CI: paper scenarios, 10 and 50 items, 2 runs
+
+Three sections, printed as tables and written as JSON with `--json`:
+
+- `paper`: the two paper scenarios run end to end (real pybullet, real
+  planner) `--runs` times; `abort_to_plan` (report["timings_ms"]) and the
+  abort's reaction ticks, median and range, against a plain
+  `fast-downward.py --alias lama-first` subprocess call on the same domain
+  and problem timed in the same run, and their ratio (< 1: faster than the
+  plain call).
+- `scaling`: generated kitchens (benchmarks/scaling.py) of `--sizes` items,
+  scope `relevant` and `all`: map and plan ms (plan_cleanup's checked first
+  plan), the planner's peak memory, plan length; "timeout" after
+  `--size-timeout` seconds.
+- `sim`: ticks per second and real-time factor of `sim.kitchen.Kitchen` in
+  DIRECT mode over `--ticks` ticks with a skill running.
+
+No thresholds are asserted: the numbers are this machine's, now.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import resource
+import statistics
+import subprocess
+import sys
+import tempfile
+import time
+from pathlib import Path
+from typing import Any
+
+ROOT = Path(__file__).resolve().parent.parent
+PAPER_SCENARIOS = ("paper_fetch_bowl", "paper_cut_onion")
+QUICK_SIZES = (10, 50)
+DEFAULT_SIZES = (10, 25, 50, 100, 200, 400)
+
+
+def plain_driver_ms(problem_text: str, domain: Path | None = None) -> tuple[float, int]:
+    """Wall ms of a plain `fast-downward.py --alias lama-first` call, and its exit code."""
+    from planning.domain import DOMAIN_PATH
+    from planning.fast_downward import driver_path
+
+    with tempfile.TemporaryDirectory(prefix="bench-fd-") as tmp:
+        problem = Path(tmp) / "problem.pddl"
+        problem.write_text(problem_text)
+        t0 = time.perf_counter()
+        proc = subprocess.run(
+            [sys.executable, str(driver_path()), "--alias", "lama-first",
+             "--plan-file", str(Path(tmp) / "plan"), str(domain or DOMAIN_PATH), str(problem)],
+            cwd=tmp, capture_output=True, check=False)
+        return (time.perf_counter() - t0) * 1000, proc.returncode
+
+
+def _spread(values: list[float]) -> dict[str, float | None]:
+    if not values:
+        return {"median": None, "min": None, "max": None}
+    return {"median": statistics.median(values), "min": min(values), "max": max(values)}
+
+
+def _plan_valid(report: dict[str, Any]) -> bool:
+    from planning.check import check_plan
+    from planning.plan import PlanAction
+    from planning.problem import problem_from_pddl
+
+    if report.get("plan") is None or not report.get("problem_pddl"):
+        return False
+    actions = [PlanAction(name, tuple(args)) for name, args in report["plan"]]
+    return check_plan(problem_from_pddl(report["problem_pddl"]), actions).ok
+
+
+def bench_paper(runs: int) -> list[dict[str, Any]]:
+    from executive.recipe import load_recipe
+    from executive.runner import RunOptions, run_recipe
+
+    rows = []
+    for name in PAPER_SCENARIOS:
+        recipe = load_recipe(ROOT / "recipes" / f"{name}.yaml")
+        a2p: list[float] = []
+        planning: list[float] = []
+        plain: list[float] = []
+        reaction: list[float] = []
+        valid = True
+        safe = True
+        length = None
+        for _ in range(runs):
+            report = run_recipe(recipe, RunOptions(echo=None, keyboard=False,
+                                                   signals=False)).report
+            a2p.append(float(report["timings_ms"]["abort_to_plan"]))
+            if "planning" in report["timings_ms"]:
+                planning.append(float(report["timings_ms"]["planning"]))
+            ticks = (report.get("abort") or {}).get("reaction_ticks")
+            if ticks is not None:
+                reaction.append(float(ticks))
+            safe = safe and bool(report.get("safe"))
+            valid = valid and _plan_valid(report)
+            length = len(report["plan"]) if report.get("plan") is not None else None
+            ms, code = plain_driver_ms(report["problem_pddl"])
+            if code == 0:
+                plain.append(ms)
+        a2p_s, plain_s = _spread(a2p), _spread(plain)
+        ratio = (a2p_s["median"] / plain_s["median"]
+                 if a2p_s["median"] is not None and plain_s["median"] else None)
+        rows.append({
+            "scenario": name, "runs": runs, "abort_to_plan_ms": a2p_s,
+            "planning_ms": _spread(planning), "reaction_ticks": _spread(reaction),
+            "plain_driver_ms": plain_s, "ratio": ratio, "plan_length": length,
+            "plan_valid": valid, "safe": safe,
+        })
+    return rows
+
+
+def bench_scaling(sizes: list[int], timeout_s: float, use_worker: bool | None = None,
+                  prune: bool = True) -> list[dict[str, Any]]:
+    from benchmarks.scaling import measure
+
+    rows = []
+    for size in sizes:
+        for scope in ("relevant", "all"):
+            rows.append(measure(size, scope, timeout_s=timeout_s, prune=prune,
+                                use_worker=use_worker).to_json())
+    return rows
+
+
+def bench_sim(ticks: int) -> dict[str, Any]:
+    from executive.scene_file import load_scene_file
+    from sim.kitchen import Kitchen
+    from sim.skill import SkillStatus
+
+    scene = load_scene_file(ROOT / "scenes" / "default.yaml")
+    with Kitchen(scene) as kitchen:
+        targets = ("fridge", "kitchen_counter", "kitchen_cabinet", "drawer")
+        i = 0
+        skill = kitchen.navigate(targets[i])
+        t0 = time.perf_counter()
+        for _ in range(ticks):
+            if skill.step() is not SkillStatus.RUNNING:
+                i += 1
+                skill = kitchen.navigate(targets[i % len(targets)])
+            kitchen.tick()
+        wall = time.perf_counter() - t0
+        tick_s = kitchen.tick_seconds
+    return {"ticks": ticks, "wall_s": wall, "ticks_per_s": ticks / wall,
+            "real_time_factor": ticks * tick_s / wall, "tick_seconds": tick_s,
+            "skills_run": i + 1}
+
+
+def _fmt(v: float | None, spec: str = ".0f") -> str:
+    return "-" if v is None else format(v, spec)
+
+
+def print_tables(out: dict[str, Any]) -> None:
+    if out.get("paper"):
+        print(f"{'scenario':<18} {'abort_to_plan ms (min-max)':>27} {'planning ms':>11} "
+              f"{'plain FD ms':>11} {'ratio':>6} {'react ticks':>11} {'plan':>4} {'valid':>5}")
+        for r in out["paper"]:
+            a, p = r["abort_to_plan_ms"], r["plain_driver_ms"]
+            a2p = f"{_fmt(a['median'], '.1f')} ({_fmt(a['min'])}-{_fmt(a['max'])})"
+            print(f"{r['scenario']:<18} {a2p:>27} {_fmt(r['planning_ms']['median'], '.1f'):>11} "
+                  f"{_fmt(p['median'], '.1f'):>11} {_fmt(r['ratio'], '.2f'):>6} "
+                  f"{_fmt(r['reaction_ticks']['median']):>11} {r['plan_length']!s:>4} "
+                  f"{r['plan_valid']!s:>5}")
+        print()
+    if out.get("scaling"):
+        print(f"{'items':>5} {'scope':<8} {'in scope':>8} {'map ms':>7} {'plan ms':>8} "
+              f"{'total ms':>8} {'peak MB':>7} {'length':>6} {'status':<8} {'valid':>5} via")
+        for r in out["scaling"]:
+            print(f"{r['size']:>5} {r['scope']:<8} {r['scope_items']:>8} {r['map_ms']:>7.0f} "
+                  f"{_fmt(r['plan_ms']):>8} {r['total_ms']:>8.0f} "
+                  f"{_fmt(r['peak_rss_mb'], '.0f'):>7} {r['plan_length']!s:>6} "
+                  f"{r['status']:<8} {r['valid']!s:>5} {r['via']}")
+        print()
+    if out.get("sim"):
+        s = out["sim"]
+        print(f"sim (DIRECT): {s['ticks']} ticks in {s['wall_s']:.2f} s: "
+              f"{s['ticks_per_s']:.0f} ticks/s, real-time factor {s['real_time_factor']:.1f}x "
+              f"(tick {s['tick_seconds']} s)")
+
+
+def main(argv: list[str] | None = None) -> int:
+    parser = argparse.ArgumentParser(prog="python -m executive bench",
+                                     description=__doc__.splitlines()[0])
+    parser.add_argument("--runs", type=int, default=None, help="paper runs (default 5)")
+    default_sizes = " ".join(map(str, DEFAULT_SIZES))
+    parser.add_argument("--sizes", type=int, nargs="*", default=None,
+                        help=f"generated kitchen sizes (default {default_sizes})")
+    parser.add_argument("--size-timeout", type=float, default=20.0,
+                        help="seconds per size and scope before it counts as a timeout")
+    parser.add_argument("--ticks", type=int, default=500)
+    parser.add_argument("--quick", action="store_true",
+                        help="paper scenarios, 10 and 50 items, 2 runs (for CI)")
+    parser.add_argument("--only", choices=("paper", "scaling", "sim"), action="append",
+                        help="run only these sections (repeatable)")
+    parser.add_argument("--driver", action="store_true",
+                        help="plan with the driver subprocess, not the warm worker")
+    parser.add_argument("--no-prune", action="store_true",
+                        help="map every item, also those already stowed")
+    parser.add_argument("--json", type=Path, metavar="PATH")
+    args = parser.parse_args(argv)
+    runs = args.runs if args.runs is not None else (2 if args.quick else 5)
+    sizes = args.sizes if args.sizes is not None else list(
+        QUICK_SIZES if args.quick else DEFAULT_SIZES)
+    sections = set(args.only or ("paper", "scaling", "sim"))
+    if runs < 1:
+        parser.error("--runs must be at least 1")
+
+    from planning import fast_downward, worker
+
+    if args.driver:
+        fast_downward.USE_WORKER = False
+    else:
+        worker.start()  # what the executive does at start-up: the first abort is warm
+    out: dict[str, Any] = {"machine": {"python": sys.version.split()[0]},
+                           "planner": "driver" if args.driver else "worker"}
+    t0 = time.perf_counter()
+    if "paper" in sections:
+        out["paper"] = bench_paper(runs)
+    if "scaling" in sections:
+        out["scaling"] = bench_scaling(sizes, args.size_timeout,
+                                       use_worker=False if args.driver else None,
+                                       prune=not args.no_prune)
+    if "sim" in sections:
+        out["sim"] = bench_sim(args.ticks)
+    out["children_max_rss_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
+    out["bench_s"] = time.perf_counter() - t0
+    print_tables(out)
+    if args.json is not None:
+        args.json.parent.mkdir(parents=True, exist_ok=True)
+        args.json.write_text(json.dumps(out, indent=2) + "\n")
+        print(f"wrote {args.json}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

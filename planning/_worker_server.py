@@ -1,0 +1,286 @@
+"""The warm planning worker's server side: run by planning.worker as its own process.
+
+    python -P planning/_worker_server.py DOWNWARD_DIR
+
+Imports Fast Downward's translator (the `fast_downward.translate` package)
+once, then serves one request per line of stdin (JSON) with one JSON line on
+its protocol pipe. Per request it forks: the child runs the translator from
+the state right after import (the translator keeps module globals, so a
+fresh fork per request is what makes two requests in a row independent and
+identical to the driver's fresh translator process), writes `output.sas`,
+and exits with the translator's exit code. Then the `downward` search binary
+runs with that file on stdin, as the driver runs it. Deadlines and `improve_s`
+are enforced here (SIGKILL); the client kills this whole process group if it
+ever overruns.
+
+Only the standard library and the translator are imported: this file must not
+import the project's `planning` package, nor may the project import the
+translator (its own `pddl` package would be shadowed).
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import math
+import os
+import resource
+import signal
+import sys
+import time
+import traceback
+
+_POLL_S = 0.002
+TRANSLATE_CRITICAL_ERROR = 30
+TRANSLATE_OUT_OF_MEMORY = 20
+TRANSLATE_INPUT_ERROR = 31
+
+
+def _load(downward_dir: str):
+    # The driver's aliases: only in this process, never in the client's.
+    sys.path.insert(0, downward_dir)
+    import fast_downward.translate.main  # noqa: F401  (the warm import)
+    from driver import aliases  # type: ignore[import-not-found]
+    from fast_downward.translate import pddl_parser  # noqa: F401
+
+    del sys.path[0]
+    return aliases
+
+
+def _search_options(aliases, alias: str | None, search: list[str] | None) -> list[str] | None:
+    if search is not None:
+        return list(search)
+    name = alias or "lama-first"
+    if name not in aliases.ALIASES:
+        return None  # a portfolio: the client falls back to the driver
+    return [x.replace(" ", "").replace("\n", "") for x in aliases.ALIASES[name]]
+
+
+_DOMAINS: dict[tuple[str, int, int], tuple] = {}
+
+
+def _parsed_domain(path: str) -> tuple | None:
+    """The domain as the translator's parser makes it, parsed once per file version
+    (in this process; each fork gets a copy-on-write copy to normalize). None
+    when it does not parse: the fork then parses it and reports the error."""
+    from fast_downward.translate.pddl_parser import parsing_functions
+    from fast_downward.translate.pddl_parser.pddl_file import parse_pddl_file
+
+    try:
+        st = os.stat(path)
+    except OSError:
+        return None
+    key = (path, st.st_mtime_ns, st.st_size)
+    if key not in _DOMAINS:
+        try:
+            with open(os.devnull, "w") as quiet, contextlib.redirect_stdout(quiet):
+                domain_pddl = parse_pddl_file("domain", path)  # (parser warnings: dropped)
+                if not isinstance(domain_pddl, list):
+                    return None
+                parsed = tuple(parsing_functions.parse_domain_pddl(
+                    parsing_functions.Context(), domain_pddl))
+        except BaseException:
+            return None
+        if len(_DOMAINS) > 8:
+            _DOMAINS.clear()
+        _DOMAINS[key] = parsed
+    return _DOMAINS[key]
+
+
+def _use_parsed_domain(parsed: tuple) -> None:
+    """In the fork: make `pddl_parser.open` reuse the parsed domain; the rest is
+    `parsing_functions.parse_task` unchanged."""
+    from fast_downward.translate import pddl, pddl_parser
+    from fast_downward.translate.pddl_parser import parsing_functions as pf
+    from fast_downward.translate.pddl_parser.pddl_file import parse_pddl_file
+
+    def open_task(domain_filename=None, problem_filename=None):
+        context = pf.Context()
+        domain_name, domain_requirements, types, type_dict, constants, predicates, \
+            predicate_dict, functions, actions, axioms = parsed
+        problem_pddl = parse_pddl_file("problem", problem_filename)
+        if not isinstance(problem_pddl, list):
+            context.error("Invalid definition of a PDDL problem.")
+        problem_name, problem_domain_name, problem_requirements, objects, init, goal, \
+            use_metric = pf.parse_problem_pddl(context, problem_pddl, type_dict,
+                                               predicate_dict, {c.name for c in constants})
+        if domain_name != problem_domain_name:
+            context.error(f"The domain name specified by the problem file "
+                          f"({problem_domain_name}) does not match the name specified "
+                          f"by the domain file ({domain_name}).")
+        requirements = pddl.Requirements(sorted(set(
+            domain_requirements.requirements + problem_requirements.requirements)))
+        objects = constants + objects
+        pf.check_for_duplicates(context, [o.name for o in objects], "object")
+        pf.check_for_duplicates(context, [a.name for a in actions], "action")
+        init += [pddl.Atom("=", (obj.name, obj.name)) for obj in objects]
+        return pddl.Task(
+            domain_name, problem_name, requirements, types, objects,
+            predicates, functions, init, goal, actions, axioms, use_metric)
+
+    pddl_parser.open = open_task
+
+
+def _translate_child(domain: str, problem: str, sas: str, options: list[str], log_fd: int,
+                     cpu_s: int, parsed: tuple | None) -> None:
+    """In the forked child: translate and _exit with the translator's code."""
+    code = TRANSLATE_CRITICAL_ERROR
+    try:
+        if parsed is not None:
+            _use_parsed_domain(parsed)
+        os.dup2(log_fd, 1)
+        os.dup2(log_fd, 2)
+        os.close(log_fd)
+        signal.signal(signal.SIGTERM, signal.SIG_DFL)
+        resource.setrlimit(resource.RLIMIT_CPU, (cpu_s, cpu_s + 1))
+        from fast_downward.translate import options as fd_options
+        from fast_downward.translate import pddl_parser
+        from fast_downward.translate.main import main
+
+        fd_options.set_options([domain, problem, *options, "--sas-file", sas])
+        try:
+            emergency = b"x" * 10**7
+            main()
+            code = 0
+        except MemoryError:
+            del emergency
+            print("Translator ran out of memory")
+            code = TRANSLATE_OUT_OF_MEMORY
+        except pddl_parser.ParseError as err:
+            print(err)
+            code = TRANSLATE_INPUT_ERROR
+        except SystemExit as err:
+            code = err.code if isinstance(err.code, int) else 1
+            if code == 1:
+                code = TRANSLATE_CRITICAL_ERROR
+        except BaseException:
+            traceback.print_exc(file=sys.stdout)
+            code = TRANSLATE_CRITICAL_ERROR
+    finally:
+        try:
+            sys.stdout.flush()
+            sys.stderr.flush()
+        finally:
+            os._exit(code)
+
+
+def _exit_code(status: int) -> int:
+    if os.WIFEXITED(status):
+        return os.WEXITSTATUS(status)
+    return -os.WTERMSIG(status)
+
+
+def _plan_files(workdir: str) -> list[str]:
+    single = os.path.join(workdir, "sas_plan")
+    if os.path.exists(single):
+        return [single]
+    numbered = []
+    for name in os.listdir(workdir):
+        stem, _, suffix = name.rpartition(".")
+        if stem == "sas_plan" and suffix.isdigit():
+            numbered.append((int(suffix), os.path.join(workdir, name)))
+    return [p for _, p in sorted(numbered)]
+
+
+def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | None,
+          first_seen: list[float]) -> tuple[int | None, str | None, int]:
+    """Wait for `pid`; SIGKILL it at the deadline or `improve_s` after the first plan.
+    Returns (exit code or None when killed, why it was killed, its max RSS in kB)."""
+    while True:
+        done, status, usage = os.wait4(pid, os.WNOHANG)
+        now = time.perf_counter()
+        if workdir is not None and not first_seen and _plan_files(workdir):
+            first_seen.append(now)
+        if done:
+            return _exit_code(status), None, usage.ru_maxrss
+        why = None
+        if now >= deadline:
+            why = "deadline"
+        elif improve_s is not None and first_seen and now >= first_seen[0] + improve_s:
+            why = "improve_s"
+        if why is not None:
+            os.kill(pid, signal.SIGKILL)
+            _, _, usage = os.wait4(pid, 0)
+            return None, why, usage.ru_maxrss
+        time.sleep(_POLL_S)
+
+
+def _serve_one(req: dict, aliases, search_bin: str) -> dict:
+    start = time.perf_counter()
+    timeout_s = float(req["timeout_s"])
+    deadline = start + timeout_s
+    workdir = req["workdir"]
+    search = _search_options(aliases, req.get("alias"), req.get("search"))
+    if search is None:
+        return {"fallback": True}
+    cpu_s = math.ceil(timeout_s) + 1
+    log_path = os.path.join(workdir, "planner.log")
+    sas = os.path.join(workdir, "output.sas")
+    plan_file = os.path.join(workdir, "sas_plan")
+    out: dict = {"fallback": False, "translate_rss_kb": 0, "search_rss_kb": 0}
+    with open(log_path, "ab", buffering=0) as log:
+        parsed = _parsed_domain(req["domain"]) if req.get("cache_domain", True) else None
+        log.write(b"INFO     Running translator (warm worker).\n")
+        pid = os.fork()
+        if pid == 0:  # the child
+            _translate_child(req["domain"], req["problem"], sas,
+                             list(req.get("translate_options") or ()), log.fileno(), cpu_s,
+                             parsed)
+        code, stopped, rss = _wait(pid, deadline, None, None, [])
+        out["translate_rss_kb"] = rss
+        out["translate_ms"] = (time.perf_counter() - start) * 1000
+        log.write(f"INFO     translate exit code: {code}\n".encode())
+        if stopped is not None or code != 0:
+            out.update(exit_code=code, stopped=stopped, plans=[], first_plan_ms=None)
+            return out
+        log.write(b"INFO     Running search (release).\n")
+        args = [search_bin, *search, "--internal-plan-file", plan_file]
+        actions = [
+            (os.POSIX_SPAWN_OPEN, 0, sas, os.O_RDONLY, 0),
+            (os.POSIX_SPAWN_DUP2, log.fileno(), 1),
+            (os.POSIX_SPAWN_DUP2, log.fileno(), 2),
+        ]
+        search_start = time.perf_counter()
+        spid = os.posix_spawn(search_bin, args, os.environ, file_actions=actions,
+                              setsigdef=(signal.SIGTERM, signal.SIGINT, signal.SIGPIPE))
+        first_seen: list[float] = []
+        code, stopped, rss = _wait(spid, deadline, workdir, req.get("improve_s"), first_seen)
+        out["search_rss_kb"] = rss
+        out["search_ms"] = (time.perf_counter() - search_start) * 1000
+        log.write(f"INFO     search exit code: {code}\n".encode())
+    plans = []
+    for path in _plan_files(workdir):
+        with open(path) as f:
+            plans.append(f.read())
+    out.update(
+        exit_code=code, stopped=stopped, plans=plans,
+        first_plan_ms=None if not first_seen else (first_seen[0] - start) * 1000,
+    )
+    return out
+
+
+def main() -> int:
+    downward_dir = sys.argv[1]
+    search_bin = os.path.join(downward_dir, "builds", "release", "bin", "downward")
+    # Our protocol channel is the original stdout; anything printed goes to stderr.
+    proto = os.fdopen(os.dup(1), "w", buffering=1)
+    os.dup2(2, 1)
+    aliases = _load(downward_dir)
+    proto.write(json.dumps({"ready": True, "pid": os.getpid()}) + "\n")
+    for line in sys.stdin:
+        if not line.strip():
+            continue
+        try:
+            req = json.loads(line)
+            if req.get("op") == "rusage":
+                resp = {"maxrss_kb": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}
+            else:
+                resp = _serve_one(req, aliases, search_bin)
+        except Exception:  # a bug here must not take the worker down silently
+            resp = {"error": traceback.format_exc()}
+        proto.write(json.dumps(resp) + "\n")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

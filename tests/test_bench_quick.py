@@ -1,0 +1,26 @@
+"""`python -m executive.bench --quick` completes and every plan it made is valid."""
+
+from __future__ import annotations
+
+import json
+
+from executive.bench import main
+
+
+def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):
+    out = tmp_path / "bench.json"
+    assert main(["--quick", "--ticks", "200", "--json", str(out)]) == 0
+    data = json.loads(out.read_text())
+    assert {r["scenario"] for r in data["paper"]} == {"paper_fetch_bowl", "paper_cut_onion"}
+    for row in data["paper"]:
+        assert row["plan_valid"] and row["safe"], row
+        assert row["abort_to_plan_ms"]["median"] > 0 and row["plain_driver_ms"]["median"] > 0
+    assert {(r["size"], r["scope"]) for r in data["scaling"]} == {
+        (10, "relevant"), (10, "all"), (50, "relevant"), (50, "all")}
+    for row in data["scaling"]:
+        # A timeout is allowed (slow machine); a plan that was made must be valid.
+        assert row["status"] in ("solved", "timeout"), row
+        if row["status"] == "solved":
+            assert row["valid"] is True and row["plan_length"] > 0, row
+    assert data["sim"]["ticks_per_s"] > 0
+    assert "abort_to_plan" in capsys.readouterr().out
