@@ -116,6 +116,9 @@ def bench_paper(runs: int) -> list[dict[str, Any]]:
 
 def bench_scaling(sizes: list[int], timeout_s: float, use_worker: bool | None = None,
                   prune: bool = True) -> list[dict[str, Any]]:
+    repo = str(Path(__file__).resolve().parent.parent)  # benchmarks/ are scripts beside us
+    if repo not in sys.path:
+        sys.path.insert(0, repo)
     from benchmarks.scaling import measure
 
     rows = []

@@ -86,6 +86,8 @@ def _parser() -> argparse.ArgumentParser:
     sweep.add_argument("--no-phases", action="store_true", help="skip the phase entries")
     sweep.add_argument("--distinct-phases", action="store_true",
                        help="each phase name once per recipe (the sampled CI sweep)")
+    sweep.add_argument("--jobs", type=int, default=1, metavar="N",
+                       help="run N cases at once in worker processes")
     sweep.add_argument("--quiet", action="store_true", help="only the table")
 
     sub.add_parser("bench", help="benchmark abort handling (python -m executive bench --help)",
@@ -228,7 +230,7 @@ def _sweep(args: argparse.Namespace) -> int:
                                    .glob("*.yaml"))
     recipes = [load_recipe(p) for p in paths]
     result = sweep(recipes, args.every, phases=not args.no_phases, drops=not args.no_drops,
-                   distinct_phases=args.distinct_phases,
+                   distinct_phases=args.distinct_phases, jobs=max(1, args.jobs),
                    progress=None if args.quiet else (lambda line: print(line, flush=True)))
     print(f"{'recipe':<20} {'runs':>5} {'passed':>7}  verdicts")
     for name in dict.fromkeys(c.recipe for c in result.cases):

@@ -100,25 +100,49 @@ def judge(report: dict, code: int, kind: str) -> tuple[str, str]:
     return "bad-exit", f"exit {code}, safe {report['safe']}"
 
 
+def run_case(recipe: Recipe, trigger: AbortTrigger, max_ticks: int = 8000) -> SweepCase:
+    """One run of the sweep, in a fresh simulation; never raises."""
+    case = SweepCase(recipe.name, trigger)
+    t0 = time.perf_counter()
+    try:
+        run = run_recipe(dataclasses.replace(recipe, abort=trigger, more_aborts=()),
+                         _options(max_ticks))
+        case.verdict, case.detail = judge(run.report, run.exit_code, trigger.kind)
+    except Exception as err:  # counting exceptions is the point
+        case.verdict = "exception"
+        case.detail = "".join(traceback.format_exception_only(err)).strip()
+    case.seconds = time.perf_counter() - t0
+    return case
+
+
+def _run_case_job(job: tuple[Recipe, AbortTrigger, int]) -> SweepCase:
+    return run_case(*job)
+
+
 def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: bool = True,
           max_ticks: int = 8000, progress: Callable[[str], None] | None = None,
-          distinct_phases: bool = False) -> SweepResult:
+          distinct_phases: bool = False, jobs: int = 1) -> SweepResult:
+    """Run the cases; with `jobs` > 1 in that many worker processes (each run owns
+    its own simulation and planner, so they are independent)."""
     result = SweepResult()
+    work: list[tuple[Recipe, AbortTrigger, int]] = []
     for recipe in recipes:
         triggers = plan_cases(recipe, every, max_ticks, phases, drops, distinct_phases)
-        for i, trigger in enumerate(triggers, 1):
-            case = SweepCase(recipe.name, trigger)
-            t0 = time.perf_counter()
-            try:
-                run = run_recipe(dataclasses.replace(recipe, abort=trigger, more_aborts=()),
-                                 _options(max_ticks))
-                case.verdict, case.detail = judge(run.report, run.exit_code, trigger.kind)
-            except Exception as err:
-                case.verdict = "exception"
-                case.detail = "".join(traceback.format_exception_only(err)).strip()
-            case.seconds = time.perf_counter() - t0
-            result.cases.append(case)
-            if progress is not None:
-                progress(f"{recipe.name} {i}/{len(triggers)} {trigger.describe()}: "
-                         f"{case.verdict} {case.detail}".rstrip())
+        work += [(recipe, trigger, max_ticks) for trigger in triggers]
+
+    def report(case: SweepCase) -> None:
+        result.cases.append(case)
+        if progress is not None:
+            progress(f"{case.recipe} {len(result.cases)}/{len(work)} "
+                     f"{case.trigger.describe()}: {case.verdict} {case.detail}".rstrip())
+
+    if jobs <= 1:
+        for job in work:
+            report(_run_case_job(job))
+        return result
+    import multiprocessing
+
+    with multiprocessing.get_context("spawn").Pool(jobs) as pool:
+        for case in pool.imap(_run_case_job, work, chunksize=4):
+            report(case)
     return result
