@@ -166,16 +166,9 @@ def build_step(step: Any) -> py_trees.behaviour.Behaviour:
             SkillBehaviour(f"place {obj} at {f['to']}", "place", _place(obj, f["to"]), i),
             SkillBehaviour("close", "close", _close_opened(doors), i),
         ]
-    elif verb in ("open", "close"):
-        action = (lambda ctx, o=obj: ctx.kitchen.open(o)) if verb == "open" else (
-            lambda ctx, o=obj: ctx.kitchen.close(o))
-        children = [
-            SkillBehaviour(f"approach {obj}", "approach", _navigate(obj), i),
-            SkillBehaviour(f"{verb} {obj}", verb, action, i),
-        ]
-    elif verb in ("turn_on", "turn_off"):
-        action = (lambda ctx, o=obj: ctx.kitchen.turn_on(o)) if verb == "turn_on" else (
-            lambda ctx, o=obj: ctx.kitchen.turn_off(o))
+    elif verb in ("open", "close", "turn_on", "turn_off"):
+        # the verb names the Kitchen's skill factory (kitchen.open(fixture), ...)
+        action = lambda ctx, o=obj, v=verb: getattr(ctx.kitchen, v)(o)  # noqa: E731
         children = [
             SkillBehaviour(f"approach {obj}", "approach", _navigate(obj), i),
             SkillBehaviour(f"{verb} {obj}", verb, action, i),

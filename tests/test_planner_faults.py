@@ -11,16 +11,10 @@ from pathlib import Path
 from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import recipe, run_quietly
 from test_cli_and_sources import Proc
+from test_planning_cleanup import _fake_driver
 
 from executive.recipe import parse_recipe
 from planning.cleanup import UNIT_FF, PlannerConfig
-
-
-def _fake_driver(tmp_path: Path, name: str, body: str) -> Path:
-    """A stand-in for fast-downward.py that fails the way a real one can."""
-    path = tmp_path / f"{name}.py"
-    path.write_text(f"import sys, time\n{body}\n")
-    return path
 
 
 def test_crashing_planner_hands_over_to_the_second_configuration(tmp_path: Path) -> None:
