@@ -21,10 +21,12 @@ translator (its own `pddl` package would be shadowed).
 from __future__ import annotations
 
 import contextlib
+import gc
 import json
 import math
 import os
 import resource
+import select
 import signal
 import sys
 import time
@@ -41,10 +43,16 @@ def _load(downward_dir: str):
     sys.path.insert(0, downward_dir)
     import fast_downward.translate.main  # noqa: F401  (the warm import)
     from driver import aliases  # type: ignore[import-not-found]
+    from fast_downward.translate import options as fd_options
     from fast_downward.translate import pddl_parser  # noqa: F401
 
     del sys.path[0]
+    global _ARG_PARSER
+    _ARG_PARSER = fd_options.get_arg_parser()  # building it costs ~5 ms a request
     return aliases
+
+
+_ARG_PARSER = None
 
 
 def _search_options(aliases, alias: str | None, search: list[str] | None) -> list[str] | None:
@@ -84,6 +92,8 @@ def _parsed_domain(path: str) -> tuple | None:
         if len(_DOMAINS) > 8:
             _DOMAINS.clear()
         _DOMAINS[key] = parsed
+        gc.collect()
+        gc.freeze()  # the forks share these pages instead of copying them on a gc pass
     return _DOMAINS[key]
 
 
@@ -125,6 +135,10 @@ def _translate_child(domain: str, problem: str, sas: str, options: list[str], lo
                      cpu_s: int, parsed: tuple | None) -> None:
     """In the forked child: translate and _exit with the translator's code."""
     code = TRANSLATE_CRITICAL_ERROR
+    # The translator allocates millions of small objects and frees them at exit:
+    # collecting cycles on the way costs 30-40% of its time (measured: 400 items
+    # 1.7 s -> 1.1 s, same peak memory) and, in a fork, copies the parent's pages.
+    gc.disable()
     try:
         if parsed is not None:
             _use_parsed_domain(parsed)
@@ -137,13 +151,15 @@ def _translate_child(domain: str, problem: str, sas: str, options: list[str], lo
         from fast_downward.translate import pddl_parser
         from fast_downward.translate.main import main
 
-        fd_options.set_options([domain, problem, *options, "--sas-file", sas])
+        args = [domain, problem, *options, "--sas-file", sas]
+        if _ARG_PARSER is not None:
+            fd_options.options = _ARG_PARSER.parse_args(args)
+        else:
+            fd_options.set_options(args)
         try:
-            emergency = b"x" * 10**7
             main()
             code = 0
-        except MemoryError:
-            del emergency
+        except MemoryError:  # (no reserve is kept: writing one costs ~4 ms a request)
             print("Translator ran out of memory")
             code = TRANSLATE_OUT_OF_MEMORY
         except pddl_parser.ParseError as err:
@@ -182,27 +198,52 @@ def _plan_files(workdir: str) -> list[str]:
     return [p for _, p in sorted(numbered)]
 
 
+def _pidfd(pid: int) -> int | None:
+    try:
+        return os.pidfd_open(pid)
+    except (AttributeError, OSError):  # no pidfd (old kernel): poll instead
+        return None
+
+
 def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | None,
           first_seen: list[float]) -> tuple[int | None, str | None, int]:
     """Wait for `pid`; SIGKILL it at the deadline or `improve_s` after the first plan.
-    Returns (exit code or None when killed, why it was killed, its max RSS in kB)."""
-    while True:
-        done, status, usage = os.wait4(pid, os.WNOHANG)
-        now = time.perf_counter()
-        if workdir is not None and not first_seen and _plan_files(workdir):
-            first_seen.append(now)
-        if done:
-            return _exit_code(status), None, usage.ru_maxrss
-        why = None
-        if now >= deadline:
-            why = "deadline"
-        elif improve_s is not None and first_seen and now >= first_seen[0] + improve_s:
-            why = "improve_s"
-        if why is not None:
-            os.kill(pid, signal.SIGKILL)
-            _, _, usage = os.wait4(pid, 0)
-            return None, why, usage.ru_maxrss
-        time.sleep(_POLL_S)
+    Returns (exit code or None when killed, why it was killed, its max RSS in kB).
+
+    Wakes the moment the child exits (a pidfd), not at the next poll: on a small
+    problem the translator and the search take tens of milliseconds each, and a
+    poll interval is paid twice per request. Plan files are still polled for."""
+    fd = _pidfd(pid)
+    try:
+        while True:
+            done, status, usage = os.wait4(pid, os.WNOHANG)
+            now = time.perf_counter()
+            if workdir is not None and not first_seen and _plan_files(workdir):
+                first_seen.append(now)
+            if done:
+                return _exit_code(status), None, usage.ru_maxrss
+            why = None
+            if now >= deadline:
+                why = "deadline"
+            elif improve_s is not None and first_seen and now >= first_seen[0] + improve_s:
+                why = "improve_s"
+            if why is not None:
+                os.kill(pid, signal.SIGKILL)
+                _, _, usage = os.wait4(pid, 0)
+                return None, why, usage.ru_maxrss
+            watching = workdir is not None and (not first_seen or improve_s is not None)
+            timeout = deadline - now
+            if watching:
+                timeout = min(timeout, _POLL_S)
+            if improve_s is not None and first_seen:
+                timeout = min(timeout, first_seen[0] + improve_s - now)
+            if fd is None:
+                time.sleep(min(max(timeout, 0.0), _POLL_S))
+            else:
+                select.select([fd], [], [], max(timeout, 0.0))
+    finally:
+        if fd is not None:
+            os.close(fd)
 
 
 def _serve_one(req: dict, aliases, search_bin: str) -> dict:
@@ -266,6 +307,8 @@ def main() -> int:
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)
     aliases = _load(downward_dir)
+    gc.collect()
+    gc.freeze()
     proto.write(json.dumps({"ready": True, "pid": os.getpid()}) + "\n")
     for line in sys.stdin:
         if not line.strip():
