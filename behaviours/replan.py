@@ -30,7 +30,11 @@ _EXECUTOR = concurrent.futures.ThreadPoolExecutor(max_workers=2, thread_name_pre
 def _plan_in_worker(world: Any, ctx: RunContext, scope: set[str] | None
                     ) -> tuple[Any, CleanupPlan, float, float]:
     t0 = now()
-    problem = mapper.map_world(world, ctx.types, scope, store_in=ctx.store_in)
+    # The planner sees only what this cleanup can touch or needs (issue 6: 400
+    # items, 5 in scope, 4.6 s -> 0.4 s); every plan is still checked on the
+    # whole world (planning.check).
+    problem = mapper.map_world(world, ctx.types, scope, store_in=ctx.store_in,
+                               prune_ranks=True, prune_objects=True)
     t1 = now()
     result = plan_cleanup(problem, deadline_s=ctx.planner_timeout, improve_s=ctx.improve_s,
                           configs=ctx.planner_configs, evidence=ctx.evidence)

@@ -251,16 +251,23 @@ def _touchable(world: WorldState, scoped: set[str]) -> set[str]:
     return keep
 
 
-def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain) -> set[Atom]:
+def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
+               items: Iterable[str] | None = None) -> set[Atom]:
     """The domain's placement rules (its derived place0..place3), evaluated on the
-    static facts and stated as the basic rank0..rank3 facts the planner uses."""
+    static facts and stated as the basic rank0..rank3 facts the planner uses;
+    for `items` only when given (each item's places depend on its own facts and
+    the fixtures' alone)."""
     ev = evaluator() if domain is load_domain() else Evaluator(domain)
-    static = [a for a in init if a[0] in _RANK_INPUTS or a[0].startswith(ROLE_PREFIX)]
-    items = {n for n, t in objects.items() if set(type_ancestors(t, domain)) & set(ITEM_TYPES)}
+    all_items = {n for n, t in objects.items()
+                 if set(type_ancestors(t, domain)) & set(ITEM_TYPES)}
+    wanted = all_items if items is None else all_items & set(items)
+    objects = {n: t for n, t in objects.items() if n in wanted or n not in all_items}
+    static = [a for a in init if (a[0] in _RANK_INPUTS or a[0].startswith(ROLE_PREFIX))
+              and all(x in objects for x in a[1:])]
     return {
         ("rank" + atom[0].removeprefix("place"), atom[1], atom[2])
-        for atom in ev.closure(static, objects)
-        if atom[0] in _PLACES and atom[1] in items
+        for atom in ev.closure(static, objects, only=_PLACES)
+        if atom[0] in _PLACES and atom[1] in wanted
     }
 
 
@@ -445,13 +452,91 @@ def recount(problem: MappedProblem, also: Iterable[str]) -> MappedProblem:
     init |= facts
     objects |= levels
     domain_name = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
-    text = render_problem(
-        objects, init, problem.goal, name=problem.name,
+    text = render_shown(
+        objects, init, problem.goal, problem.hidden, name=problem.name,
         domain_name=domain_name.group(1) if domain_name else "kitchen",
         functions=problem.functions if problem.functions else None,
     )  # fmt: skip
     return replace(problem, text=text, objects=dict(sorted(objects.items())),
                    init=frozenset(init))
+
+
+def render_shown(
+    objects: Mapping[str, str],
+    init: Iterable[Atom],
+    goal: Iterable[Atom],
+    hidden: Iterable[str],
+    *,
+    name: str,
+    domain_name: str,
+    functions: Mapping[Term, int] | None,
+) -> str:
+    """The PDDL text of a problem without the `hidden` objects and every atom, goal
+    and cost term that names one."""
+    gone = set(hidden)
+    if not gone:
+        return render_problem(dict(objects), init, goal, name=name, domain_name=domain_name,
+                              functions=functions)
+
+    def shown(atom: Atom) -> bool:
+        return not any(x in gone for x in atom[1:])
+
+    return render_problem(
+        {o: t for o, t in objects.items() if o not in gone},
+        [a for a in init if shown(a)], [a for a in goal if shown(a)],
+        name=name, domain_name=domain_name,
+        functions=None if functions is None else {t: v for t, v in functions.items()
+                                                  if shown(t)},
+    )
+
+
+def needed_fixtures(
+    world: WorldState,
+    init: Iterable[Atom],
+    touchable: Iterable[str],
+    movable: Iterable[str],
+    caps: Mapping[str, int],
+    direct: Mapping[str, int],
+) -> set[str]:
+    """The fixtures a plan for this cleanup may need: where the robot stands, every
+    open door and device that is on (goals), where a touchable item is or lies
+    near, and, for each movable item, its nearest places of each rank, best rank
+    first, until the places taken have room for every movable item (or a rank
+    has an uncapped place); full places are skipped. Every other fixture is
+    closed, holds nothing a plan may move, and is not where anything belongs
+    better than a place kept: leaving it out changes no plan's cost or safety
+    (and check_plan replays every plan on the whole world)."""
+    init = set(init)
+    keep = {a[1] for a in init if a[0] in ("robot-at", "opened", "turned-on")}
+    keep |= {a[2] for a in init if a[0] == "dropped-near" and a[1] in set(touchable)}
+    for name in touchable:
+        at = world.items[name].at
+        seen: set[str] = set()
+        while at in world.items and at not in seen:
+            seen.add(at)
+            at = world.items[at].at
+        if at in world.fixtures:
+            keep.add(at)
+    uncapped = {a[1] for a in init if a[0] == "uncapped"}
+    ranked = _ranked_places(init)
+    movable = sorted(set(movable))
+    wanted = len(movable) + SLOT_MARGIN
+    for x in movable:
+        position = world.items[x].position
+        for places in ranked.get(x, []):
+            room = 0
+            for f in sorted(places, key=lambda f: (_xy_distance(world.fixtures[f].position,
+                                                                 position), f)):
+                free = wanted if f in uncapped else caps.get(f, 0) - direct.get(f, 0)
+                if free <= 0:
+                    continue
+                keep.add(f)
+                room += free
+                if room >= wanted:
+                    break
+            if room >= wanted:
+                break
+    return keep & set(world.fixtures)
 
 
 _RANKS = ("rank0", "rank1", "rank2", "rank3")
@@ -516,7 +601,10 @@ def map_world(
     touch: not in scope, not held, not holding or inside one of those. They
     cannot be picked, their places count only through the slot facts already
     stated, and no goal names them (200 items, 5 in scope: 1.5 s -> 0.85 s).
-    A plan for the smaller text is checked against the whole world.
+    It also leaves out the fixtures no plan needs (`needed_fixtures`): with
+    them go their walking costs, the navigate operators between them and
+    their goals, which already hold (a closed door). A plan for the smaller
+    text is checked against the whole world; `hidden` names what was left out.
 
     An item resting on an item that holds nothing (an onion on a knife) is
     `at` the nearest container below it: that is where it is, for safety.
@@ -541,7 +629,8 @@ def map_world(
     init |= {("cookware", n) for n, c in category.items() if c == "cookware"}
     chosen, facts = _store_in_facts(world, store_in)
     init |= facts
-    init |= rank_facts(objects, init, domain)
+    held = {n for n, s in world.items.items() if s.held_by is not None}
+    init |= rank_facts(objects, init, domain, scoped | held if prune_ranks else None)
     facts, notes = _robot_facts(world)
     init |= facts
 
@@ -560,7 +649,7 @@ def map_world(
     init |= facts
     objects |= levels
     if prune_ranks:
-        movable = scoped | {n for n, s in world.items.items() if s.held_by is not None}
+        movable = scoped | held
         init = {a for a in init if a[0] not in _RANKS or a[1] in movable}
 
     functions = travel_costs(world)
@@ -576,18 +665,22 @@ def map_world(
         if direct[c] >= caps[c] and fixture_role[c] in STORAGE_ROLES:
             notes.append(f"{c} full ({direct[c]}/{caps[c]})")
 
-    shown_objects, shown_init = objects, init
+    hidden: set[str] = set()
     if prune_objects:
         keep = _touchable(world, scoped)
-        gone = {n for n in world.items if n not in keep}
-        if gone:
-            shown_objects = {o: t for o, t in objects.items() if o not in gone}
-            shown_init = {a for a in init if not any(x in gone for x in a[1:])}
-            notes.append(f"{len(gone)} item(s) no plan can touch left out of the planner's problem")
-    text = render_problem(
-        shown_objects, shown_init, goal, name=name, domain_name=str(domain.name),
-        functions=functions,
-    )
+        gone_items = {n for n in world.items if n not in keep}
+        movable = scoped | {n for n, s in world.items.items() if s.held_by is not None}
+        fixtures = needed_fixtures(world, init, keep, movable, caps, direct)
+        gone_fixtures = set(world.fixtures) - fixtures
+        hidden = gone_items | gone_fixtures
+        if gone_items:
+            notes.append(f"{len(gone_items)} item(s) no plan can touch left out of the "
+                         "planner's problem")
+        if gone_fixtures:
+            notes.append(f"{len(gone_fixtures)} closed fixture(s) no plan needs left out of "
+                         "the planner's problem")
+    text = render_shown(objects, init, goal, hidden, name=name, domain_name=str(domain.name),
+                        functions=functions)
     return MappedProblem(
         text=text,
         objects=dict(sorted(objects.items())),
@@ -602,4 +695,5 @@ def map_world(
         categories=category,
         store_in=chosen,
         notes=notes,
+        hidden=frozenset(hidden),
     )

@@ -55,6 +55,9 @@ class MappedProblem:
     categories: dict[str, str] = field(default_factory=dict)  # item -> perishable, cookware, ...
     store_in: dict[str, str] = field(default_factory=dict)  # item -> fixture (the scene's choice)
     notes: list[str] = field(default_factory=list)  # what the mapper noticed ("fridge full (8/8)")
+    # Objects stated in `objects`/`init` but left out of `text` (the mapper's
+    # pruning): no plan for this cleanup needs them; check_plan replays on all.
+    hidden: frozenset[str] = frozenset()
 
     @property
     def costed(self) -> bool:
