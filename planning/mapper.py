@@ -235,19 +235,32 @@ def _store_in_facts(
     return chosen, {("store-in", i, f) for i, f in chosen.items()}
 
 
-def _touchable(world: WorldState, scoped: set[str]) -> set[str]:
+def touchable(init: Iterable[Atom], scoped: Iterable[str]) -> set[str]:
     """The items a plan may move or that matter to one it moves: in scope, held,
-    everything inside those, and the items they rest in (up to the fixture)."""
-    keep = set(scoped) | {n for n, s in world.items.items() if s.held_by is not None}
-    for name in list(keep):
-        keep |= world.inside_transitively(name)
+    everything inside those, and the items they rest in (up to the fixture),
+    from the basic facts."""
+    parent: dict[str, str] = {}
+    children: dict[str, list[str]] = {}
+    keep = set(scoped)
+    for a in init:
+        if a[0] == "at":
+            parent[a[1]] = a[2]
+            children.setdefault(a[2], []).append(a[1])
+        elif a[0] in ("holding-left", "holding-right"):
+            keep.add(a[1])
+    todo = list(keep)
+    while todo:
+        for child in children.get(todo.pop(), ()):
+            if child not in keep:
+                keep.add(child)
+                todo.append(child)
     for name in list(keep):
         seen: set[str] = set()
-        at = world.items[name].at
-        while at in world.items and at not in seen:
+        at = parent.get(name)
+        while at in parent and at not in seen:  # an item (fixtures rest nowhere)
             seen.add(at)
             keep.add(at)
-            at = world.items[at].at
+            at = parent.get(at)
     return keep
 
 
@@ -490,43 +503,62 @@ def render_shown(
     )
 
 
+def _home_fixture(name: str, facts: set[Atom], parent: Mapping[str, str],
+                  fixtures: set[str]) -> str | None:
+    """The fixture `name` is in or on (through vessels), lies near (on the floor,
+    or in something that is), or, when held, where the robot stands."""
+    seen = {name}
+    at = parent.get(name)
+    while at is not None and at not in fixtures and at != FLOOR and at not in seen:
+        seen.add(at)
+        name, at = at, parent.get(at)
+    if at in fixtures:
+        return at
+    if at == FLOOR:
+        return next((a[2] for a in facts if a[0] == "dropped-near" and a[1] == name), None)
+    if at is None:  # held (or in something held): where the robot stands
+        return next((a[1] for a in facts if a[0] == "robot-at"), None)
+    return None
+
+
 def needed_fixtures(
-    world: WorldState,
+    fixtures: Iterable[str],
     init: Iterable[Atom],
-    touchable: Iterable[str],
+    touched: Iterable[str],
     movable: Iterable[str],
     caps: Mapping[str, int],
     direct: Mapping[str, int],
+    travel: Mapping[Term, int],
 ) -> set[str]:
     """The fixtures a plan for this cleanup may need: where the robot stands, every
-    open door and device that is on (goals), where a touchable item is or lies
-    near, and, for each movable item, its nearest places of each rank, best rank
-    first, until the places taken have room for every movable item (or a rank
-    has an uncapped place); full places are skipped. Every other fixture is
-    closed, holds nothing a plan may move, and is not where anything belongs
-    better than a place kept: leaving it out changes no plan's cost or safety
-    (and check_plan replays every plan on the whole world)."""
-    init = set(init)
-    keep = {a[1] for a in init if a[0] in ("robot-at", "opened", "turned-on")}
-    keep |= {a[2] for a in init if a[0] == "dropped-near" and a[1] in set(touchable)}
-    for name in touchable:
-        at = world.items[name].at
-        seen: set[str] = set()
-        while at in world.items and at not in seen:
-            seen.add(at)
-            at = world.items[at].at
-        if at in world.fixtures:
-            keep.add(at)
-    uncapped = {a[1] for a in init if a[0] == "uncapped"}
-    ranked = _ranked_places(init)
+    open door and device that is on (goals), where a touched item is or lies
+    near, and, for each movable item, its nearest places of each rank (walking
+    cost from where the item is), best rank first, until the places taken have
+    room for every movable item (or a rank has an uncapped place); full places
+    are skipped. Every other fixture is closed, holds nothing a plan may move,
+    and is not where anything belongs better than a place kept: leaving it out
+    changes no plan's safety (check_plan replays every plan on the whole world)."""
+    facts = set(init)
+    fixtures = set(fixtures)
+    touched = set(touched)
+    parent = {a[1]: a[2] for a in facts if a[0] == "at"}
+    keep = {a[1] for a in facts if a[0] in ("robot-at", "opened", "turned-on")}
+    keep |= {a[2] for a in facts if a[0] == "dropped-near" and a[1] in touched}
+    homes = {x: _home_fixture(x, facts, parent, fixtures) for x in touched}
+    keep |= {h for h in homes.values() if h is not None}
+    uncapped = {a[1] for a in facts if a[0] == "uncapped"}
+    ranked = _ranked_places(facts)
     movable = sorted(set(movable))
     wanted = len(movable) + SLOT_MARGIN
     for x in movable:
-        position = world.items[x].position
+        home = homes.get(x)
+
+        def walk(f: str, home: str | None = home) -> tuple[int, str]:
+            return (0 if f == home else travel.get(("travel-cost", home or "", f), 0), f)
+
         for places in ranked.get(x, []):
             room = 0
-            for f in sorted(places, key=lambda f: (_xy_distance(world.fixtures[f].position,
-                                                                 position), f)):
+            for f in sorted(places, key=walk):
                 free = wanted if f in uncapped else caps.get(f, 0) - direct.get(f, 0)
                 if free <= 0:
                     continue
@@ -536,7 +568,27 @@ def needed_fixtures(
                     break
             if room >= wanted:
                 break
-    return keep & set(world.fixtures)
+    return keep & fixtures
+
+
+def hidden_objects(
+    objects: Mapping[str, str],
+    init: Iterable[Atom],
+    scoped: Iterable[str],
+    fixtures: Iterable[str],
+    caps: Mapping[str, int],
+    travel: Mapping[Term, int],
+) -> tuple[set[str], set[str]]:
+    """(items, fixtures) no plan for the cleanup of `scoped` can touch or needs."""
+    init = set(init)
+    fixtures = set(fixtures)
+    items = {o for o in objects if o not in fixtures and o != FLOOR
+             and objects[o] != LEVEL_TYPE}
+    keep = touchable(init, scoped)
+    held = {a[1] for a in init if a[0] in ("holding-left", "holding-right")}
+    direct = direct_contents(caps, init)
+    needed = needed_fixtures(fixtures, init, keep, set(scoped) | held, caps, direct, travel)
+    return items - keep, fixtures - needed
 
 
 _RANKS = ("rank0", "rank1", "rank2", "rank3")
@@ -667,11 +719,8 @@ def map_world(
 
     hidden: set[str] = set()
     if prune_objects:
-        keep = _touchable(world, scoped)
-        gone_items = {n for n in world.items if n not in keep}
-        movable = scoped | {n for n, s in world.items.items() if s.held_by is not None}
-        fixtures = needed_fixtures(world, init, keep, movable, caps, direct)
-        gone_fixtures = set(world.fixtures) - fixtures
+        gone_items, gone_fixtures = hidden_objects(objects, init, scoped, world.fixtures, caps,
+                                                   functions)
         hidden = gone_items | gone_fixtures
         if gone_items:
             notes.append(f"{len(gone_items)} item(s) no plan can touch left out of the "
