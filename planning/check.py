@@ -22,7 +22,7 @@ from pathlib import Path
 from planning.domain import DOMAIN_PATH
 from planning.errors import PlanExecutionError, ToolNotInstalled
 from planning.evaluator import evaluator
-from planning.mapper import direct_contents
+from planning.mapper import direct_contents, trimmed_levels
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
 from planning.safety import violations
@@ -91,6 +91,24 @@ def states(
     return list(out)
 
 
+def remember_trace(
+    problem: MappedProblem,
+    actions: Sequence[PlanAction],
+    trace: Sequence[frozenset[Atom]],
+    *,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> None:
+    """Give `states` the trace of `actions` on `problem`, known by other means (the
+    batches' replays joined), so that explaining the plan does not replay it."""
+    if len(trace) != len(actions) + 1:
+        raise ValueError(f"a trace of {len(actions)} actions has {len(actions) + 1} states")
+    key = (id(problem), tuple(actions), f"{domain_path}@{os.stat(domain_path).st_mtime_ns}")
+    with _TRACES_LOCK:
+        _TRACES[key] = (problem, [frozenset(s) for s in trace])
+        while len(_TRACES) > _TRACES_MAX:
+            _TRACES.popitem(last=False)
+
+
 def _replay(
     problem: MappedProblem, actions: Sequence[PlanAction], domain_path: Path | str
 ) -> list[frozenset[Atom]]:
@@ -122,13 +140,14 @@ def _replay_shown(problem: MappedProblem, actions: Sequence[PlanAction],
     the hidden objects, so overfill counts and the final safety verdict are
     the whole world's. At 400 items this is ~10x faster than closing every
     derived predicate of the whole kitchen after each step."""
-    hidden = problem.hidden
+    levels, stand_ins = trimmed_levels(problem.objects, state, problem.hidden)
+    hidden = problem.hidden | levels
 
     def names_hidden(atom: Atom) -> bool:
         return any(x in hidden for x in atom[1:])
 
     fixed = frozenset(a for a in state if names_hidden(a))
-    shown = state - fixed
+    shown = (state - fixed) | stand_ins
     objects = {o: t for o, t in problem.objects.items() if o not in hidden}
     out = [state]
     for step, action in enumerate(actions, start=1):
@@ -136,7 +155,7 @@ def _replay_shown(problem: MappedProblem, actions: Sequence[PlanAction],
             shown = ev.apply(action.name, tuple(action.args), shown, objects)
         except ValueError as err:
             raise PlanExecutionError(step, str(action), str(err)) from err
-        out.append(shown | fixed)
+        out.append((shown - stand_ins) | fixed)
     return out
 
 

@@ -474,6 +474,30 @@ def recount(problem: MappedProblem, also: Iterable[str]) -> MappedProblem:
                    init=frozenset(init))
 
 
+def trimmed_levels(objects: Mapping[str, str], init: Iterable[Atom],
+                   hidden: Iterable[str]) -> tuple[set[str], set[Atom]]:
+    """The slot levels a problem without `hidden` does not need, and the facts that
+    stand in for them: levels above the highest capacity or count of a shown
+    counted fixture go, and the highest one kept becomes (top-level ...).
+
+    Every put and pick grounds one conditional effect per level: a hidden
+    20-slot counter made every batch of a large cleanup carry 20 levels
+    (translation 0.14-0.26 s -> 0.12 s with 8). Exact: no shown fixture's
+    slots reach a level left out, so next-slot and last-slot are unchanged."""
+    gone = set(hidden)
+    need = 0
+    init = list(init)
+    for a in init:
+        if a[0] in ("cap-level", "filled") and a[1] not in gone:
+            need = max(need, int(a[2].removeprefix(LEVEL_PREFIX)))
+    levels = {o for o, t in objects.items() if t == LEVEL_TYPE}
+    extra = {o for o in levels if int(o.removeprefix(LEVEL_PREFIX)) > need}
+    if not extra:
+        return set(), set()
+    facts = {("top-level", level_name(need))} if need > 0 else set()
+    return extra, facts - set(init)
+
+
 def render_shown(
     objects: Mapping[str, str],
     init: Iterable[Atom],
@@ -485,18 +509,22 @@ def render_shown(
     functions: Mapping[Term, int] | None,
 ) -> str:
     """The PDDL text of a problem without the `hidden` objects and every atom, goal
-    and cost term that names one."""
+    and cost term that names one (and without the slot levels that leaves
+    unused: `trimmed_levels`)."""
     gone = set(hidden)
     if not gone:
         return render_problem(dict(objects), init, goal, name=name, domain_name=domain_name,
                               functions=functions)
+    init = list(init)
+    levels, facts = trimmed_levels(objects, init, gone)
+    gone |= levels
 
     def shown(atom: Atom) -> bool:
         return not any(x in gone for x in atom[1:])
 
     return render_problem(
         {o: t for o, t in objects.items() if o not in gone},
-        [a for a in init if shown(a)], [a for a in goal if shown(a)],
+        [a for a in init if shown(a)] + sorted(facts), [a for a in goal if shown(a)],
         name=name, domain_name=domain_name,
         functions=None if functions is None else {t: v for t, v in functions.items()
                                                   if shown(t)},

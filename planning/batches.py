@@ -1,0 +1,238 @@
+"""Large cleanups planned in batches: a few items at a time, from the state the
+previous batch leaves, so that planning grows with the number of batches,
+not with the product of everything that is out.
+
+One problem over every out-of-place item of a large kitchen is beyond Fast
+Downward's time budget here: 100 items in scope do not plan within 20 s
+(translation grows with items x places, the search with the plan length, and
+every state evaluates the axioms of every item). Each batch is an ordinary
+cleanup problem of at most `BATCH_ITEMS` items, pruned like any other
+(planning.mapper.hidden_objects) and planned and checked by plan_cleanup;
+the next batch starts from the state the checked plan leaves. Only the last
+batch asks for the doors and devices, so an open fridge stays open between
+batches that fill it. Batches are ordered by walking: held items first,
+then the items of the nearest fixture, and so on from there.
+
+The joined plan is as checked as a single one, without replaying it again:
+each batch's plan is checked (planning.check) from the whole world's state
+the previous batch left, with fewer items in scope (which only removes
+picks) and an overfill limit no looser than the whole plan's; what is left
+to judge is the final state, against every goal. A later batch can undo
+an earlier batch's "put away" (freeing room at a better place makes an item
+on the counter misplaced); the items left unsafe go into one more batch.
+"""
+
+from __future__ import annotations
+
+import re
+import time
+from collections.abc import Mapping, Sequence
+from dataclasses import replace
+from pathlib import Path
+from typing import TYPE_CHECKING
+
+from planning.check import PlanCheck, plan_cost, remember_trace, states
+from planning.domain import DOMAIN_PATH, HANDS_EMPTY
+from planning.evaluator import evaluator
+from planning.explain import explain, placement_notes
+from planning.mapper import hidden_objects, render_shown
+from planning.plan import PlanAction
+from planning.problem import Atom, MappedProblem
+from planning.safety import violations
+
+if TYPE_CHECKING:
+    from planning.cleanup import CleanupPlan, PlannerConfig
+
+BATCH_ITEMS = 8  # items per batch (measured: 6-10 plan fastest per item)
+BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
+_HOLDING = ("holding-left", "holding-right")
+
+
+def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS) -> list[list[str]]:
+    """The problem's scope in batches of about `size` items: an item and what is
+    inside it stay together (they move together), held items come first, then
+    fixture by fixture, each time the nearest one not yet taken."""
+    if size < 1:
+        raise ValueError(f"batch size must be at least 1, got {size}")
+    scope = set(problem.scope)
+    parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
+    held = {a[1] for a in problem.init if a[0] in _HOLDING}
+    fixtures = set(problem.roles)
+    near = {a[1]: a[2] for a in problem.init if a[0] == "dropped-near"}
+    robot = next((a[1] for a in problem.init if a[0] == "robot-at"), None)
+
+    def root(x: str) -> str:
+        seen = {x}
+        while parent.get(x) in scope and parent[x] not in seen:
+            x = parent[x]
+            seen.add(x)
+        return x
+
+    def home(x: str) -> str | None:
+        at, seen = parent.get(x), {x}
+        while at is not None and at not in fixtures and at in parent and at not in seen:
+            seen.add(at)
+            x, at = at, parent.get(at)
+        if at in fixtures:
+            return at
+        return near.get(x, robot)
+
+    units: dict[str, list[str]] = {}
+    for x in sorted(scope):
+        units.setdefault(root(x), []).append(x)
+    first = [u for u in sorted(units) if u in held or any(x in held for x in units[u])]
+    by_home: dict[str | None, list[str]] = {}
+    for u in sorted(units):
+        if u not in first:
+            by_home.setdefault(home(u), []).append(u)
+    order = list(first)
+    at = robot
+    while by_home:
+        nxt = min(by_home, key=lambda f: (_walk(problem, at, f), f or ""))
+        order += by_home.pop(nxt)
+        at = nxt if nxt is not None else at
+    batches: list[list[str]] = []
+    current: list[str] = []
+    for i, u in enumerate(order):
+        must_join = u in first and i > 0 and current  # held items all in the first batch
+        if current and len(current) + len(units[u]) > size and not must_join:
+            batches.append(current)
+            current = []
+        current += units[u]
+    if current:
+        batches.append(current)
+    return batches
+
+
+def _walk(problem: MappedProblem, a: str | None, b: str | None) -> int:
+    if a is None or b is None or a == b:
+        return 0
+    return problem.functions.get(("travel-cost", a, b), 0)
+
+
+def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequence[str],
+                  *, last: bool, index: int = 0) -> MappedProblem:
+    """The cleanup of `batch` from `state` (basic facts of the whole problem): only
+    these items in scope and in the goal, with empty hands; the doors and
+    devices too when `last`. Pruned like the mapper's problems."""
+    items = set(batch)
+    init = {a for a in state if a[0] != "in-scope"} | {("in-scope", x) for x in items}
+    fixture_goals = [g for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
+    goal = [g for g in problem.goal if len(g) > 1 and g[1] in items]
+    if last:
+        goal += fixture_goals
+    goal.append(HANDS_EMPTY)
+    gone_items, gone_fixtures = hidden_objects(problem.objects, init, items, problem.roles,
+                                               problem.capacity, problem.functions)
+    hidden = gone_items | gone_fixtures
+    domain = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
+    name = f"{problem.name}-batch{index + 1}"
+    text = render_shown(problem.objects, init, goal, hidden, name=name,
+                        domain_name=domain.group(1) if domain else "kitchen",
+                        functions=problem.functions or None)
+    return replace(problem, text=text, init=frozenset(init), goal=goal, scope=sorted(items),
+                   name=name, hidden=frozenset(hidden), notes=[])
+
+
+def plan_in_batches(
+    problem: MappedProblem,
+    deadline_s: float,
+    *,
+    batch_items: int = BATCH_ITEMS,
+    improve_s: float | None = None,
+    configs: Sequence[PlannerConfig] | None = None,
+    evidence: Mapping[str, str] | None = None,
+    domain_path: Path | str = DOMAIN_PATH,
+    use_val: bool = False,
+    use_worker: bool | None = None,
+    progress: object = None,
+) -> CleanupPlan:
+    """plan_cleanup's answer for a large scope, planned batch by batch within
+    `deadline_s` (wall, all batches). `improve_s` is shared out over the
+    batches. `progress`, if callable, is told (batch number, batches) before each."""
+    from planning.cleanup import CleanupPlan, plan_cleanup
+
+    start = time.perf_counter()
+    batches = split_scope(problem, batch_items)
+    ev = evaluator(domain_path)
+    state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
+    actions: list[PlanAction] = []
+    trace = [state]
+    attempts = []
+    notes = list(problem.notes)
+    first_ms: float | None = None
+    per_batch_improve = None if improve_s is None else improve_s / max(1, len(batches))
+    repaired = False
+    k = 0
+    while k < len(batches):
+        if callable(progress):
+            progress(k + 1, len(batches))
+        left = deadline_s - (time.perf_counter() - start)
+        sub = batch_problem(problem, state, batches[k], last=k == len(batches) - 1, index=k)
+        failed = left <= 0
+        if not failed:
+            result = plan_cleanup(sub, left, improve_s=per_batch_improve, configs=configs,
+                                  domain_path=domain_path, use_worker=use_worker,
+                                  batch_items=0)
+            attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(batches)}]")
+                         for a in result.attempts]
+            failed = not result.solved
+        if failed:
+            notes.append(f"batch {k + 1} of {len(batches)} ({len(batches[k])} items) found no "
+                         "plan" + (" before the deadline" if left <= 0 else ""))
+            return CleanupPlan(False, [], None, None, problem, attempts, notes,
+                               total_ms=(time.perf_counter() - start) * 1000)
+        if first_ms is None:
+            first_ms = (time.perf_counter() - start) * 1000
+        batch_trace = states(result.problem, result.actions, domain_path=domain_path)
+        trace += batch_trace[1:]
+        state = batch_trace[-1]
+        actions += result.actions
+        k += 1
+        if k == len(batches) and not repaired:
+            repaired = True
+            undone = sorted({v.atom[1] for v in violations(problem, state, domain_path=domain_path)
+                             if len(v.atom) > 1 and v.atom[1] in set(problem.scope)})
+            if undone:
+                notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
+                             "one more batch")
+                batches.append(undone)
+    verdict = _final_verdict(problem, actions, state, use_val, domain_path)
+    total = (time.perf_counter() - start) * 1000
+    if not verdict.ok:
+        notes.append(f"the joined plan of {len(batches)} batches fails the check: "
+                     f"{verdict.reason}")
+        return CleanupPlan(False, [], None, None, problem, attempts, notes, total_ms=total)
+    in_scope = {("in-scope", x) for x in problem.scope}
+    remember_trace(problem, actions, [frozenset({a for a in s if a[0] != "in-scope"} | in_scope)
+                                      for s in trace], domain_path=domain_path)
+    notes.append(f"planned in {len(batches)} batches of at most {batch_items} items")
+    notes += placement_notes(problem, actions, domain_path=domain_path)
+    return CleanupPlan(
+        solved=True,
+        actions=actions,
+        cost=plan_cost(problem, actions, domain_path=domain_path),
+        config=f"batches of {batch_items}",
+        problem=problem,
+        attempts=attempts,
+        notes=notes,
+        explanation=explain(problem, actions, evidence, domain_path=domain_path),
+        total_ms=(time.perf_counter() - start) * 1000,
+        first_plan_ms=first_ms,
+    )
+
+
+def _final_verdict(problem: MappedProblem, actions: Sequence[PlanAction],
+                   final: frozenset[Atom], use_val: bool, domain_path: Path | str) -> PlanCheck:
+    """The joined plan's check, given that each batch's plan passed its own (see the
+    top): the final state against every goal, and VAL on the whole when asked."""
+    left = violations(problem, final, domain_path=domain_path)
+    if left:
+        return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
+    if use_val:
+        from planning.val import validate
+
+        result = validate(domain_path, problem.text, actions)
+        if not result.ok:
+            return PlanCheck(False, f"VAL rejects the plan: {result.advice or 'invalid'}")
+    return PlanCheck(True, f"ok: {len(actions)} actions")
