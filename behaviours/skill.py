@@ -16,7 +16,7 @@ import py_trees
 from py_trees.common import Status
 
 from behaviours import keys
-from behaviours.context import RunContext
+from behaviours.context import RunContext, now
 from sim.skill import Skill, SkillStatus
 
 # Given the run context, start a skill, or return None when the phase has
@@ -60,6 +60,11 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         assert self.context is not None
         if self.skill is None:
             return self._succeed()
+        ctx = self.context
+        if (ctx.abort is not None and ctx.cleanup_started_wall is not None
+                and "abort_to_first_motion" not in ctx.timings_ms):
+            # the first step of a skill after the recipe was preempted: a cleanup motion
+            ctx.timings_ms["abort_to_first_motion"] = (now() - ctx.abort.requested_wall) * 1000
         state = self.skill.step()
         self.feedback_message = self.skill.phase
         if state is SkillStatus.RUNNING:

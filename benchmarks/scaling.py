@@ -7,12 +7,15 @@ finds a kitchen: both hands full, some items nested in bowls and cups, doors
 open, the oven on. Each size is planned for scope `relevant` (the held items
 plus three named ones: what a task touched) and `all` (every item), with
 planning.cleanup.plan_cleanup asked for its first plan (`improve_s=0`)
-within `--timeout` seconds; a size that does not finish says "timeout".
+within `--timeout` seconds; a size that does not finish says "timeout". A
+scope of more than planning.batches.BATCH_ABOVE items is planned in batches
+(the `batches` column); `first_plan_ms` is when the first one was ready.
 """
 
 from __future__ import annotations
 
 import argparse
+import re
 import sys
 import time
 from dataclasses import dataclass
@@ -68,6 +71,8 @@ class ScaleRow:
     scope_items: int
     map_ms: float
     plan_ms: float | None  # plan_cleanup total (first plan, checked); None: timeout/failed
+    first_plan_ms: float | None  # to the first plan the robot could start on (first batch)
+    batches: int  # planner problems (1: the whole scope at once)
     total_ms: float
     peak_rss_mb: float | None
     plan_length: int | None
@@ -93,14 +98,16 @@ def measure(size: int, scope: str, *, timeout_s: float = 20.0, prune: bool = Tru
     plan_ms = (time.perf_counter() - t1) * 1000
     rss = [a.peak_rss_kb for a in result.attempts if a.peak_rss_kb]
     via = ",".join(sorted({a.via for a in result.attempts if a.via}))
+    batches = max([1] + [int(m.group(1)) for a in result.attempts
+                         if (m := re.search(r"\[batch \d+/(\d+)\]", a.config))])
     peak = max(rss) / 1024 if rss else None
     if not result.solved:
         timed_out = any(a.status in ("TIMEOUT", "SKIPPED") for a in result.attempts)
-        return ScaleRow(size, scope, len(items), map_ms, None, map_ms + plan_ms, peak, None,
-                        "timeout" if timed_out else "failed", None, via)
+        return ScaleRow(size, scope, len(items), map_ms, None, None, batches, map_ms + plan_ms,
+                        peak, None, "timeout" if timed_out else "failed", None, via)
     valid = check_plan(result.problem, result.actions).ok
-    return ScaleRow(size, scope, len(items), map_ms, plan_ms, map_ms + plan_ms, peak,
-                    len(result.actions), "solved", valid, via)
+    return ScaleRow(size, scope, len(items), map_ms, plan_ms, result.first_plan_ms, batches,
+                    map_ms + plan_ms, peak, len(result.actions), "solved", valid, via)
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -6,14 +6,18 @@
 Three sections, printed as tables and written as JSON with `--json`:
 
 - `paper`: the two paper scenarios run end to end (real pybullet, real
-  planner) `--runs` times; `abort_to_plan` (report["timings_ms"]) and the
-  abort's reaction ticks, median and range, against a plain
-  `fast-downward.py --alias lama-first` subprocess call on the same domain
-  and problem timed in the same run, and their ratio (< 1: faster than the
-  plain call).
+  planner) `--runs` times: the abort's reaction (ticks and ms from the
+  request to the preemption), `abort_to_plan` (snapshot, mapping, planning,
+  check: report["timings_ms"]; classification happened at scene load) and
+  `abort_to_first_motion` (to the first step of the first cleanup skill),
+  median and range, against a plain `fast-downward.py --alias lama-first`
+  subprocess call on the same domain and problem timed in the same run, and
+  their ratio (< 1: faster than the plain call); then one run paced at
+  PACED_SPEED x real time for the tick period, normal and while planning.
 - `scaling`: generated kitchens (benchmarks/scaling.py) of `--sizes` items,
-  scope `relevant` and `all`: map and plan ms (plan_cleanup's checked first
-  plan), the planner's peak memory, plan length; "timeout" after
+  scope `relevant` and `all`: map and plan ms (plan_cleanup's checked plan,
+  first plan of each batch), when the first batch was ready, how many
+  batches, the planner's peak memory, plan length; "timeout" after
   `--size-timeout` seconds.
 - `sim`: ticks per second and real-time factor of `sim.kitchen.Kitchen` in
   DIRECT mode over `--ticks` ticks with a skill running.
@@ -38,6 +42,7 @@ ROOT = Path(__file__).resolve().parent.parent
 PAPER_SCENARIOS = ("paper_fetch_bowl", "paper_cut_onion")
 QUICK_SIZES = (10, 50)
 DEFAULT_SIZES = (10, 25, 50, 100, 200, 400)
+PACED_SPEED = 10.0  # one paced run per scenario (10x real time) for the tick periods
 
 
 def plain_driver_ms(problem_text: str, domain: Path | None = None) -> tuple[float, int]:
@@ -81,6 +86,8 @@ def bench_paper(runs: int) -> list[dict[str, Any]]:
     for name in PAPER_SCENARIOS:
         recipe = load_recipe(ROOT / "recipes" / f"{name}.yaml")
         a2p: list[float] = []
+        motion: list[float] = []
+        reaction_ms: list[float] = []
         planning: list[float] = []
         plain: list[float] = []
         reaction: list[float] = []
@@ -90,7 +97,12 @@ def bench_paper(runs: int) -> list[dict[str, Any]]:
         for _ in range(runs):
             report = run_recipe(recipe, RunOptions(echo=None, keyboard=False,
                                                    signals=False)).report
-            a2p.append(float(report["timings_ms"]["abort_to_plan"]))
+            timings = report["timings_ms"]
+            a2p.append(float(timings["abort_to_plan"]))
+            if "abort_to_first_motion" in timings:
+                motion.append(float(timings["abort_to_first_motion"]))
+            if "reaction" in timings:
+                reaction_ms.append(float(timings["reaction"]))
             if "planning" in report["timings_ms"]:
                 planning.append(float(report["timings_ms"]["planning"]))
             ticks = (report.get("abort") or {}).get("reaction_ticks")
@@ -102,12 +114,19 @@ def bench_paper(runs: int) -> list[dict[str, Any]]:
             ms, code = plain_driver_ms(report["problem_pddl"])
             if code == 0:
                 plain.append(ms)
+        paced = run_recipe(recipe, RunOptions(echo=None, keyboard=False, signals=False,
+                                              speed=PACED_SPEED)).report["timings_ms"]
         a2p_s, plain_s = _spread(a2p), _spread(plain)
         ratio = (a2p_s["median"] / plain_s["median"]
                  if a2p_s["median"] is not None and plain_s["median"] else None)
         rows.append({
             "scenario": name, "runs": runs, "abort_to_plan_ms": a2p_s,
             "planning_ms": _spread(planning), "reaction_ticks": _spread(reaction),
+            "reaction_ms": _spread(reaction_ms), "abort_to_first_motion_ms": _spread(motion),
+            "paced_speed": PACED_SPEED,
+            "tick_period_ms": paced.get("tick_period_median"),
+            "tick_period_planning_ms": paced.get("tick_period_median_planning"),
+            "tick_period_planning_max_ms": paced.get("tick_period_max_planning"),
             "plain_driver_ms": plain_s, "ratio": ratio, "plan_length": length,
             "plan_valid": valid, "safe": safe,
         })
@@ -158,22 +177,34 @@ def _fmt(v: float | None, spec: str = ".0f") -> str:
 
 def print_tables(out: dict[str, Any]) -> None:
     if out.get("paper"):
-        print(f"{'scenario':<18} {'abort_to_plan ms (min-max)':>27} {'planning ms':>11} "
-              f"{'plain FD ms':>11} {'ratio':>6} {'react ticks':>11} {'plan':>4} {'valid':>5}")
+        print(f"{'scenario':<18} {'abort_to_plan ms (min-max)':>27} {'first motion':>12} "
+              f"{'plain FD ms':>11} {'ratio':>6} {'react ticks/ms':>14} {'plan':>4} {'valid':>5}")
         for r in out["paper"]:
             a, p = r["abort_to_plan_ms"], r["plain_driver_ms"]
             a2p = f"{_fmt(a['median'], '.1f')} ({_fmt(a['min'])}-{_fmt(a['max'])})"
-            print(f"{r['scenario']:<18} {a2p:>27} {_fmt(r['planning_ms']['median'], '.1f'):>11} "
+            react = (f"{_fmt(r['reaction_ticks']['median'])}/"
+                     f"{_fmt(r['reaction_ms']['median'], '.2f')}")
+            print(f"{r['scenario']:<18} {a2p:>27} "
+                  f"{_fmt(r['abort_to_first_motion_ms']['median'], '.1f'):>12} "
                   f"{_fmt(p['median'], '.1f'):>11} {_fmt(r['ratio'], '.2f'):>6} "
-                  f"{_fmt(r['reaction_ticks']['median']):>11} {r['plan_length']!s:>4} "
-                  f"{r['plan_valid']!s:>5}")
+                  f"{react:>14} {r['plan_length']!s:>4} {r['plan_valid']!s:>5}")
+        for r in out["paper"]:
+            normal, during = r["tick_period_ms"], r["tick_period_planning_ms"]
+            ratio = during / normal if normal and during else None
+            print(f"{r['scenario']}: at {r['paced_speed']:g}x real time the tick period is "
+                  f"{_fmt(normal, '.2f')} ms, {_fmt(during, '.2f')} ms while planning "
+                  f"(max {_fmt(r['tick_period_planning_max_ms'], '.2f')}; "
+                  f"ratio {_fmt(ratio, '.2f')})")
         print()
     if out.get("scaling"):
         print(f"{'items':>5} {'scope':<8} {'in scope':>8} {'map ms':>7} {'plan ms':>8} "
-              f"{'total ms':>8} {'peak MB':>7} {'length':>6} {'status':<8} {'valid':>5} via")
+              f"{'total ms':>8} {'1st batch':>9} {'batches':>7} {'peak MB':>7} {'length':>6} "
+              f"{'status':<8} {'valid':>5} via")
         for r in out["scaling"]:
+            first = (r["map_ms"] + r["first_plan_ms"]) if r["first_plan_ms"] is not None else None
             print(f"{r['size']:>5} {r['scope']:<8} {r['scope_items']:>8} {r['map_ms']:>7.0f} "
-                  f"{_fmt(r['plan_ms']):>8} {r['total_ms']:>8.0f} "
+                  f"{_fmt(r['plan_ms']):>8} {r['total_ms']:>8.0f} {_fmt(first):>9} "
+                  f"{r['batches']:>7} "
                   f"{_fmt(r['peak_rss_mb'], '.0f'):>7} {r['plan_length']!s:>6} "
                   f"{r['status']:<8} {r['valid']!s:>5} {r['via']}")
         print()

@@ -43,6 +43,9 @@ def build_report(recipe: Recipe, ctx: RunContext, classification: dict[str, dict
     nested = [{"source": r.source, "kind": r.kind, "requested_tick": r.requested_tick}
               for r in ctx.nested]
     timings = {k: round(v, 2) for k, v in ctx.timings_ms.items()}
+    if ctx.abort is not None and ctx.abort.preempted_wall is not None:
+        timings["reaction"] = round((ctx.abort.preempted_wall - ctx.abort.requested_wall) * 1000,
+                                    3)
     if ctx.cleanup_started_wall is not None and ctx.cleanup_ended_wall is not None:
         timings["cleanup"] = round((ctx.cleanup_ended_wall - ctx.cleanup_started_wall) * 1000, 2)
     return {

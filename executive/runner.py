@@ -10,6 +10,7 @@ from __future__ import annotations
 
 import contextlib
 import json
+import statistics
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -153,13 +154,44 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     return RunResult(report, code, snapshots.taken, ctx.log)
 
 
+# An unpaced run (no --speed) ticks at real time while the planner works: as
+# fast as it goes, the loop takes the GIL from the planning thread's mapping and
+# plan check (measured, paper cut-onion abort_to_plan: unpaced 177 ms, a 5 ms
+# floor 72 ms, real time 62 ms). A paced run (--speed, real time) keeps its own
+# period, so its tick period during planning is the normal one.
+
+
+class TickPeriods:
+    """Wall time between tick starts, while the planner works and otherwise: the
+    loop must never stall on the planner (issue 6: within 2x of normal)."""
+
+    def __init__(self) -> None:
+        self.last: float | None = None
+        self.normal: list[float] = []
+        self.planning: list[float] = []
+
+    def tick(self, planning: bool) -> None:
+        t = time.perf_counter()
+        if self.last is not None:
+            (self.planning if planning else self.normal).append((t - self.last) * 1000)
+        self.last = t
+
+    def summary(self) -> dict[str, float]:
+        out: dict[str, float] = {}
+        if self.normal:
+            out["tick_period_median"] = statistics.median(self.normal)
+        if self.planning:
+            out["tick_period_median_planning"] = statistics.median(self.planning)
+            out["tick_period_max_planning"] = max(self.planning)
+        return out
+
+
 def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen,
                inbox: AbortQueue, snapshots: TreeSnapshots, options: RunOptions,
                echo: Callable[[str], None], view: RunView) -> str | None:
     """Tick until the tree finishes. Returns why the loop stopped early, if it did:
     "stopped" (q, second Ctrl-C) or "tick limit"."""
     seen_events = 0
-    printed = 0
     snapshots.take("start", 0)
     if options.snapshots is not None:
         _camera(kitchen, options.snapshots / "kitchen-start.png")
@@ -181,16 +213,28 @@ def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kit
     ctx.note = note_and_snapshot  # type: ignore[method-assign]
     period = kitchen.tick_seconds
     last = time.perf_counter()
+    periods = TickPeriods()
+    try:
+        return _ticks(ctx, root, kitchen, inbox, options, echo, view, periods, period, last)
+    finally:
+        ctx.timings_ms.update(periods.summary())
+
+
+def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen,
+           inbox: AbortQueue, options: RunOptions, echo: Callable[[str], None], view: RunView,
+           periods: TickPeriods, period: float, last: float) -> str | None:
+    """The loop itself: tick the tree, step the physics, pace, print, stop."""
+    printed = 0
     grace_tick_done = False
     while True:
         ctx.tick += 1
+        periods.tick(ctx.background_busy)
         root.tick_once()
         kitchen.tick()
         if not options.gui:  # the GUI kitchen paces itself to real time
             pace = period / options.speed if options.speed else 0.0
-            if ctx.background_busy:
-                # at most real time while the planner works, instead of spinning against it
-                pace = max(pace, period)
+            if ctx.background_busy and not options.speed:
+                pace = period  # see above: no spinning against the planner
             if pace > 0:
                 ctx.wake.wait(max(0.0, pace - (time.perf_counter() - last)))
                 ctx.wake.clear()  # a finished worker cut the wait short: the tree sees it now

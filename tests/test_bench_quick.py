@@ -15,6 +15,10 @@ def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):
     for row in data["paper"]:
         assert row["plan_valid"] and row["safe"], row
         assert row["abort_to_plan_ms"]["median"] > 0 and row["plain_driver_ms"]["median"] > 0
+        # the robot moves after the plan is in, and the abort preempts the tick it lands
+        assert row["abort_to_first_motion_ms"]["median"] >= row["abort_to_plan_ms"]["min"]
+        assert row["reaction_ticks"]["max"] == 0 and row["reaction_ms"]["median"] is not None
+        assert row["tick_period_ms"] > 0 and row["tick_period_planning_ms"] > 0
     assert {(r["size"], r["scope"]) for r in data["scaling"]} == {
         (10, "relevant"), (10, "all"), (50, "relevant"), (50, "all")}
     for row in data["scaling"]:
@@ -22,5 +26,8 @@ def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):
         assert row["status"] in ("solved", "timeout"), row
         if row["status"] == "solved":
             assert row["valid"] is True and row["plan_length"] > 0, row
+            assert row["first_plan_ms"] is not None and row["batches"] >= 1, row
+    big = next(r for r in data["scaling"] if (r["size"], r["scope"]) == (50, "all"))
+    assert big["status"] != "solved" or big["batches"] > 1  # 50 items are planned in batches
     assert data["sim"]["ticks_per_s"] > 0
     assert "abort_to_plan" in capsys.readouterr().out

@@ -1,0 +1,72 @@
+"""Large cleanups in batches (planning.batches): how the scope is split, what each
+batch asks for, and that the joined plan is right for the whole problem."""
+
+from __future__ import annotations
+
+from benchmarks.scaling import scaling_scene
+from planning.batches import BATCH_ABOVE, batch_problem, split_scope
+from planning.check import check_plan
+from planning.cleanup import plan_cleanup
+from planning.evaluator import evaluator
+from planning.mapper import map_world
+
+PRUNE = {"prune_stowed": True, "prune_ranks": True, "prune_objects": True}
+
+
+def _problem(n: int):
+    scene = scaling_scene(n)
+    return map_world(scene.world, scene.types, None, **PRUNE)
+
+
+def test_batches_cover_the_scope_once_held_first_contents_with_their_vessel():
+    problem = _problem(50)
+    batches = split_scope(problem, 6)
+    flat = [x for b in batches for x in b]
+    assert sorted(flat) == problem.scope and len(flat) == len(set(flat))
+    held = {a[1] for a in problem.init if a[0] in ("holding-left", "holding-right")}
+    assert held and held <= set(batches[0])
+    where = {x: i for i, b in enumerate(batches) for x in b}
+    nested = [(a[1], a[2]) for a in problem.init if a[0] == "at" and a[2] in where]
+    assert nested, "the generated kitchen nests items in vessels"
+    assert all(where[x] == where[v] for x, v in nested)
+    assert all(len(b) <= 6 + 2 for b in batches)  # a vessel's contents may overflow a batch
+
+
+def test_only_the_last_batch_asks_for_doors_and_devices():
+    problem = _problem(50)
+    batches = split_scope(problem)
+    state = frozenset(a for a in problem.init if a[0] not in evaluator().derived_predicates)
+    first = batch_problem(problem, state, batches[0], last=False)
+    last = batch_problem(problem, state, batches[-1], last=True, index=len(batches) - 1)
+    fixtures = set(problem.roles)
+    assert not [g for g in first.goal if len(g) > 1 and g[1] in fixtures]
+    assert [g for g in last.goal if g[0] == "safe-clopenable"]
+    assert {g[1] for g in first.goal if len(g) > 1} == set(batches[0])
+    assert {a[1] for a in first.init if a[0] == "in-scope"} == set(batches[0])
+    assert first.goal[-1] == ("hands-empty",) == last.goal[-1]
+
+
+def test_a_large_scope_is_planned_in_batches_and_the_joined_plan_checks_on_the_whole():
+    problem = _problem(50)
+    assert len(problem.scope) > BATCH_ABOVE
+    result = plan_cleanup(problem, 120, improve_s=0.0)
+    assert result.solved, result.notes
+    assert result.config.startswith("batches of")
+    assert any("[batch 2/" in a.config for a in result.attempts)
+    assert any(n.startswith("planned in") for n in result.notes)
+    assert result.first_plan_ms is not None and result.first_plan_ms < result.total_ms
+    assert len(result.explanation) == len(result.actions)
+    # the independent check: replay the whole plan on the whole world, and VAL
+    assert check_plan(problem, result.actions, use_val=None).ok
+    scene = scaling_scene(50)
+    unpruned = map_world(scene.world, scene.types, None, prune_stowed=True)
+    assert check_plan(unpruned, result.actions).ok
+
+
+def test_batches_cost_little_more_than_one_problem():
+    problem = _problem(25)
+    batched = plan_cleanup(problem, 120, improve_s=0.0)
+    single = plan_cleanup(problem, 120, improve_s=0.0, batch_items=0)
+    assert batched.solved and single.solved
+    assert batched.config.startswith("batches") and not single.config.startswith("batches")
+    assert batched.cost <= single.cost * 1.5, (batched.cost, single.cost)
