@@ -8,10 +8,11 @@ Downward's time budget here: 100 items in scope do not plan within 20 s
 every state evaluates the axioms of every item). Each batch is an ordinary
 cleanup problem of at most `BATCH_ITEMS` items, pruned like any other
 (planning.mapper.hidden_objects) and planned and checked by plan_cleanup;
-the next batch starts from the state the checked plan leaves. Only the last
-batch asks for the doors and devices, so an open fridge stays open between
-batches that fill it. Batches are ordered by walking: held items first,
-then the items of the nearest fixture, and so on from there.
+the next batch starts from the state the checked plan leaves. No item batch
+asks for the doors and devices, so an open fridge stays open between
+batches that fill it; the doors and devices come last, a few at a time.
+Batches are ordered by walking: held items first, then the items of the
+nearest fixture, and so on from there.
 
 The joined plan is as checked as a single one, without replaying it again:
 each batch's plan is checked (planning.check) from the whole world's state
@@ -26,12 +27,12 @@ from __future__ import annotations
 
 import re
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from planning.check import PlanCheck, plan_cost, remember_trace, states
+from planning.check import PlanCheck, plan_cost, states
 from planning.domain import DOMAIN_PATH, HANDS_EMPTY
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
@@ -46,6 +47,7 @@ if TYPE_CHECKING:
 BATCH_ITEMS = 8  # items per batch (measured: 6-10 plan fastest per item)
 BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
 _HOLDING = ("holding-left", "holding-right")
+_RANKS = ("rank0", "rank1", "rank2", "rank3")
 
 
 def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS) -> list[list[str]]:
@@ -111,20 +113,28 @@ def _walk(problem: MappedProblem, a: str | None, b: str | None) -> int:
 
 
 def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequence[str],
-                  *, last: bool, index: int = 0) -> MappedProblem:
+                  *, last: bool = False, doors: Sequence[str] | None = None,
+                  index: int = 0) -> MappedProblem:
     """The cleanup of `batch` from `state` (basic facts of the whole problem): only
-    these items in scope and in the goal, with empty hands; the doors and
-    devices too when `last`. Pruned like the mapper's problems."""
+    these items in scope and in the goal, with empty hands; the goals of the
+    fixtures `doors` too (every door and device when `last`). Pruned like the
+    mapper's problems; the fixtures asked for are kept."""
     items = set(batch)
-    init = {a for a in state if a[0] != "in-scope"} | {("in-scope", x) for x in items}
+    # Ranks only for what this batch can move (the mapper's prune_ranks): the
+    # other items' ranks feed only their own goals, which this batch leaves out.
+    movable = items | {a[1] for a in state if a[0] in _HOLDING}
+    init = {a for a in state if a[0] != "in-scope"
+            and not (a[0] in _RANKS and a[1] not in movable)}
+    init |= {("in-scope", x) for x in items}
     fixture_goals = [g for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
+    asked = set(problem.roles) if last else set(doors or ())
     goal = [g for g in problem.goal if len(g) > 1 and g[1] in items]
-    if last:
-        goal += fixture_goals
+    goal += [g for g in fixture_goals if g[1] in asked]
     goal.append(HANDS_EMPTY)
     gone_items, gone_fixtures = hidden_objects(problem.objects, init, items, problem.roles,
-                                               problem.capacity, problem.functions)
-    hidden = gone_items | gone_fixtures
+                                               problem.capacity, problem.functions,
+                                               fixture_goals=last)
+    hidden = gone_items | (gone_fixtures - asked)
     domain = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
     name = f"{problem.name}-batch{index + 1}"
     text = render_shown(problem.objects, init, goal, hidden, name=name,
@@ -132,6 +142,22 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
                         functions=problem.functions or None)
     return replace(problem, text=text, init=frozenset(init), goal=goal, scope=sorted(items),
                    name=name, hidden=frozenset(hidden), notes=[])
+
+
+def door_batches(problem: MappedProblem, state: frozenset[Atom],
+                 size: int = BATCH_ITEMS) -> list[list[str]]:
+    """The doors and devices left to close or switch off in `state`, in batches
+    of `size` along a nearest-first walk from where the robot stands."""
+    opened = {a[1] for a in state if a[0] in ("opened", "turned-on")}
+    wanted = {g[1] for g in problem.goal if len(g) > 1 and g[1] in opened}
+    at = next((a[1] for a in state if a[0] == "robot-at"), None)
+    order: list[str] = []
+    while wanted:
+        nxt = min(wanted, key=lambda f: (_walk(problem, at, f), f))
+        order.append(nxt)
+        wanted.discard(nxt)
+        at = nxt
+    return [order[i:i + size] for i in range(0, len(order), size)]
 
 
 def plan_in_batches(
@@ -145,15 +171,20 @@ def plan_in_batches(
     domain_path: Path | str = DOMAIN_PATH,
     use_val: bool = False,
     use_worker: bool | None = None,
-    progress: object = None,
+    on_batch: Callable[[int, list[PlanAction]], None] | None = None,
+    cancelled: Callable[[], bool] | None = None,
 ) -> CleanupPlan:
     """plan_cleanup's answer for a large scope, planned batch by batch within
-    `deadline_s` (wall, all batches). `improve_s` is shared out over the
-    batches. `progress`, if callable, is told (batch number, batches) before each."""
+    `deadline_s` (wall, all batches): the items, then one more batch for any a
+    later batch made misplaced, then the doors and devices (also in batches:
+    one problem closing 45 doors took 3 s, eight at a time 0.1 s each).
+    `improve_s` is shared out over the item batches. `on_batch(k, actions)` is
+    given each batch's checked plan as soon as it is ready (a robot can start
+    on it); `cancelled()` is asked before each batch."""
     from planning.cleanup import CleanupPlan, plan_cleanup
 
     start = time.perf_counter()
-    batches = split_scope(problem, batch_items)
+    jobs: list[tuple[list[str], list[str]]] = [(b, []) for b in split_scope(problem, batch_items)]
     ev = evaluator(domain_path)
     state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     actions: list[PlanAction] = []
@@ -161,53 +192,62 @@ def plan_in_batches(
     attempts = []
     notes = list(problem.notes)
     first_ms: float | None = None
-    per_batch_improve = None if improve_s is None else improve_s / max(1, len(batches))
-    repaired = False
+    item_jobs = len(jobs)
+    per_batch_improve = None if improve_s is None else improve_s / max(1, item_jobs)
+    repaired = doors_planned = False
     k = 0
-    while k < len(batches):
-        if callable(progress):
-            progress(k + 1, len(batches))
+
+    def failed(why: str) -> CleanupPlan:
+        notes.append(why)
+        return CleanupPlan(False, [], None, None, problem, attempts, notes,
+                           total_ms=(time.perf_counter() - start) * 1000)
+
+    while k < len(jobs):
+        if cancelled is not None and cancelled():
+            return failed(f"cancelled before batch {k + 1}")
+        items, doors = jobs[k]
         left = deadline_s - (time.perf_counter() - start)
-        sub = batch_problem(problem, state, batches[k], last=k == len(batches) - 1, index=k)
-        failed = left <= 0
-        if not failed:
-            result = plan_cleanup(sub, left, improve_s=per_batch_improve, configs=configs,
-                                  domain_path=domain_path, use_worker=use_worker,
-                                  batch_items=0)
-            attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(batches)}]")
-                         for a in result.attempts]
-            failed = not result.solved
-        if failed:
-            notes.append(f"batch {k + 1} of {len(batches)} ({len(batches[k])} items) found no "
-                         "plan" + (" before the deadline" if left <= 0 else ""))
-            return CleanupPlan(False, [], None, None, problem, attempts, notes,
-                               total_ms=(time.perf_counter() - start) * 1000)
+        if left <= 0:
+            return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
+        sub = batch_problem(problem, state, items, doors=doors, index=k)
+        result = plan_cleanup(sub, left, improve_s=per_batch_improve if items else 0.0,
+                              configs=configs, domain_path=domain_path, use_worker=use_worker,
+                              batch_items=0, explain_plan=False)
+        attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
+                     for a in result.attempts]
+        if not result.solved:
+            what = f"{len(items)} items" if items else f"doors {', '.join(doors)}"
+            return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
         if first_ms is None:
             first_ms = (time.perf_counter() - start) * 1000
         batch_trace = states(result.problem, result.actions, domain_path=domain_path)
         trace += batch_trace[1:]
-        state = batch_trace[-1]
+        set_aside = frozenset(a for a in state if a[0] in _RANKS) - sub.init
+        state = batch_trace[-1] | set_aside
         actions += result.actions
+        if on_batch is not None:
+            on_batch(k, list(result.actions))
         k += 1
-        if k == len(batches) and not repaired:
+        if k == len(jobs) and not repaired:
             repaired = True
+            scope = set(problem.scope)
             undone = sorted({v.atom[1] for v in violations(problem, state, domain_path=domain_path)
-                             if len(v.atom) > 1 and v.atom[1] in set(problem.scope)})
+                             if len(v.atom) > 1 and v.atom[1] in scope})
             if undone:
                 notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
                              "one more batch")
-                batches.append(undone)
+                jobs.append((undone, []))
+        if k == len(jobs) and not doors_planned:
+            doors_planned = True
+            jobs += [([], chunk) for chunk in door_batches(problem, state, batch_items)]
     verdict = _final_verdict(problem, actions, state, use_val, domain_path)
-    total = (time.perf_counter() - start) * 1000
     if not verdict.ok:
-        notes.append(f"the joined plan of {len(batches)} batches fails the check: "
-                     f"{verdict.reason}")
-        return CleanupPlan(False, [], None, None, problem, attempts, notes, total_ms=total)
-    in_scope = {("in-scope", x) for x in problem.scope}
-    remember_trace(problem, actions, [frozenset({a for a in s if a[0] != "in-scope"} | in_scope)
-                                      for s in trace], domain_path=domain_path)
-    notes.append(f"planned in {len(batches)} batches of at most {batch_items} items")
-    notes += placement_notes(problem, actions, domain_path=domain_path)
+        return failed(f"the joined plan of {len(jobs)} batches fails the check: "
+                      f"{verdict.reason}")
+    notes.append(f"planned in {len(jobs)} batches of at most {batch_items} items or doors")
+    # (the trace lacks other batches' ranks and in-scope facts: explanations
+    # read only where things rest from it)
+    notes += placement_notes(problem, actions, domain_path=domain_path, trace=trace)
     return CleanupPlan(
         solved=True,
         actions=actions,
@@ -216,7 +256,7 @@ def plan_in_batches(
         problem=problem,
         attempts=attempts,
         notes=notes,
-        explanation=explain(problem, actions, evidence, domain_path=domain_path),
+        explanation=explain(problem, actions, evidence, domain_path=domain_path, trace=trace),
         total_ms=(time.perf_counter() - start) * 1000,
         first_plan_ms=first_ms,
     )

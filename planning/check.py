@@ -91,24 +91,6 @@ def states(
     return list(out)
 
 
-def remember_trace(
-    problem: MappedProblem,
-    actions: Sequence[PlanAction],
-    trace: Sequence[frozenset[Atom]],
-    *,
-    domain_path: Path | str = DOMAIN_PATH,
-) -> None:
-    """Give `states` the trace of `actions` on `problem`, known by other means (the
-    batches' replays joined), so that explaining the plan does not replay it."""
-    if len(trace) != len(actions) + 1:
-        raise ValueError(f"a trace of {len(actions)} actions has {len(actions) + 1} states")
-    key = (id(problem), tuple(actions), f"{domain_path}@{os.stat(domain_path).st_mtime_ns}")
-    with _TRACES_LOCK:
-        _TRACES[key] = (problem, [frozenset(s) for s in trace])
-        while len(_TRACES) > _TRACES_MAX:
-            _TRACES.popitem(last=False)
-
-
 def _replay(
     problem: MappedProblem, actions: Sequence[PlanAction], domain_path: Path | str
 ) -> list[frozenset[Atom]]:
@@ -165,9 +147,18 @@ def overfilled(problem: MappedProblem, trace: Sequence[frozenset[Atom]]) -> dict
     may stay so, but nothing more goes in), with the first such step."""
     fixtures = [f for f in problem.roles if f in problem.capacity]
     start = direct_contents(fixtures, trace[0]) if trace else {}
+    counts = dict(start)
     found: dict[str, str] = {}
+    previous: frozenset[Atom] | None = None
     for step, state in enumerate(trace):
-        counts = direct_contents(fixtures, state)
+        if previous is not None:  # only what a step changed (set differences, not a recount)
+            for a in previous - state:
+                if a[0] == "at" and a[2] in counts:
+                    counts[a[2]] -= 1
+            for a in state - previous:
+                if a[0] == "at" and a[2] in counts:
+                    counts[a[2]] += 1
+        previous = state
         for f in fixtures:
             limit = max(problem.capacity[f], start[f])
             if counts[f] > limit and f not in found:

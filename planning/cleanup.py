@@ -122,6 +122,7 @@ def plan_cleanup(
     use_val: bool = False,
     use_worker: bool | None = None,
     batch_items: int | None = None,
+    explain_plan: bool = True,
 ) -> CleanupPlan:
     """Plan the cleanup of `problem` within `deadline_s` seconds (wall, all rungs).
 
@@ -132,7 +133,8 @@ def plan_cleanup(
     `use_worker` goes to `fast_downward.plan` (None: its default, the warm worker).
     `batch_items`: plan a scope of more items than that in batches of that many
     (planning.batches); None: batches of BATCH_ITEMS above BATCH_ABOVE items;
-    0: one problem, whatever its size.
+    0: one problem, whatever its size. `explain_plan=False` skips the
+    explanation and the placement notes (a batch's: the joined plan gets them).
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
@@ -168,7 +170,8 @@ def plan_cleanup(
         cost = plan_cost(current, actions, domain_path=domain_path)
         if index > 0:
             notes.append(f"planned by the fallback configuration {config.name}")
-        notes += placement_notes(current, actions, domain_path=domain_path)
+        if explain_plan:
+            notes += placement_notes(current, actions, domain_path=domain_path)
         return CleanupPlan(
             solved=True,
             actions=actions,
@@ -177,7 +180,8 @@ def plan_cleanup(
             problem=current,
             attempts=attempts,
             notes=notes,
-            explanation=explain(current, actions, evidence, domain_path=domain_path),
+            explanation=explain(current, actions, evidence, domain_path=domain_path)
+            if explain_plan else [],
             total_ms=(time.perf_counter() - start) * 1000,
             first_plan_ms=None if first_ms is None else (rung_start - start) * 1000 + first_ms,
         )

@@ -36,12 +36,25 @@ _PICKS = ("pick-left", "pick-right")
 _PUTS = ("put-left", "put-right")
 
 
+_RANK_INDEX: dict[int, tuple[frozenset[Atom], dict[str, list[list[str]]]]] = {}
+
+
 def _ranks(problem: MappedProblem, item: str) -> list[list[str]]:
-    out: list[list[str]] = [[], [], [], []]
-    for a in problem.init:
-        if a[0] in ("rank0", "rank1", "rank2", "rank3") and a[1] == item:
-            out[int(a[0][-1])].append(a[2])
-    return [sorted(r) for r in out]
+    """The item's places by rank; indexed once per problem (explaining a plan of
+    700 steps asked 1600 times, each a scan of every fact)."""
+    hit = _RANK_INDEX.get(id(problem.init))
+    if hit is None or hit[0] is not problem.init:
+        index: dict[str, list[list[str]]] = {}
+        for a in problem.init:
+            if a[0] in ("rank0", "rank1", "rank2", "rank3"):
+                index.setdefault(a[1], [[], [], [], []])[int(a[0][-1])].append(a[2])
+        for ranks in index.values():
+            for places in ranks:
+                places.sort()
+        if len(_RANK_INDEX) > 8:
+            _RANK_INDEX.clear()
+        hit = _RANK_INDEX[id(problem.init)] = (problem.init, index)
+    return [list(r) for r in hit[1].get(item, [[], [], [], []])]
 
 
 def _rank_of(problem: MappedProblem, item: str, fixture: str) -> int | None:
@@ -122,15 +135,19 @@ def explain(
     evidence: Mapping[str, str] | None = None,
     *,
     domain_path: Path | str = DOMAIN_PATH,
+    trace: Sequence[frozenset[Atom]] | None = None,
 ) -> list[str]:
     """One line per action: the action, a colon, and the rule it serves.
 
     `evidence` is the classification evidence per item (the executive's
     records: "dbc:Root_vegetables", "canCut"), shown next to the category.
     Raises PlanExecutionError when the plan is not applicable (check it first).
+    `trace`: the states along the plan when known (only where things rest is
+    read from them); else the plan is replayed.
     """
     actions = list(actions)
-    trace = states(problem, actions, domain_path=domain_path)
+    if trace is None:
+        trace = states(problem, actions, domain_path=domain_path)
     return [
         f"{_action_text(action)}: {_reason(problem, actions, i, trace, evidence)}"
         for i, action in enumerate(actions)
@@ -142,11 +159,13 @@ def placement_notes(
     actions: Sequence[PlanAction],
     *,
     domain_path: Path | str = DOMAIN_PATH,
+    trace: Sequence[frozenset[Atom]] | None = None,
 ) -> list[str]:
     """The fallbacks a plan takes, one note each: "fridge full (8/8): onion goes to
     the kitchen_counter", "no drawer: cooking_knife goes to the kitchen_cabinet"."""
     actions = list(actions)
-    trace = states(problem, actions, domain_path=domain_path)
+    if trace is None:
+        trace = states(problem, actions, domain_path=domain_path)
     notes: list[str] = []
     for i, action in enumerate(actions):
         if action.name not in _PUTS or _picked_again(actions, i):

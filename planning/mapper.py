@@ -557,24 +557,26 @@ def needed_fixtures(
     caps: Mapping[str, int],
     direct: Mapping[str, int],
     travel: Mapping[Term, int],
+    *,
+    fixture_goals: bool = True,
 ) -> set[str]:
     """The fixtures a plan for this cleanup may need: where the robot stands, every
-    open door and device that is on (goals), where a touched item is or lies
+    open door and device that is on (goals, when `fixture_goals`), where a touched item is or lies
     near, and, for each movable item, its nearest places of each rank (walking
     cost from where the item is), best rank first, until the places taken have
-    room for every movable item (or a rank has an uncapped place); full places
-    are skipped. Every other fixture is closed, holds nothing a plan may move,
-    and is not where anything belongs better than a place kept: leaving it out
-    changes no plan's safety (check_plan replays every plan on the whole world)."""
+    room for every movable item; full places are skipped. Every other fixture
+    is closed, holds nothing a plan may move, and is not where anything belongs
+    better than a place kept: leaving it out changes no plan's safety
+    (check_plan replays every plan on the whole world)."""
     facts = set(init)
     fixtures = set(fixtures)
     touched = set(touched)
     parent = {a[1]: a[2] for a in facts if a[0] == "at"}
-    keep = {a[1] for a in facts if a[0] in ("robot-at", "opened", "turned-on")}
+    kept_as = ("robot-at", "opened", "turned-on") if fixture_goals else ("robot-at",)
+    keep = {a[1] for a in facts if a[0] in kept_as}
     keep |= {a[2] for a in facts if a[0] == "dropped-near" and a[1] in touched}
     homes = {x: _home_fixture(x, facts, parent, fixtures) for x in touched}
     keep |= {h for h in homes.values() if h is not None}
-    uncapped = {a[1] for a in facts if a[0] == "uncapped"}
     ranked = _ranked_places(facts)
     movable = sorted(set(movable))
     wanted = len(movable) + SLOT_MARGIN
@@ -587,7 +589,9 @@ def needed_fixtures(
         for places in ranked.get(x, []):
             room = 0
             for f in sorted(places, key=walk):
-                free = wanted if f in uncapped else caps.get(f, 0) - direct.get(f, 0)
+                # an uncapped place has no slots, not unlimited room: the check counts
+                # its contents, and a plan that overfills it is planned again with slots
+                free = caps.get(f, 0) - direct.get(f, 0)
                 if free <= 0:
                     continue
                 keep.add(f)
@@ -606,8 +610,11 @@ def hidden_objects(
     fixtures: Iterable[str],
     caps: Mapping[str, int],
     travel: Mapping[Term, int],
+    *,
+    fixture_goals: bool = True,
 ) -> tuple[set[str], set[str]]:
-    """(items, fixtures) no plan for the cleanup of `scoped` can touch or needs."""
+    """(items, fixtures) no plan for the cleanup of `scoped` can touch or needs
+    (`fixture_goals=False`: a problem that asks nothing of the doors and devices)."""
     init = set(init)
     fixtures = set(fixtures)
     items = {o for o in objects if o not in fixtures and o != FLOOR
@@ -615,7 +622,8 @@ def hidden_objects(
     keep = touchable(init, scoped)
     held = {a[1] for a in init if a[0] in ("holding-left", "holding-right")}
     direct = direct_contents(caps, init)
-    needed = needed_fixtures(fixtures, init, keep, set(scoped) | held, caps, direct, travel)
+    needed = needed_fixtures(fixtures, init, keep, set(scoped) | held, caps, direct, travel,
+                             fixture_goals=fixture_goals)
     return items - keep, fixtures - needed
 
 

@@ -106,12 +106,49 @@ def violations(
     basic = frozenset(
         a for a in (problem.init if facts is None else facts) if a[0] not in ev.derived_predicates
     )
-    state = ev.closure(basic, problem.objects, only={a[0] for a in problem.goal})
+    objects, judged = _goal_part(problem, basic)
+    state = ev.closure(judged, objects, only={a[0] for a in problem.goal})
     found: list[Violation] = []
     for atom in problem.goal:
         if atom not in state:
             found += _explain(atom, basic)
     return found
+
+
+def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
+               ) -> tuple[dict[str, str], frozenset[Atom]]:
+    """The objects and facts the goal atoms depend on: the objects they name, what
+    those rest in and hold (transitively), every fixture, the slot levels and the
+    floor. Exact for the domain's safety rules: whether an item is put away reads
+    its own chain of containers, its contents (a vessel with perishables), its
+    places and their room; nothing of an unrelated item. A batch of a large
+    cleanup is judged without closing the rules over the whole kitchen."""
+    named = {x for a in problem.goal for x in a[1:]}
+    parent: dict[str, str] = {}
+    children: dict[str, list[str]] = {}
+    for a in basic:
+        if a[0] == "at":
+            parent[a[1]] = a[2]
+            children.setdefault(a[2], []).append(a[1])
+    keep = set(named)
+    for x in named:
+        at, seen = parent.get(x), {x}
+        while at is not None and at not in seen:
+            seen.add(at)
+            keep.add(at)
+            at = parent.get(at)
+    todo = list(named)
+    while todo:
+        for child in children.get(todo.pop(), ()):
+            if child not in keep:
+                keep.add(child)
+                todo.append(child)
+    keep |= {o for o, t in problem.objects.items()
+             if o in problem.roles or t in ("level", "floor")}
+    if len(keep) >= len(problem.objects):
+        return problem.objects, basic
+    objects = {o: t for o, t in problem.objects.items() if o in keep}
+    return objects, frozenset(a for a in basic if all(x in keep for x in a[1:]))
 
 
 def is_safe(
