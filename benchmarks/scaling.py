@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import re
+import resource
 import sys
 import time
 from dataclasses import dataclass
@@ -74,7 +75,8 @@ class ScaleRow:
     first_plan_ms: float | None  # to the first plan the robot could start on (first batch)
     batches: int  # planner problems (1: the whole scope at once)
     total_ms: float
-    peak_rss_mb: float | None
+    peak_rss_mb: float | None  # the planner's (translator or search, the larger)
+    executive_rss_mb: float  # this process's peak so far (mapping, checking: sizes grow)
     plan_length: int | None
     status: str  # "solved", "timeout", "failed"
     valid: bool | None
@@ -96,6 +98,7 @@ def measure(size: int, scope: str, *, timeout_s: float = 20.0, prune: bool = Tru
     t1 = time.perf_counter()
     result = plan_cleanup(problem, timeout_s, improve_s=0.0, use_worker=use_worker)
     plan_ms = (time.perf_counter() - t1) * 1000
+    own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     rss = [a.peak_rss_kb for a in result.attempts if a.peak_rss_kb]
     via = ",".join(sorted({a.via for a in result.attempts if a.via}))
     batches = max([1] + [int(m.group(1)) for a in result.attempts
@@ -104,10 +107,10 @@ def measure(size: int, scope: str, *, timeout_s: float = 20.0, prune: bool = Tru
     if not result.solved:
         timed_out = any(a.status in ("TIMEOUT", "SKIPPED") for a in result.attempts)
         return ScaleRow(size, scope, len(items), map_ms, None, None, batches, map_ms + plan_ms,
-                        peak, None, "timeout" if timed_out else "failed", None, via)
+                        peak, own, None, "timeout" if timed_out else "failed", None, via)
     valid = check_plan(result.problem, result.actions).ok
     return ScaleRow(size, scope, len(items), map_ms, plan_ms, result.first_plan_ms, batches,
-                    map_ms + plan_ms, peak, len(result.actions), "solved", valid, via)
+                    map_ms + plan_ms, peak, own, len(result.actions), "solved", valid, via)
 
 
 def main(argv: list[str] | None = None) -> int:

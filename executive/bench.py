@@ -17,8 +17,8 @@ Three sections, printed as tables and written as JSON with `--json`:
 - `scaling`: generated kitchens (benchmarks/scaling.py) of `--sizes` items,
   scope `relevant` and `all`: map and plan ms (plan_cleanup's checked plan,
   first plan of each batch), when the first batch was ready, how many
-  batches, the planner's peak memory, plan length; "timeout" after
-  `--size-timeout` seconds.
+  batches, the planner's peak memory and this process's (its peak so far:
+  sizes grow), plan length; "timeout" after `--size-timeout` seconds.
 - `sim`: ticks per second and real-time factor of `sim.kitchen.Kitchen` in
   DIRECT mode over `--ticks` ticks with a skill running.
 
@@ -119,10 +119,14 @@ def bench_paper(runs: int) -> list[dict[str, Any]]:
         a2p_s, plain_s = _spread(a2p), _spread(plain)
         ratio = (a2p_s["median"] / plain_s["median"]
                  if a2p_s["median"] is not None and plain_s["median"] else None)
+        motion_s = _spread(motion)
+        motion_ratio = (motion_s["median"] / plain_s["median"]
+                        if motion_s["median"] is not None and plain_s["median"] else None)
         rows.append({
             "scenario": name, "runs": runs, "abort_to_plan_ms": a2p_s,
             "planning_ms": _spread(planning), "reaction_ticks": _spread(reaction),
-            "reaction_ms": _spread(reaction_ms), "abort_to_first_motion_ms": _spread(motion),
+            "reaction_ms": _spread(reaction_ms), "abort_to_first_motion_ms": motion_s,
+            "first_motion_ratio": motion_ratio,
             "paced_speed": PACED_SPEED,
             "tick_period_ms": paced.get("tick_period_median"),
             "tick_period_planning_ms": paced.get("tick_period_median_planning"),
@@ -198,14 +202,16 @@ def print_tables(out: dict[str, Any]) -> None:
         print()
     if out.get("scaling"):
         print(f"{'items':>5} {'scope':<8} {'in scope':>8} {'map ms':>7} {'plan ms':>8} "
-              f"{'total ms':>8} {'1st batch':>9} {'batches':>7} {'peak MB':>7} {'length':>6} "
+              f"{'total ms':>8} {'1st batch':>9} {'batches':>7} {'FD MB':>5} {'exec MB':>7} "
+              f"{'length':>6} "
               f"{'status':<8} {'valid':>5} via")
         for r in out["scaling"]:
             first = (r["map_ms"] + r["first_plan_ms"]) if r["first_plan_ms"] is not None else None
             print(f"{r['size']:>5} {r['scope']:<8} {r['scope_items']:>8} {r['map_ms']:>7.0f} "
                   f"{_fmt(r['plan_ms']):>8} {r['total_ms']:>8.0f} {_fmt(first):>9} "
                   f"{r['batches']:>7} "
-                  f"{_fmt(r['peak_rss_mb'], '.0f'):>7} {r['plan_length']!s:>6} "
+                  f"{_fmt(r['peak_rss_mb'], '.0f'):>5} {r['executive_rss_mb']:>7.0f} "
+                  f"{r['plan_length']!s:>6} "
                   f"{r['status']:<8} {r['valid']!s:>5} {r['via']}")
         print()
     if out.get("sim"):
