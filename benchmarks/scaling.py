@@ -15,6 +15,7 @@ scope of more than planning.batches.BATCH_ABOVE items is planned in batches
 from __future__ import annotations
 
 import argparse
+import os
 import re
 import resource
 import sys
@@ -28,6 +29,8 @@ from benchmarks.generated_scenes import Scene, generated_scene
 from planning.check import check_plan
 from planning.cleanup import plan_cleanup
 from planning.mapper import map_world
+from planning.plan import PlanAction
+from planning.problem import MappedProblem
 from sim.world_state import ItemState, WorldState
 
 SIZES = (10, 25, 50, 100, 200, 400)
@@ -86,6 +89,21 @@ class ScaleRow:
         return dict(self.__dict__)
 
 
+def _valid_in_child(problem: MappedProblem, actions: list[PlanAction]) -> bool:
+    """check_plan on the whole problem, in a forked child: the replay of a 1400-step
+    plan over 400 items holds ~0.5 GB of states, which would otherwise count as
+    this process's peak in every row after it."""
+    pid = os.fork()
+    if pid == 0:  # the child: answer by exit code only
+        code = 1
+        try:
+            code = 0 if check_plan(problem, actions).ok else 1
+        finally:
+            os._exit(code)
+    _, status = os.waitpid(pid, 0)
+    return os.WIFEXITED(status) and os.WEXITSTATUS(status) == 0
+
+
 def measure(size: int, scope: str, *, timeout_s: float = 20.0, prune: bool = True,
             use_worker: bool | None = None) -> ScaleRow:
     """One size and scope: map, plan (first plan), check."""
@@ -108,7 +126,7 @@ def measure(size: int, scope: str, *, timeout_s: float = 20.0, prune: bool = Tru
         timed_out = any(a.status in ("TIMEOUT", "SKIPPED") for a in result.attempts)
         return ScaleRow(size, scope, len(items), map_ms, None, None, batches, map_ms + plan_ms,
                         peak, own, None, "timeout" if timed_out else "failed", None, via)
-    valid = check_plan(result.problem, result.actions).ok
+    valid = _valid_in_child(result.problem, result.actions)
     return ScaleRow(size, scope, len(items), map_ms, plan_ms, result.first_plan_ms, batches,
                     map_ms + plan_ms, peak, own, len(result.actions), "solved", valid, via)
 

@@ -25,6 +25,7 @@ on the counter misplaced); the items left unsafe go into one more batch.
 
 from __future__ import annotations
 
+import itertools
 import re
 import time
 from collections.abc import Callable, Mapping, Sequence
@@ -32,7 +33,7 @@ from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
 
-from planning.check import PlanCheck, plan_cost, states
+from planning.check import PlanCheck, forget, plan_cost, states
 from planning.domain import DOMAIN_PATH, HANDS_EMPTY
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
@@ -188,7 +189,7 @@ def plan_in_batches(
     ev = evaluator(domain_path)
     state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     actions: list[PlanAction] = []
-    trace = [state]
+    trace = [frozenset(_rests(state))]
     attempts = []
     notes = list(problem.notes)
     first_ms: float | None = None
@@ -221,7 +222,12 @@ def plan_in_batches(
         if first_ms is None:
             first_ms = (time.perf_counter() - start) * 1000
         batch_trace = states(result.problem, result.actions, domain_path=domain_path)
-        trace += batch_trace[1:]
+        forget(result.problem)
+        forget(sub)
+        for before, after in itertools.pairwise(batch_trace):
+            # only where things rest, step by step (what explanations read): a
+            # joined trace of whole states held 0.5 GB at 400 items
+            trace.append((trace[-1] - _rests(before - after)) | _rests(after - before))
         set_aside = frozenset(a for a in state if a[0] in _RANKS) - sub.init
         state = batch_trace[-1] | set_aside
         actions += result.actions
@@ -245,8 +251,7 @@ def plan_in_batches(
         return failed(f"the joined plan of {len(jobs)} batches fails the check: "
                       f"{verdict.reason}")
     notes.append(f"planned in {len(jobs)} batches of at most {batch_items} items or doors")
-    # (the trace lacks other batches' ranks and in-scope facts: explanations
-    # read only where things rest from it)
+    # (the trace is where things rest: all explanations read from it)
     notes += placement_notes(problem, actions, domain_path=domain_path, trace=trace)
     return CleanupPlan(
         solved=True,
@@ -260,6 +265,10 @@ def plan_in_batches(
         total_ms=(time.perf_counter() - start) * 1000,
         first_plan_ms=first_ms,
     )
+
+
+def _rests(facts: frozenset[Atom]) -> frozenset[Atom]:
+    return frozenset(a for a in facts if a[0] == "at")
 
 
 def _final_verdict(problem: MappedProblem, actions: Sequence[PlanAction],

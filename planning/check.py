@@ -91,6 +91,14 @@ def states(
     return list(out)
 
 
+def forget(problem: MappedProblem) -> None:
+    """Drop the cached replays of `problem` (a batch's, once the next batch has its
+    state: at 400 items each holds ~30 states of the whole kitchen)."""
+    with _TRACES_LOCK:
+        for key in [k for k, (p, _) in _TRACES.items() if p is problem]:
+            del _TRACES[key]
+
+
 def _replay(
     problem: MappedProblem, actions: Sequence[PlanAction], domain_path: Path | str
 ) -> list[frozenset[Atom]]:
