@@ -190,6 +190,7 @@ def plan_in_batches(
     state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     actions: list[PlanAction] = []
     trace = [frozenset(_rests(state))]
+    all_ranks = frozenset(a for a in state if a[0] in _RANKS)  # static: set aside per batch
     attempts = []
     notes = list(problem.notes)
     first_ms: float | None = None
@@ -228,7 +229,7 @@ def plan_in_batches(
             # only where things rest, step by step (what explanations read): a
             # joined trace of whole states held 0.5 GB at 400 items
             trace.append((trace[-1] - _rests(before - after)) | _rests(after - before))
-        set_aside = frozenset(a for a in state if a[0] in _RANKS) - sub.init
+        set_aside = all_ranks - sub.init
         state = batch_trace[-1] | set_aside
         actions += result.actions
         if on_batch is not None:

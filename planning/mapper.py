@@ -526,8 +526,9 @@ def render_shown(
         {o: t for o, t in objects.items() if o not in gone},
         [a for a in init if shown(a)] + sorted(facts), [a for a in goal if shown(a)],
         name=name, domain_name=domain_name,
-        functions=None if functions is None else {t: v for t, v in functions.items()
-                                                  if shown(t)},
+        functions=None if functions is None else {
+            t: v for t, v in functions.items()
+            if t[1] not in gone and (len(t) < 3 or t[2] not in gone) and shown(t)},
     )
 
 

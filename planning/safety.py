@@ -118,19 +118,25 @@ def violations(
 def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
                ) -> tuple[dict[str, str], frozenset[Atom]]:
     """The objects and facts the goal atoms depend on: the objects they name, what
-    those rest in and hold (transitively), every fixture, the slot levels and the
-    floor. Exact for the domain's safety rules: whether an item is put away reads
-    its own chain of containers, its contents (a vessel with perishables), its
-    places and their room; nothing of an unrelated item. A batch of a large
-    cleanup is judged without closing the rules over the whole kitchen."""
+    those rest in and hold (transitively), the places their ranks name, where
+    the robot stands, the slot levels and the floor. Exact for the domain's
+    safety rules: whether an item is put away reads its own chain of
+    containers, its contents (a vessel with perishables), its places and their
+    room; nothing of an unrelated item or fixture. A batch of a large cleanup
+    is judged without closing the rules over the whole kitchen."""
     named = {x for a in problem.goal for x in a[1:]}
     parent: dict[str, str] = {}
     children: dict[str, list[str]] = {}
+    keep = set(named)
     for a in basic:
-        if a[0] == "at":
+        head = a[0]
+        if head == "at":
             parent[a[1]] = a[2]
             children.setdefault(a[2], []).append(a[1])
-    keep = set(named)
+        elif head in ("rank0", "rank1", "rank2", "rank3") and a[1] in named:
+            keep.add(a[2])
+        elif head == "robot-at":
+            keep.add(a[1])
     for x in named:
         at, seen = parent.get(x), {x}
         while at is not None and at not in seen:
@@ -143,8 +149,7 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
             if child not in keep:
                 keep.add(child)
                 todo.append(child)
-    keep |= {o for o, t in problem.objects.items()
-             if o in problem.roles or t in ("level", "floor")}
+    keep |= {o for o, t in problem.objects.items() if t in ("level", "floor")}
     if len(keep) >= len(problem.objects):
         return problem.objects, basic
     objects = {o: t for o, t in problem.objects.items() if o in keep}
