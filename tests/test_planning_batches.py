@@ -4,7 +4,7 @@ batch asks for, and that the joined plan is right for the whole problem."""
 from __future__ import annotations
 
 from benchmarks.scaling import scaling_scene
-from planning.batches import BATCH_ABOVE, batch_problem, split_scope
+from planning.batches import BATCH_ABOVE, batch_problem, door_batches, split_scope
 from planning.check import check_plan
 from planning.cleanup import plan_cleanup
 from planning.evaluator import evaluator
@@ -56,6 +56,14 @@ def test_a_large_scope_is_planned_in_batches_and_the_joined_plan_checks_on_the_w
     assert any(n.startswith("planned in") for n in result.notes)
     assert result.first_plan_ms is not None and result.first_plan_ms < result.total_ms
     assert len(result.explanation) == len(result.actions)
+    # the doors come last, in batches of their own: no item moves after the first of them
+    opened = {a[1] for a in problem.init if a[0] == "opened"}
+    assert opened
+    first_close = min(i for i, a in enumerate(result.actions) if a.name == "close")
+    tail = result.actions[first_close:]
+    assert not [a for a in tail if a.name.startswith(("pick", "put"))]
+    assert {a.args[0] for a in tail if a.name == "close"} >= opened - {
+        a.args[0] for a in result.actions[:first_close] if a.name == "close"}
     # the independent check: replay the whole plan on the whole world, and VAL
     assert check_plan(problem, result.actions, use_val=None).ok
     scene = scaling_scene(50)
@@ -70,3 +78,18 @@ def test_batches_cost_little_more_than_one_problem():
     assert batched.solved and single.solved
     assert batched.config.startswith("batches") and not single.config.startswith("batches")
     assert batched.cost <= single.cost * 1.5, (batched.cost, single.cost)
+
+
+def test_door_batches_walk_nearest_first_and_cover_every_open_door():
+    problem = _problem(100)
+    state = frozenset(a for a in problem.init if a[0] not in evaluator().derived_predicates)
+    batches = door_batches(problem, state, 4)
+    flat = [f for b in batches for f in b]
+    wanted = {a[1] for a in state if a[0] in ("opened", "turned-on")}
+    assert sorted(flat) == sorted(wanted) and all(len(b) <= 4 for b in batches)
+    robot = next(a[1] for a in state if a[0] == "robot-at")
+    costs = {f: problem.functions.get(("travel-cost", robot, f), 0) for f in wanted}
+    assert costs[flat[0]] == min(costs.values())
+    door = batch_problem(problem, state, [], doors=batches[0], index=0)
+    assert {g[1] for g in door.goal if len(g) > 1} == set(batches[0])
+    assert not {a[1] for a in door.init if a[0] == "in-scope"}
