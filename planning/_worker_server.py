@@ -205,6 +205,20 @@ def _pidfd(pid: int) -> int | None:
         return None
 
 
+def _first_plan_complete(workdir: str) -> bool:
+    """Whether the search has finished writing a plan: the file exists and ends
+    with its cost line. (Seen half-written, a plan killed at `improve_s=0` the
+    moment its file appeared was unreadable: a TIMEOUT after 50 ms.)"""
+    files = _plan_files(workdir)
+    if not files:
+        return False
+    try:
+        with open(files[0], "rb") as f:
+            return b"; cost =" in f.read()
+    except OSError:
+        return False
+
+
 def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | None,
           first_seen: list[float]) -> tuple[int | None, str | None, int]:
     """Wait for `pid`; SIGKILL it at the deadline or `improve_s` after the first plan.
@@ -218,7 +232,7 @@ def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | Non
         while True:
             done, status, usage = os.wait4(pid, os.WNOHANG)
             now = time.perf_counter()
-            if workdir is not None and not first_seen and _plan_files(workdir):
+            if workdir is not None and not first_seen and _first_plan_complete(workdir):
                 first_seen.append(now)
             if done:
                 return _exit_code(status), None, usage.ru_maxrss

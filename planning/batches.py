@@ -34,10 +34,10 @@ from pathlib import Path
 from typing import TYPE_CHECKING
 
 from planning.check import PlanCheck, forget, plan_cost, states
-from planning.domain import DOMAIN_PATH, HANDS_EMPTY
+from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
-from planning.mapper import hidden_objects, render_shown
+from planning.mapper import counted_fixtures, direct_contents, hidden_objects, recount, render_shown
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
 from planning.safety import violations
@@ -49,15 +49,34 @@ BATCH_ITEMS = 8  # items per batch (measured: 6-10 plan fastest per item)
 BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
 _HOLDING = ("holding-left", "holding-right")
 _RANKS = ("rank0", "rank1", "rank2", "rank3")
+_SLOT_HEADS = ("filled", "cap-level", "first-level", "top-level", "next")
 
 
-def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS) -> list[list[str]]:
-    """The problem's scope in batches of about `size` items: an item and what is
-    inside it stay together (they move together), held items come first, then
-    fixture by fixture, each time the nearest one not yet taken."""
+def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH) -> set[str]:
+    """The scope's items a plan has to move: not safe where they are, or held, and
+    the scope's vessels they are in."""
+    scope = set(problem.scope)
+    unsafe = {v.atom[1] for v in violations(problem, domain_path=domain_path)
+              if len(v.atom) > 1 and v.atom[1] in scope}
+    pending = unsafe | {a[1] for a in problem.init if a[0] in _HOLDING and a[1] in scope}
+    parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
+    for x in list(pending):  # a vessel holding one stays with it (they may move together)
+        at = parent.get(x)
+        while at in scope and at not in pending:
+            pending.add(at)
+            at = parent.get(at)
+    return pending
+
+
+def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS,
+                items: set[str] | None = None) -> list[list[str]]:
+    """The problem's scope (or `items` of it) in batches of about `size` items: an
+    item and what is inside it stay together (they move together), held items
+    come first, then fixture by fixture, each time the nearest one not yet
+    taken."""
     if size < 1:
         raise ValueError(f"batch size must be at least 1, got {size}")
-    scope = set(problem.scope)
+    scope = set(problem.scope) if items is None else set(items)
     parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
     held = {a[1] for a in problem.init if a[0] in _HOLDING}
     fixtures = set(problem.roles)
@@ -127,22 +146,40 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
     init = {a for a in state if a[0] != "in-scope"
             and not (a[0] in _RANKS and a[1] not in movable)}
     init |= {("in-scope", x) for x in items}
+    # the slot levels are the state's: an earlier batch may have counted more places
+    objects = {o: t for o, t in problem.objects.items() if t != LEVEL_TYPE}
+    objects |= {x: LEVEL_TYPE for a in init if a[0] in _SLOT_HEADS for x in a[1:]
+                if x.startswith(LEVEL_PREFIX)}
     fixture_goals = [g for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
     asked = set(problem.roles) if last else set(doors or ())
     goal = [g for g in problem.goal if len(g) > 1 and g[1] in items]
     goal += [g for g in fixture_goals if g[1] in asked]
     goal.append(HANDS_EMPTY)
-    gone_items, gone_fixtures = hidden_objects(problem.objects, init, items, problem.roles,
+    gone_items, gone_fixtures = hidden_objects(objects, init, items, problem.roles,
                                                problem.capacity, problem.functions,
                                                fixture_goals=last)
     hidden = gone_items | (gone_fixtures - asked)
     domain = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
     name = f"{problem.name}-batch{index + 1}"
-    text = render_shown(problem.objects, init, goal, hidden, name=name,
+    text = render_shown(objects, init, goal, hidden, name=name,
                         domain_name=domain.group(1) if domain else "kitchen",
                         functions=problem.functions or None)
-    return replace(problem, text=text, init=frozenset(init), goal=goal, scope=sorted(items),
-                   name=name, hidden=frozenset(hidden), notes=[])
+    sub = replace(problem, text=text, objects=objects, init=frozenset(init), goal=goal,
+                  scope=sorted(items),
+                  name=name, hidden=frozenset(hidden), notes=[])
+    # Slots for the places this batch may fill, judged from where things are now
+    # (the whole problem's estimate left a drawer uncapped that batches then
+    # overfilled: a second planner call each time).
+    shown = set(problem.roles) - hidden
+    direct = direct_contents(shown, init)
+    could_come: dict[str, int] = dict.fromkeys(shown, 0)
+    for a in init:
+        if a[0] in _RANKS and a[1] in movable and a[2] in could_come:
+            could_come[a[2]] += 1
+    tight = {f for f in shown
+             if could_come[f] and direct[f] + could_come[f] > problem.capacity.get(f, 0)}
+    tight -= counted_fixtures(sub)
+    return recount(sub, tight) if tight else sub
 
 
 def door_batches(problem: MappedProblem, state: frozenset[Atom],
@@ -174,6 +211,7 @@ def plan_in_batches(
     use_worker: bool | None = None,
     on_batch: Callable[[int, list[PlanAction]], None] | None = None,
     cancelled: Callable[[], bool] | None = None,
+    items: set[str] | None = None,
 ) -> CleanupPlan:
     """plan_cleanup's answer for a large scope, planned batch by batch within
     `deadline_s` (wall, all batches): the items, then one more batch for any a
@@ -181,11 +219,19 @@ def plan_in_batches(
     one problem closing 45 doors took 3 s, eight at a time 0.1 s each).
     `improve_s` is shared out over the item batches. `on_batch(k, actions)` is
     given each batch's checked plan as soon as it is ready (a robot can start
-    on it); `cancelled()` is asked before each batch."""
+    on it); `cancelled()` is asked before each batch. `items`: the scope's
+    items to plan for (default: all; `pending_items` leaves out the safe ones,
+    which the final check still judges)."""
     from planning.cleanup import CleanupPlan, plan_cleanup
 
     start = time.perf_counter()
-    jobs: list[tuple[list[str], list[str]]] = [(b, []) for b in split_scope(problem, batch_items)]
+    doors_planned = False
+    jobs: list[tuple[list[str], list[str]]] = [
+        (b, []) for b in split_scope(problem, batch_items, items)]
+    every = [g[1] for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
+    if len(jobs) <= 1:  # one batch: it closes the doors too, no door batches
+        jobs = [(jobs[0][0] if jobs else [], every)]
+        doors_planned = True
     ev = evaluator(domain_path)
     state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     actions: list[PlanAction] = []
@@ -196,7 +242,7 @@ def plan_in_batches(
     first_ms: float | None = None
     item_jobs = len(jobs)
     per_batch_improve = None if improve_s is None else improve_s / max(1, item_jobs)
-    repaired = doors_planned = False
+    repaired = False
     k = 0
 
     def failed(why: str) -> CleanupPlan:
@@ -207,18 +253,18 @@ def plan_in_batches(
     while k < len(jobs):
         if cancelled is not None and cancelled():
             return failed(f"cancelled before batch {k + 1}")
-        items, doors = jobs[k]
+        batch, doors = jobs[k]
         left = deadline_s - (time.perf_counter() - start)
         if left <= 0:
             return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
-        sub = batch_problem(problem, state, items, doors=doors, index=k)
-        result = plan_cleanup(sub, left, improve_s=per_batch_improve if items else 0.0,
+        sub = batch_problem(problem, state, batch, doors=doors, index=k)
+        result = plan_cleanup(sub, left, improve_s=per_batch_improve if batch else 0.0,
                               configs=configs, domain_path=domain_path, use_worker=use_worker,
                               batch_items=0, explain_plan=False)
         attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
                      for a in result.attempts]
         if not result.solved:
-            what = f"{len(items)} items" if items else f"doors {', '.join(doors)}"
+            what = f"{len(batch)} items" if batch else f"doors {', '.join(doors)}"
             return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
         if first_ms is None:
             first_ms = (time.perf_counter() - start) * 1000
@@ -243,15 +289,24 @@ def plan_in_batches(
             if undone:
                 notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
                              "one more batch")
-                jobs.append((undone, []))
+                # (it may open a door: it closes them itself when no door batches follow)
+                jobs.append((undone, every if doors_planned else []))
         if k == len(jobs) and not doors_planned:
             doors_planned = True
             jobs += [([], chunk) for chunk in door_batches(problem, state, batch_items)]
-    verdict = _final_verdict(problem, actions, state, use_val, domain_path)
+    # judged with the state's slot levels (a batch may have counted more places)
+    levels = {x: LEVEL_TYPE for a in state if a[0] in _SLOT_HEADS for x in a[1:]
+              if x.startswith(LEVEL_PREFIX)}
+    judged = replace(problem, objects={**problem.objects, **levels})
+    verdict = _final_verdict(judged, actions, state, use_val, domain_path)
     if not verdict.ok:
         return failed(f"the joined plan of {len(jobs)} batches fails the check: "
                       f"{verdict.reason}")
-    notes.append(f"planned in {len(jobs)} batches of at most {batch_items} items or doors")
+    if items is not None and len(items) < len(problem.scope):
+        notes.append(f"{len(problem.scope) - len(items)} item(s) already safe left where "
+                     "they are")
+    plural = "batch" if len(jobs) == 1 else "batches"
+    notes.append(f"planned in {len(jobs)} {plural} of at most {batch_items} items or doors")
     # (the trace is where things rest: all explanations read from it)
     notes += placement_notes(problem, actions, domain_path=domain_path, trace=trace)
     return CleanupPlan(

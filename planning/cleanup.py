@@ -32,7 +32,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from planning import fast_downward
-from planning.batches import BATCH_ABOVE, BATCH_ITEMS, plan_in_batches
+from planning.batches import BATCH_ABOVE, BATCH_ITEMS, pending_items, plan_in_batches
 from planning.check import check_plan, plan_cost
 from planning.domain import DOMAIN_PATH
 from planning.explain import explain, placement_notes
@@ -131,20 +131,24 @@ def plan_cleanup(
     `evidence` (item -> classification evidence) goes into the explanation.
     `use_val` also runs VAL on the plan (slower; the tests do).
     `use_worker` goes to `fast_downward.plan` (None: its default, the warm worker).
-    `batch_items`: plan a scope of more items than that in batches of that many
-    (planning.batches); None: batches of BATCH_ITEMS above BATCH_ABOVE items;
-    0: one problem, whatever its size. `explain_plan=False` skips the
+    `batch_items`: plan a scope of more items than that in batches of that
+    many, of the items to move only (not yet safe, or held: planning.batches);
+    None: batches of BATCH_ITEMS above BATCH_ABOVE items; 0: one problem,
+    whatever its size. `explain_plan=False` skips the
     explanation and the placement notes (a batch's: the joined plan gets them).
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
+    above = BATCH_ABOVE if batch_items is None else batch_items
     if batch_items is None:
-        batch_items = BATCH_ITEMS if len(problem.scope) > BATCH_ABOVE else 0
-    if batch_items > 0 and len(problem.scope) > batch_items:
-        return plan_in_batches(problem, deadline_s, batch_items=batch_items,
-                               improve_s=improve_s, configs=configs, evidence=evidence,
-                               domain_path=domain_path, use_val=use_val,
-                               use_worker=use_worker)
+        batch_items = BATCH_ITEMS
+    if batch_items > 0 and len(problem.scope) > above:
+        pending = pending_items(problem, domain_path)  # items already safe need no batch
+        if len(pending) < len(problem.scope) or len(pending) > above:
+            return plan_in_batches(problem, deadline_s, batch_items=batch_items,
+                                   improve_s=improve_s, configs=configs, evidence=evidence,
+                                   domain_path=domain_path, use_val=use_val,
+                                   use_worker=use_worker, items=pending)
     ladder = tuple(configs) if configs is not None else DEFAULT_LADDER
     if not ladder:
         raise ValueError("configs must name at least one configuration")

@@ -149,6 +149,16 @@ def _tail(data: bytes) -> str:
     return data.decode("utf-8", errors="replace")[-_TAIL_CHARS:]
 
 
+def _first_plan_complete(workdir: Path) -> bool:
+    """A plan file written to its end (its cost line): one seen half-written and
+    killed at once (`improve_s=0`) could not be read."""
+    files = _plan_files(workdir)
+    try:
+        return bool(files) and b"; cost =" in files[0].read_bytes()
+    except OSError:
+        return False
+
+
 def _plan_files(workdir: Path) -> list[Path]:
     single = workdir / "sas_plan"
     if single.exists():
@@ -337,13 +347,13 @@ def _wait(
     while True:
         try:
             proc.wait(timeout=_POLL_S)
-            if first_seen is None and _plan_files(workdir):
+            if first_seen is None and _first_plan_complete(workdir):
                 first_seen = time.perf_counter()
             return None, first_seen
         except subprocess.TimeoutExpired:
             pass
         now = time.perf_counter()
-        if first_seen is None and _plan_files(workdir):
+        if first_seen is None and _first_plan_complete(workdir):
             first_seen = now
         if now >= deadline:
             _kill_group(proc)
