@@ -36,7 +36,8 @@ def main_plan(ref: str, pddl_out: Path | None, timeout: float, ontology: str,
     with Kitchen(scene) as kitchen:
         world = kitchen.snapshot()
     store_in = {i.name: i.store_in for i in scene.items if i.store_in}
-    problem = mapper.map_world(world, knowledge.types, None, store_in=store_in)
+    problem = mapper.map_world(world, knowledge.types, None, store_in=store_in,
+                               prune_ranks=True, prune_objects=True)  # as the executive plans
     before = safety.violations(problem)
     print(f"scene {scene.name}: {len(scene.items)} items, {len(scene.fixtures)} fixtures")
     for name, record in knowledge.records.items():
