@@ -37,6 +37,10 @@ __all__ = [
 # Whether `plan()` uses the warm worker (planning.worker) by default. Set the
 # environment variable KITCHEN_FD_WORKER=0 to always run the driver subprocess.
 USE_WORKER = os.environ.get("KITCHEN_FD_WORKER", "1") != "0"
+# Another fast-downward.py for every call that names none (a site's own build of
+# Fast Downward; the tests' stand-in for a planner that hangs). The warm worker
+# runs the bundled translator, so it is not used then.
+DRIVER_ENV = "KITCHEN_FD_DRIVER"
 
 _TAIL_CHARS = 4000
 
@@ -238,7 +242,8 @@ def plan(
     `alias` names one of the driver's configurations; `search` (the search
     component's arguments, e.g. `["--search", "astar(blind())"]`) replaces it.
     `translate_options` go to the translator. `driver` runs another
-    `fast-downward.py` (SymK's, or a test's stand-in) instead of the bundled one.
+    `fast-downward.py` (SymK's, or a test's stand-in) instead of the bundled one
+    (default: $KITCHEN_FD_DRIVER, else the bundled one).
     With an anytime search, `improve_s` bounds how long the search may go on
     improving after its first plan: the best plan by then is the result, and a
     deadline that passes with a plan in hand also gives that plan.
@@ -254,6 +259,8 @@ def plan(
     """
     if timeout_s <= 0:
         raise ValueError(f"timeout_s must be positive, got {timeout_s}")
+    if driver is None:
+        driver = os.environ.get(DRIVER_ENV) or None
     if (USE_WORKER if use_worker is None else use_worker) and driver is None:
         from planning import worker
 

@@ -28,8 +28,8 @@ class Proc:
     """A CLI subprocess whose output lines are read by a thread, so waiting for
     a line never blocks on pipe buffering and nothing it prints is lost."""
 
-    def __init__(self, args: list[str], **kwargs) -> None:
-        env = {**os.environ, "PYTHONUNBUFFERED": "1"}
+    def __init__(self, args: list[str], env: dict[str, str] | None = None, **kwargs) -> None:
+        env = {**os.environ, "PYTHONUNBUFFERED": "1", **(env or {})}
         self.popen = subprocess.Popen([PY, "-m", "executive", *args], cwd=ROOT, env=env,
                                       stdout=subprocess.PIPE, stderr=subprocess.STDOUT,
                                       text=True, **kwargs)

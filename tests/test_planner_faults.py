@@ -69,9 +69,12 @@ def test_no_plan_exists_the_safe_stop_reports_what_is_left(tmp_path: Path) -> No
 
 
 def test_sigterm_while_planning_stops_with_a_report(tmp_path: Path) -> None:
+    # a planner that takes its time, so that the signal surely lands while it works
+    # (the real one plans this scene in ~50 ms, faster than the test can react)
+    slow = _fake_driver(tmp_path, "slow", "time.sleep(8)")
     report_path = tmp_path / "report.json"
     proc = Proc(["run", "recipes/paper_cut_onion.yaml", "--quiet", "--improve", "4",
-                 "--report", str(report_path)])
+                 "--report", str(report_path)], env={"KITCHEN_FD_DRIVER": str(slow)})
     try:
         proc.wait_for(r"planning cleanup \(attempt 1\)")
         proc.send_signal(signal.SIGTERM)
@@ -100,3 +103,13 @@ def test_ctrl_c_while_planning_escalates_to_the_safe_stop(tmp_path: Path) -> Non
     assert_valid_report(report)
     assert report["escalated_to_safe_stop"] is True and report["plan_source"] == "safe-stop"
     assert report["final_state"]["robot"]["right"] is None
+
+
+def test_the_driver_named_by_the_environment_is_used(tmp_path: Path, monkeypatch) -> None:
+    from planning.domain import DOMAIN_PATH, PROBLEMS_DIR
+    from planning.fast_downward import DRIVER_ENV, PlanStatus, plan
+
+    monkeypatch.setenv(DRIVER_ENV, str(_fake_driver(tmp_path, "crash", "sys.exit(35)")))
+    text = (PROBLEMS_DIR / "paper_cut_onion.pddl").read_text()
+    result = plan(DOMAIN_PATH, text, 10)
+    assert result.status is PlanStatus.CRASHED and result.via == "driver"
