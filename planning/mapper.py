@@ -46,7 +46,14 @@ from planning.places import (
     fixture_roles,
     is_cookware,
 )
-from planning.problem import ROLE_PREFIX, Atom, MappedProblem, Term, render_problem
+from planning.problem import (
+    ROLE_PREFIX,
+    Atom,
+    MappedProblem,
+    Term,
+    render_problem,
+    with_contents,
+)
 from sim.world_state import WorldState
 
 # PDDL names are case-insensitive and Fast Downward lowercases them; plans
@@ -248,12 +255,7 @@ def touchable(init: Iterable[Atom], scoped: Iterable[str]) -> set[str]:
             children.setdefault(a[2], []).append(a[1])
         elif a[0] in ("holding-left", "holding-right"):
             keep.add(a[1])
-    todo = list(keep)
-    while todo:
-        for child in children.get(todo.pop(), ()):
-            if child not in keep:
-                keep.add(child)
-                todo.append(child)
+    keep = with_contents(keep, children)
     for name in list(keep):
         seen: set[str] = set()
         at = parent.get(name)

@@ -65,6 +65,19 @@ class MappedProblem:
         return bool(self.functions)
 
 
+def with_contents(names: Iterable[str], children: Mapping[str, Iterable[str]]) -> set[str]:
+    """`names` and everything inside them, through nested containers (`children`:
+    container -> what rests directly in it)."""
+    out = set(names)
+    todo = list(out)
+    while todo:
+        for child in children.get(todo.pop(), ()):
+            if child not in out:
+                out.add(child)
+                todo.append(child)
+    return out
+
+
 def atom_str(atom: Atom) -> str:
     """`("at", "onion", "fridge")` as PDDL: `(at onion fridge)`."""
     return "(" + " ".join(atom) + ")"

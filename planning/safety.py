@@ -17,7 +17,7 @@ from planning.domain import DOMAIN_PATH, FLOOR
 from planning.errors import PlanExecutionError
 from planning.evaluator import evaluator
 from planning.plan import PlanAction
-from planning.problem import Atom, MappedProblem, atom_str
+from planning.problem import Atom, MappedProblem, atom_str, with_contents
 
 # What an unmet safe-* atom means for an item, in the report's words.
 _ITEM_MESSAGES: dict[str, str] = {
@@ -143,12 +143,7 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
             seen.add(at)
             keep.add(at)
             at = parent.get(at)
-    todo = list(named)
-    while todo:
-        for child in children.get(todo.pop(), ()):
-            if child not in keep:
-                keep.add(child)
-                todo.append(child)
+    keep |= with_contents(named, children)
     keep |= {o for o, t in problem.objects.items() if t in ("level", "floor")}
     if len(keep) >= len(problem.objects):
         return problem.objects, basic
