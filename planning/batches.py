@@ -28,7 +28,7 @@ from __future__ import annotations
 import itertools
 import re
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 from typing import TYPE_CHECKING
@@ -209,17 +209,13 @@ def plan_in_batches(
     domain_path: Path | str = DOMAIN_PATH,
     use_val: bool = False,
     use_worker: bool | None = None,
-    on_batch: Callable[[int, list[PlanAction]], None] | None = None,
-    cancelled: Callable[[], bool] | None = None,
     items: set[str] | None = None,
 ) -> CleanupPlan:
     """plan_cleanup's answer for a large scope, planned batch by batch within
     `deadline_s` (wall, all batches): the items, then one more batch for any a
     later batch made misplaced, then the doors and devices (also in batches:
     one problem closing 45 doors took 3 s, eight at a time 0.1 s each).
-    `improve_s` is shared out over the item batches. `on_batch(k, actions)` is
-    given each batch's checked plan as soon as it is ready (a robot can start
-    on it); `cancelled()` is asked before each batch. `items`: the scope's
+    `improve_s` is shared out over the item batches. `items`: the scope's
     items to plan for (default: all; `pending_items` leaves out the safe ones,
     which the final check still judges)."""
     from planning.cleanup import CleanupPlan, plan_cleanup
@@ -251,8 +247,6 @@ def plan_in_batches(
                            total_ms=(time.perf_counter() - start) * 1000)
 
     while k < len(jobs):
-        if cancelled is not None and cancelled():
-            return failed(f"cancelled before batch {k + 1}")
         batch, doors = jobs[k]
         left = deadline_s - (time.perf_counter() - start)
         if left <= 0:
@@ -278,8 +272,6 @@ def plan_in_batches(
         set_aside = all_ranks - sub.init
         state = batch_trace[-1] | set_aside
         actions += result.actions
-        if on_batch is not None:
-            on_batch(k, list(result.actions))
         k += 1
         if k == len(jobs) and not repaired:
             repaired = True
