@@ -12,6 +12,7 @@ from pathlib import Path
 from typing import Any
 
 import pytest
+from test_ontology_classifier import ABESIM_EXPECTED
 
 from ontology_client import Classifier, classify_fixture
 
@@ -27,17 +28,10 @@ SHARED_DUMPS = ("broccoliSaladInitialState.json", "almondCookiesInitialState.jso
 # hold the cut pieces) are vessels. AbeSim's BakingSheet is a liner for the
 # tray (canLine): a utensil.
 EXPECTED: dict[str, str] = {
-    "AlmondExtractBag": "nonperishable", "Bacon": "perishable", "BakingSheet": "utensil",
-    "BakingTray": "vessel", "Broccoli": "perishable", "ButterBag": "perishable",
-    "CiderVinegar": "nonperishable", "Colander": "vessel", "CookingKnife": "utensil",
-    "CookingPot": "vessel", "CuttingBoard": "vessel", "FreshCilantro": "perishable",
-    "FryingPan": "vessel", "GratedMozzarellaBag": "perishable", "LargeBowl": "vessel",
-    "Masher": "utensil", "MayonnaiseJar": "perishable", "MediumBowl": "vessel",
-    "PeeledRedOnion": "perishable", "Potato": "perishable", "SugarBag": "nonperishable",
-    "VanillaExtractBag": "nonperishable", "Whisk": "utensil",
+    **ABESIM_EXPECTED,  # the shared dumps' kinds, as the classifier tests expect them
     # the project's own dump
     "WheatFlourBag": "nonperishable", "Kettle": "vessel",
-}  # fmt: skip
+}
 # What the graph alone says, without the flags (a baking sheet is then a sheet
 # pan, and a cutting board the tool it usually is).
 EXPECTED_WITHOUT_FLAGS = {**EXPECTED, "BakingSheet": "vessel", "CuttingBoard": "utensil"}
