@@ -15,12 +15,12 @@ from typing import TYPE_CHECKING, Any, Protocol
 if TYPE_CHECKING:
     from planning.fast_downward import PlanAction
     from sim.kitchen import Kitchen
-    from sim.scene import Scene
-    from sim.world_state import WorldState
+    from world.scene import Scene
+    from world.state import WorldState
 
 
 class RequestInbox(Protocol):
-    """The abort queue as seen from the tree (executive.abort_sources.AbortQueue)."""
+    """The abort queue as seen from the tree (executive.requests.abort_sources.AbortQueue)."""
 
     def drain(self) -> list[Any]: ...
 

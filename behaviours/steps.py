@@ -16,7 +16,7 @@ from behaviours import keys
 from behaviours.context import RunContext, StepRecord
 from behaviours.skill import SkillBehaviour, SkillStarter
 from sim.skill import Skill
-from sim.world_state import WorldState
+from world.state import WorldState
 
 
 def enclosing_fixture(world: WorldState, name: str) -> str | None:
@@ -143,7 +143,7 @@ def fetch_phases(index: int | None, item: str, to: str, hand: str | None = None,
 
 
 def build_step(step: Any) -> py_trees.behaviour.Behaviour:
-    """The subtree for one recipe step (an executive.recipe.Step)."""
+    """The subtree for one recipe step (an executive.inputs.recipe.Step)."""
     f, i, verb = step.fields, step.index, step.verb
     obj = f.get("object")
     children: list[py_trees.behaviour.Behaviour]

@@ -13,7 +13,7 @@ import math
 import random
 from dataclasses import dataclass
 
-from sim.world_state import FixtureState, ItemState, RobotState, WorldState
+from world.state import FixtureState, ItemState, RobotState, WorldState
 
 # (kind, PDDL type, properties) of the things a kitchen holds.
 ITEM_KINDS: tuple[tuple[str, str, dict[str, bool]], ...] = (

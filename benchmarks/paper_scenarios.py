@@ -21,7 +21,7 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parent.parent
 sys.path.insert(0, str(ROOT))
 
-from executive.recipe import load_recipe  # noqa: E402
+from executive.inputs.recipe import load_recipe  # noqa: E402
 from executive.runner import RunOptions, run_recipe  # noqa: E402
 from planning.domain import DOMAIN_PATH  # noqa: E402
 from planning.fast_downward import driver_path  # noqa: E402

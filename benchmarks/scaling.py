@@ -1,4 +1,4 @@
-"""Map + plan time of generated kitchens as they grow (used by `executive.bench`).
+"""Map + plan time of generated kitchens as they grow (used by `executive.tools.bench`).
 
     python benchmarks/scaling.py [--sizes 10 25 50 100] [--timeout 20]
 
@@ -31,7 +31,7 @@ from planning.cleanup import plan_cleanup
 from planning.mapper import map_world
 from planning.plan import PlanAction
 from planning.problem import MappedProblem
-from sim.world_state import ItemState, WorldState
+from world.state import ItemState, WorldState
 
 SIZES = (10, 25, 50, 100, 200, 400)
 _NESTABLE = ("perishable", "utensil", "nonperishable")

@@ -85,7 +85,7 @@ class _Moments:
     end, at a higher resolution than the runner's --snapshots ones."""
 
     def __init__(self, out: Path, gui_shot: Path | None = None) -> None:
-        from executive.view import PlainView
+        from executive.views.run_view import PlainView
 
         self.plain = PlainView(print)
         self.out = out
@@ -155,7 +155,7 @@ def _screenshot(target: Path) -> None:
 def make_headless(out: Path) -> None:
     """Scenario 2 without a window: the tree picture and the camera pair."""
     _project()
-    from executive.recipe import load_recipe
+    from executive.inputs.recipe import load_recipe
     from executive.runner import RunOptions, run_recipe
 
     if shutil.which("dot") is None:
@@ -189,7 +189,7 @@ def make_gui(out: Path) -> None:
         subprocess.run(command, check=True, timeout=600)
         return
     _project()
-    from executive.recipe import load_recipe
+    from executive.inputs.recipe import load_recipe
     from executive.runner import RunOptions, run_recipe
 
     with tempfile.TemporaryDirectory(prefix="gui-") as tmp:

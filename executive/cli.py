@@ -13,9 +13,9 @@ import os
 import sys
 from pathlib import Path
 
-from executive.abort_sources import TOKEN_ENV
-from executive.client import DEFAULT_PORT, main_abort
 from executive.errors import EXIT_BAD_INPUT, EXIT_OK, InputError
+from executive.requests.abort_sources import TOKEN_ENV
+from executive.tools.client import DEFAULT_PORT, main_abort
 from ontology_client.errors import OntologyError
 
 EXAMPLES = """examples:
@@ -108,8 +108,8 @@ def _parser() -> argparse.ArgumentParser:
 
 def main(argv: list[str] | None = None) -> int:
     argv = sys.argv[1:] if argv is None else argv
-    if argv[:1] == ["bench"]:  # its own options: executive.bench parses them
-        from executive.bench import main as main_bench
+    if argv[:1] == ["bench"]:  # its own options: executive.tools.bench parses them
+        from executive.tools.bench import main as main_bench
 
         return main_bench(argv[1:])
     args = _parser().parse_args(argv)
@@ -119,13 +119,13 @@ def main(argv: list[str] | None = None) -> int:
         if args.command == "abort":
             return main_abort(args.to, args.kind, args.token)
         if args.command == "plan":
-            from executive.plan_command import main_plan
+            from executive.tools.plan_command import main_plan
 
             return main_plan(args.scene, args.pddl_out, args.planner_timeout, args.ontology)
         if args.command == "sweep":
             return _sweep(args)
         if args.command == "report":
-            from executive.html_report import main_report
+            from executive.views.html_report import main_report
 
             return main_report(args.report_json, args.html, args.snapshots)
         return _classify(args.kinds, args.json, args.ontology)
@@ -160,10 +160,10 @@ def _trigger_from_flags(args: argparse.Namespace) -> dict | None:
 
 
 def _run(args: argparse.Namespace) -> int:
-    from executive.abort_sources import parse_host_port
-    from executive.recipe import load_recipe, parse_trigger
+    from executive.inputs.recipe import load_recipe, parse_trigger
+    from executive.inputs.scenes import load_scene_file
+    from executive.requests.abort_sources import parse_host_port
     from executive.runner import RunOptions, run_recipe
-    from executive.scene_file import load_scene_file
 
     listen = None
     if args.listen is not None:
@@ -202,14 +202,14 @@ def _run(args: argparse.Namespace) -> int:
     if args.quiet:
         options.echo = _quiet_echo
     else:
-        from executive.live_view import choose_view
+        from executive.views.live_view import choose_view
 
         options.view = choose_view(options.echo, keys=sys.stdin.isatty())
     if args.report_html is None:
         return run_recipe(recipe, options).exit_code
     import tempfile
 
-    from executive.html_report import write_html
+    from executive.views.html_report import write_html
 
     with tempfile.TemporaryDirectory(prefix="kitchen-run-") as scratch:
         if options.snapshots is None:  # the page needs the pictures: take them anyway
@@ -221,13 +221,13 @@ def _run(args: argparse.Namespace) -> int:
 
 
 def _sweep(args: argparse.Namespace) -> int:
-    from executive.recipe import load_recipe
-    from executive.sweep import sweep
+    from executive.bundled import RECIPES_DIR
+    from executive.inputs.recipe import load_recipe
+    from executive.tools.sweep import sweep
 
     if args.every < 1:
         raise InputError(["command line:1: --every must be at least 1"])
-    paths = args.recipes or sorted((Path(__file__).resolve().parent.parent / "recipes")
-                                   .glob("*.yaml"))
+    paths = args.recipes or sorted(RECIPES_DIR.glob("*.yaml"))
     recipes = [load_recipe(p) for p in paths]
     result = sweep(recipes, args.every, phases=not args.no_phases, drops=not args.no_drops,
                    distinct_phases=args.distinct_phases, jobs=max(1, args.jobs),

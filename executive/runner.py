@@ -23,14 +23,14 @@ from py_trees.common import Status
 from behaviours import keys
 from behaviours.context import RunContext
 from behaviours.verify import judge
-from executive.abort_sources import AbortQueue, KeyboardSource, SignalSource, SocketSource
 from executive.errors import EXIT_OK, EXIT_UNSAFE
-from executive.knowledge import classify_scene
-from executive.recipe import Recipe
-from executive.report import build_report
-from executive.snapshots import TreeSnapshots
+from executive.inputs.knowledge import classify_scene
+from executive.inputs.recipe import Recipe
+from executive.requests.abort_sources import AbortQueue, KeyboardSource, SignalSource, SocketSource
 from executive.tree import build_tree
-from executive.view import PlainView, RunView
+from executive.views.report import build_report
+from executive.views.run_view import PlainView, RunView
+from executive.views.snapshots import TreeSnapshots
 from ontology_client import Classifier
 from planning import worker as planning_worker
 from planning.domain import DOMAIN_PATH

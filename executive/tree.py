@@ -27,7 +27,7 @@ from behaviours.abort import (
 from behaviours.replan import Replan
 from behaviours.steps import build_step
 from behaviours.verify import Verify
-from executive.recipe import Recipe
+from executive.inputs.recipe import Recipe
 
 
 def build_tree(recipe: Recipe, inbox: Any, max_cleanup_attempts: int = 3

@@ -54,7 +54,7 @@ from planning.problem import (
     render_problem,
     with_contents,
 )
-from sim.world_state import WorldState
+from world.state import WorldState
 
 # PDDL names are case-insensitive and Fast Downward lowercases them; plans
 # must name the scene's objects exactly, so only lowercase names are accepted.

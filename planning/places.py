@@ -21,7 +21,7 @@ import re
 from collections.abc import Mapping
 
 from planning.errors import MappingError
-from sim.world_state import WorldState
+from world.state import WorldState
 
 ROLES: tuple[str, ...] = ("fridge", "drawer", "cabinet", "pantry", "counter", "trash", "appliance")
 # The roles that are places to store things (the domain's role-* predicates).

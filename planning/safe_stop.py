@@ -24,7 +24,7 @@ from planning.evaluator import evaluator
 from planning.mapper import map_world
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
-from sim.world_state import WorldState
+from world.state import WorldState
 
 
 class _Sim:

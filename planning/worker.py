@@ -36,8 +36,9 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
-from planning.fast_downward import PlanResult, PlanStatus, driver_path, status_for_exit_code
+from planning.fd_paths import driver_path
 from planning.plan import parse_plan
+from planning.planner_result import PlanResult, PlanStatus, status_for_exit_code
 
 __all__ = ["GRACE_S", "PlanningWorker", "close", "default_worker", "plan", "start", "try_plan"]
 

@@ -13,10 +13,10 @@ from typing import TYPE_CHECKING, Any
 import pybullet as p
 
 if TYPE_CHECKING:
-    from sim.kitchen import Kitchen
+    from sim.handles import KitchenHandles
 
 
-def _target_point(k: Kitchen, target: str | None) -> tuple[list[float], float]:
+def _target_point(k: KitchenHandles, target: str | None) -> tuple[list[float], float]:
     """Where to look and from how far: the room centre, or one fixture/item."""
     if target is None:
         return [-1.2, 0.0, 0.4], 8.0
@@ -33,7 +33,7 @@ def _target_point(k: Kitchen, target: str | None) -> tuple[list[float], float]:
 
 
 def camera_image(
-    k: Kitchen, width: int = 320, height: int = 240, target: str | None = None
+    k: KitchenHandles, width: int = 320, height: int = 240, target: str | None = None
 ) -> tuple[int, int, bytes]:
     """(width, height, RGB bytes row-major) of an oblique view."""
     look, dist = _target_point(k, target)
@@ -53,7 +53,7 @@ def camera_image(
     return int(w), int(h), bytes(rgb)
 
 
-def _facing_yaw(k: Kitchen, target: str) -> float:
+def _facing_yaw(k: KitchenHandles, target: str) -> float:
     """Camera yaw looking at a fixture's front (pybullet yaw is in degrees)."""
     from sim.geometry import quat_yaw
 

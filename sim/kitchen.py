@@ -17,7 +17,6 @@ import contextlib
 import math
 import time
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, field
 from types import TracebackType
 from typing import Any, overload
 
@@ -30,63 +29,20 @@ from sim.camera import camera_image as _camera_image
 from sim.camera import write_png
 from sim.faults import Faults
 from sim.geometry import Pose, Vec3, quat_yaw, wrap_angle, yaw_quat
+from sim.handles import HAND_COLORS, HAND_REST, HANDS, PHYSICS_HZ, FixtureBody, Hand, ItemBody
 from sim.layout import (
     ROOM,
-    FixtureGeometry,
-    ItemGeometry,
     fixture_geometry,
     item_geometry,
     resolve_fixture_poses,
 )
 from sim.quiet import quiet_native_output
-from sim.scene import FixtureSpec, ItemSpec, Scene
 from sim.skill import Skill, SkillStatus
-from sim.world_state import WorldState
+from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, TurnKnob, Wait
+from world.scene import ItemSpec, Scene
+from world.state import WorldState
 
-__all__ = ["Kitchen", "write_png"]
-
-PHYSICS_HZ = 240.0
-HANDS = ("right", "left")  # preference order when a skill may pick a hand
-# Hand rest/carry poses in the base frame (x forward, y left), yaw relative to the base.
-HAND_REST: dict[str, Vec3] = {"left": (0.3, 0.22, 0.95), "right": (0.3, -0.22, 0.95)}
-HAND_COLORS = {"left": (0.9, 0.75, 0.2, 1.0), "right": (0.2, 0.75, 0.4, 1.0)}
-
-
-@dataclass
-class FixtureBody:
-    """A built fixture: its spec, geometry, floor pose and pybullet handles."""
-
-    spec: FixtureSpec
-    geom: FixtureGeometry
-    pose: Pose
-    body: int
-    door_joint: int | None
-    knob_joint: int | None
-    standing: tuple[float, float, float]  # robot base (x, y, yaw) in front of it
-    door_target: float = 0.0
-    knob_target: float = 0.0
-
-
-@dataclass
-class ItemBody:
-    spec: ItemSpec
-    geom: ItemGeometry
-    body: int
-
-
-@dataclass
-class Hand:
-    """A kinematic hand. Its pose lives in the base frame so it follows the base."""
-
-    name: str
-    body: int
-    local: Vec3
-    yaw: float = 0.0  # relative to the base heading
-    grasp: int | None = None  # constraint id of the grasp, if holding
-    item: str | None = None
-    glue: list[int] = field(default_factory=list)  # constraints tying a vessel's contents
-    carried: list[str] = field(default_factory=list)  # items whose collisions are off
-
+__all__ = ["HANDS", "Kitchen", "write_png"]
 
 class Kitchen:
     """A pybullet kitchen built from `scene`; see the module docstring."""
@@ -494,48 +450,30 @@ class Kitchen:
     # ---------------------------------------------------------------- skills
 
     def navigate(self, target: str) -> Skill:
-        from sim.skills import Navigate
-
         return Navigate(self, target)
 
     def open(self, fixture: str, hand: str | None = None) -> Skill:
-        from sim.skills import MoveDoor
-
         return MoveDoor(self, fixture, hand, opening=True)
 
     def close_door(self, fixture: str, hand: str | None = None) -> Skill:
-        from sim.skills import MoveDoor
-
         return MoveDoor(self, fixture, hand, opening=False)
 
     def turn_on(self, device: str, hand: str | None = None) -> Skill:
-        from sim.skills import TurnKnob
-
         return TurnKnob(self, device, hand, on=True)
 
     def turn_off(self, device: str, hand: str | None = None) -> Skill:
-        from sim.skills import TurnKnob
-
         return TurnKnob(self, device, hand, on=False)
 
     def grasp(self, item: str, hand: str | None = None) -> Skill:
-        from sim.skills import Grasp
-
         return Grasp(self, item, hand)
 
     def place(self, item: str, destination: str) -> Skill:
-        from sim.skills import Place
-
         return Place(self, item, destination)
 
     def cut(self, object: str, tool: str, strokes: int = 4) -> Skill:
-        from sim.skills import Cut
-
         return Cut(self, object, tool, strokes)
 
     def wait(self, seconds: float) -> Skill:
-        from sim.skills import Wait
-
         return Wait(self, seconds)
 
     def skill(self, action: str, *args: Any, **kwargs: Any) -> Skill:

@@ -17,7 +17,7 @@ from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
 from sim.geometry import Pose, Vec3, quat_yaw
-from sim.scene import FixtureSpec
+from world.scene import FixtureSpec
 
 RGBA = tuple[float, float, float, float]
 

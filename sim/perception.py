@@ -25,16 +25,16 @@ from sim.geometry import (
     up_alignment,
 )
 from sim.layout import ItemGeometry, Level, find_spot
-from sim.world_state import AABB, FixtureState, ItemState, RobotState, WorldState
+from world.state import AABB, FixtureState, ItemState, RobotState, WorldState
 
 if TYPE_CHECKING:
-    from sim.kitchen import Kitchen
+    from sim.handles import KitchenHandles
 
 OPEN_FRACTION = 0.03  # a door further open than this is "open" (ajar counts)
 AT_RADIUS = 0.3  # the base is "at" a fixture within this distance of its standing spot
 
 
-def container_frame(k: Kitchen, name: str) -> Pose | None:
+def container_frame(k: KitchenHandles, name: str) -> Pose | None:
     """The frame a container's interior and levels are given in.
 
     A drawer's interior rides on its link, a vessel's on the vessel; other
@@ -52,7 +52,7 @@ def container_frame(k: Kitchen, name: str) -> Pose | None:
     return None
 
 
-def grasps(k: Kitchen) -> dict[str, str]:
+def grasps(k: KitchenHandles) -> dict[str, str]:
     """item -> hand, from the constraints whose parent is a hand body."""
     c = k.client
     hand_of = {h.body: n for n, h in k.hands.items()}
@@ -76,7 +76,7 @@ def local_half(geom: ItemGeometry, rel: Quat) -> Vec3:
 
 
 def _locate(
-    k: Kitchen,
+    k: KitchenHandles,
     name: str,
     poses: dict[str, Pose],
     aabbs: dict[str, AABB],
@@ -108,7 +108,7 @@ def _locate(
     return None
 
 
-def snapshot(k: Kitchen) -> WorldState:
+def snapshot(k: KitchenHandles) -> WorldState:
     """The WorldState read back from physics (see the module docstring)."""
     c = k.client
     held = grasps(k)
@@ -160,7 +160,7 @@ def snapshot(k: Kitchen) -> WorldState:
     return WorldState(sim_time=k.sim_time, robot=robot, items=items, fixtures=fixtures)
 
 
-def container_levels(k: Kitchen, name: str) -> tuple[Level, ...]:
+def container_levels(k: KitchenHandles, name: str) -> tuple[Level, ...]:
     fb = k.fixtures.get(name)
     if fb is not None:
         return fb.geom.levels
@@ -170,7 +170,7 @@ def container_levels(k: Kitchen, name: str) -> tuple[Level, ...]:
     return ()
 
 
-def obstacles(k: Kitchen, frame: Pose, exclude: set[str]) -> list[tuple[Vec3, Vec3]]:
+def obstacles(k: KitchenHandles, frame: Pose, exclude: set[str]) -> list[tuple[Vec3, Vec3]]:
     """Every free item's bounding box in `frame` (callers filter by region)."""
     c = k.client
     inv = quat_conj(frame.orn)
@@ -189,7 +189,7 @@ def obstacles(k: Kitchen, frame: Pose, exclude: set[str]) -> list[tuple[Vec3, Ve
 
 
 def find_placement(
-    k: Kitchen,
+    k: KitchenHandles,
     destination: str,
     geom: ItemGeometry,
     orientations: Sequence[float | Quat],

@@ -29,13 +29,13 @@ from sim.geometry import (
     wrap_angle,
     yaw_quat,
 )
-from sim.kitchen import HAND_REST, HANDS
+from sim.handles import HAND_REST, HANDS
 from sim.perception import OPEN_FRACTION, container_frame, find_placement
 from sim.skill import SkillStatus
-from sim.world_state import WorldState
+from world.state import WorldState
 
 if TYPE_CHECKING:
-    from sim.kitchen import Kitchen
+    from sim.handles import KitchenHandles
 
 BASE_SPEED = 1.5  # m/s
 BASE_TURN = 2.5  # rad/s
@@ -51,7 +51,7 @@ APPROACH = 0.1  # hands come in from this far above a target
 class SkillBase:
     """Shared bookkeeping: status, phase, failure, cancellation, hand paths."""
 
-    def __init__(self, kitchen: Kitchen, name: str, phase: str) -> None:
+    def __init__(self, kitchen: KitchenHandles, name: str, phase: str) -> None:
         self.k = kitchen
         self.name = name
         self.phase = phase
@@ -188,7 +188,7 @@ class Navigate(SkillBase):
     fixture holding an item): turn to the travel heading, drive straight,
     turn to face the fixture. Hands fold back to their rest poses meanwhile."""
 
-    def __init__(self, kitchen: Kitchen, target: str) -> None:
+    def __init__(self, kitchen: KitchenHandles, target: str) -> None:
         super().__init__(kitchen, f"navigate {target}", "navigate")
         self.target = target
         self.goal: tuple[float, float, float] | None = None
@@ -280,7 +280,7 @@ class _JointSkill(SkillBase):
 
     which = "door"
 
-    def __init__(self, kitchen: Kitchen, fixture: str, hand: str | None, name: str,
+    def __init__(self, kitchen: KitchenHandles, fixture: str, hand: str | None, name: str,
                  action_phase: str) -> None:
         super().__init__(kitchen, name, "reach")
         self.fixture = fixture
@@ -374,7 +374,8 @@ class MoveDoor(_JointSkill):
 
     which = "door"
 
-    def __init__(self, kitchen: Kitchen, fixture: str, hand: str | None, opening: bool) -> None:
+    def __init__(self, kitchen: KitchenHandles, fixture: str, hand: str | None,
+                 opening: bool) -> None:
         verb = "open" if opening else "close"
         super().__init__(kitchen, fixture, hand, f"{verb} {fixture}", verb)
         self.opening = opening
@@ -415,7 +416,7 @@ class TurnKnob(_JointSkill):
 
     which = "knob"
 
-    def __init__(self, kitchen: Kitchen, device: str, hand: str | None, on: bool) -> None:
+    def __init__(self, kitchen: KitchenHandles, device: str, hand: str | None, on: bool) -> None:
         verb = "turn_on" if on else "turn_off"
         super().__init__(kitchen, device, hand, f"{verb} {device}", "turn")
         self.on = on
@@ -449,7 +450,7 @@ class Grasp(SkillBase):
 
     CLOSE_TICKS = 3
 
-    def __init__(self, kitchen: Kitchen, item: str, hand: str | None = None) -> None:
+    def __init__(self, kitchen: KitchenHandles, item: str, hand: str | None = None) -> None:
         super().__init__(kitchen, f"grasp {item}", "reach")
         self.item = item
         self.wanted_hand = hand
@@ -509,7 +510,7 @@ class Place(SkillBase):
 
     SETTLE_TICKS = 4
 
-    def __init__(self, kitchen: Kitchen, item: str, destination: str) -> None:
+    def __init__(self, kitchen: KitchenHandles, item: str, destination: str) -> None:
         super().__init__(kitchen, f"place {item} {destination}", "reach")
         self.item = item
         self.destination = destination
@@ -627,7 +628,7 @@ class Cut(SkillBase):
     DEPTH = 0.06
     STROKE_SPEED = 0.5  # m/s
 
-    def __init__(self, kitchen: Kitchen, obj: str, tool: str, strokes: int = 4) -> None:
+    def __init__(self, kitchen: KitchenHandles, obj: str, tool: str, strokes: int = 4) -> None:
         super().__init__(kitchen, f"cut {obj} {tool}", "reach")
         self.object = obj
         self.tool = tool
@@ -698,7 +699,7 @@ class Cut(SkillBase):
 class Wait(SkillBase):
     """Phase "wait": succeeds once `seconds` of simulated time have passed."""
 
-    def __init__(self, kitchen: Kitchen, seconds: float) -> None:
+    def __init__(self, kitchen: KitchenHandles, seconds: float) -> None:
         super().__init__(kitchen, f"wait {seconds:g}", "wait")
         self.seconds = max(0.0, float(seconds))
         self._until = 0.0

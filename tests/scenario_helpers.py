@@ -9,7 +9,7 @@ from typing import Any
 
 import pytest
 
-from executive.recipe import AbortTrigger, Recipe, load_recipe
+from executive.inputs.recipe import AbortTrigger, Recipe, load_recipe
 from executive.runner import RunOptions, RunResult, run_recipe
 
 ROOT = Path(__file__).resolve().parent.parent

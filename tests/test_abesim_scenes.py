@@ -11,10 +11,10 @@ import pytest
 from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import run_quietly
 
-from executive.abesim_dump import load_dump, snake_case
 from executive.errors import InputError
-from executive.knowledge import classify_scene
-from executive.recipe import AbortTrigger, parse_recipe
+from executive.inputs.abesim_dump import load_dump, snake_case
+from executive.inputs.knowledge import classify_scene
+from executive.inputs.recipe import AbortTrigger, parse_recipe
 from ontology_client import Classifier
 from planning import fast_downward, mapper, safety
 from planning.domain import DOMAIN_PATH

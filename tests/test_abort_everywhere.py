@@ -8,7 +8,7 @@ from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import recipe, run_quietly
 
 from behaviours.phases import PHASES_BY_VERB
-from executive.recipe import AbortTrigger, parse_recipe
+from executive.inputs.recipe import AbortTrigger, parse_recipe
 
 FETCH_PHASES = list(dict.fromkeys(PHASES_BY_VERB["fetch"]))
 CUT_PHASES = list(dict.fromkeys(PHASES_BY_VERB["cut"]))

@@ -1,10 +1,10 @@
-"""`python -m executive.bench --quick` completes and every plan it made is valid."""
+"""`python -m executive.tools.bench --quick` completes and every plan it made is valid."""
 
 from __future__ import annotations
 
 import json
 
-from executive.bench import main
+from executive.tools.bench import main
 
 
 def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):

@@ -10,7 +10,7 @@ from pathlib import Path
 from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import run_quietly
 
-from executive.recipe import parse_recipe
+from executive.inputs.recipe import parse_recipe
 
 FIXTURES = [
     {"name": "kitchen_counter", "kind": "KitchenCounter"},

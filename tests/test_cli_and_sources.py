@@ -18,7 +18,7 @@ from pathlib import Path
 import pytest
 from conftest import assert_plan_valid, assert_valid_report
 
-from executive.client import send_command
+from executive.tools.client import send_command
 
 ROOT = Path(__file__).resolve().parent.parent
 PY = sys.executable

@@ -1,4 +1,4 @@
-"""The run page (executive.html_report) and the pictures it embeds.
+"""The run page (executive.views.html_report) and the pictures it embeds.
 
 Real runs of the paper's scenarios feed the page; headless Chromium renders
 it and the screenshot is decoded (zlib + struct + numpy, no Pillow) to check
@@ -25,9 +25,9 @@ import numpy as np
 import pytest
 
 from executive.errors import InputError
-from executive.html_report import main_report, render_html, timeline_svg, write_html
-from executive.recipe import load_recipe
+from executive.inputs.recipe import load_recipe
 from executive.runner import RunOptions, RunResult, run_recipe
+from executive.views.html_report import main_report, render_html, timeline_svg, write_html
 
 ROOT = Path(__file__).resolve().parent.parent
 CHROMIUM_NAMES = ("chromium", "chromium-browser", "google-chrome")

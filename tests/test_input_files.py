@@ -8,8 +8,8 @@ from pathlib import Path
 import pytest
 
 from executive.errors import InputError
-from executive.recipe import load_recipe
-from executive.scene_file import load_scene_file
+from executive.inputs.recipe import load_recipe
+from executive.inputs.scenes import load_scene_file
 
 ROOT = Path(__file__).resolve().parent.parent
 RECIPES = sorted((ROOT / "recipes").glob("*.yaml"))

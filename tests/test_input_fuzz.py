@@ -11,10 +11,10 @@ import yaml
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from executive.abesim_dump import load_dump
 from executive.errors import InputError
-from executive.recipe import load_recipe
-from executive.scene_file import load_scene_file
+from executive.inputs.abesim_dump import load_dump
+from executive.inputs.recipe import load_recipe
+from executive.inputs.scenes import load_scene_file
 
 NAMES = st.sampled_from(["onion", "medium_bowl3", "kitchen_counter", "fridge", "drawer",
                          "cooking_knife", "oven", "ghost", "Onion", "", "a b"])

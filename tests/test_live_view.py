@@ -28,10 +28,10 @@ from typing import Any
 import pytest
 from rich.console import Console
 
-from executive.live_view import LiveView, TickMeter, choose_view
-from executive.recipe import load_recipe
+from executive.inputs.recipe import load_recipe
 from executive.runner import RunOptions, run_recipe
-from executive.view import PlainView
+from executive.views.live_view import LiveView, TickMeter, choose_view
+from executive.views.run_view import PlainView
 
 ROOT = Path(__file__).resolve().parent.parent
 ESC = "\x1b"
@@ -128,7 +128,7 @@ def test_choose_view_is_live_on_a_terminal_and_plain_elsewhere(
 
 
 def test_key_hints_follow_whether_the_keys_work() -> None:
-    from executive.live_view import Frame, render_frame
+    from executive.views.live_view import Frame, render_frame
 
     def screen(keys: bool) -> str:
         console = Console(file=io.StringIO(), width=120, height=30)
@@ -224,7 +224,7 @@ def test_after_stop_lines_print_plainly_and_stop_is_idempotent() -> None:
 def test_a_tall_tree_is_folded_to_fit_the_terminal() -> None:
     """On a short terminal the idle subtrees fold into one line each; the running
     path stays open, so what runs is always on screen."""
-    from executive.live_view import render_frame
+    from executive.views.live_view import render_frame
 
     buffer = io.StringIO()
     view = RecordingLiveView(echo=None, console=Console(file=buffer, force_terminal=True,

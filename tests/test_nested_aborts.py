@@ -8,8 +8,8 @@ from pathlib import Path
 from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import recipe, run_quietly
 
-from executive.abort_sources import AbortQueue, AbortRequest
-from executive.recipe import AbortTrigger, load_recipe
+from executive.inputs.recipe import AbortTrigger, load_recipe
+from executive.requests.abort_sources import AbortQueue, AbortRequest
 
 
 class FollowUp(AbortQueue):

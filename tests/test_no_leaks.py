@@ -12,7 +12,7 @@ import pybullet
 import pytest
 from scenario_helpers import run_quietly
 
-from executive.recipe import parse_recipe
+from executive.inputs.recipe import parse_recipe
 
 RUNS = 200
 WARM_UP = 5

@@ -13,7 +13,7 @@ from scenario_helpers import recipe, run_quietly
 from test_cli_and_sources import Proc
 from test_planning_cleanup import _fake_driver
 
-from executive.recipe import parse_recipe
+from executive.inputs.recipe import parse_recipe
 from planning.cleanup import UNIT_FF, PlannerConfig
 
 

@@ -23,7 +23,7 @@ from planning.problem import MappedProblem, problem_from_pddl
 from planning.safe_stop import safe_stop_plan
 from planning.safety import apply_plan, violations
 from planning.val import validate
-from sim.world_state import FixtureState, ItemState, RobotState, WorldState
+from world.state import FixtureState, ItemState, RobotState, WorldState
 
 # The default scene's layout (metres), as the simulation lays it out.
 LAYOUT = {

@@ -18,7 +18,7 @@ from planning.fast_downward import PlanAction, PlanStatus, plan
 from planning.mapper import map_world
 from planning.safety import apply_plan, violations, where
 from planning.val import validate
-from sim.world_state import FixtureState, WorldState
+from world.state import FixtureState, WorldState
 
 
 def _messages(world: WorldState, scope=None, types=DEFAULT_TYPES) -> list[str]:

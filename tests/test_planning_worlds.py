@@ -11,7 +11,7 @@ from pathlib import Path
 
 import yaml
 
-from sim.world_state import FixtureState, ItemState, RobotState, WorldState
+from world.state import FixtureState, ItemState, RobotState, WorldState
 
 SCENE = Path(__file__).resolve().parent.parent / "scenes" / "default.yaml"
 

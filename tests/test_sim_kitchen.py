@@ -21,9 +21,9 @@ import yaml
 
 from sim.camera import write_png
 from sim.kitchen import Kitchen
-from sim.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
 from sim.skill import Skill, SkillStatus
-from sim.world_state import WorldState
+from world.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
+from world.state import WorldState
 
 ROOT = Path(__file__).resolve().parents[1]
 

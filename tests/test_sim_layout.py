@@ -17,7 +17,7 @@ from sim.layout import (
     item_geometry,
     resolve_fixture_poses,
 )
-from sim.scene import FixtureSpec
+from world.scene import FixtureSpec
 
 
 @pytest.mark.parametrize(

@@ -13,7 +13,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 from scenario_helpers import recipe, run_quietly
 
-from executive.abort_sources import AbortQueue, SocketSource
+from executive.requests.abort_sources import AbortQueue, SocketSource
 
 
 def _source(**kwargs) -> tuple[AbortQueue, SocketSource]:

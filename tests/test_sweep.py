@@ -9,8 +9,8 @@ from pathlib import Path
 
 import pytest
 
-from executive.recipe import load_recipe
-from executive.sweep import judge, sweep
+from executive.inputs.recipe import load_recipe
+from executive.tools.sweep import judge, sweep
 
 ROOT = Path(__file__).resolve().parent.parent
 EVERY = 150

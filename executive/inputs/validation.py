@@ -6,7 +6,7 @@ from dataclasses import dataclass, field
 from typing import Any
 
 from executive.errors import InputError
-from executive.yaml_lines import LineDict, LineList
+from executive.inputs.yaml_lines import LineDict, LineList
 
 
 @dataclass

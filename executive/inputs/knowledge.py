@@ -9,7 +9,7 @@ import time
 from dataclasses import dataclass, field
 
 from ontology_client import Classifier
-from sim.scene import Scene
+from world.scene import Scene
 
 
 @dataclass(frozen=True)

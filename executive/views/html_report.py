@@ -1,6 +1,6 @@
 """One run as one self-contained HTML page: what happened, when, and why.
 
-The JSON report (executive.report) is complete but hard to read; this page
+The JSON report (executive.views.report) is complete but hard to read; this page
 shows the same facts for a person: the safety verdict first, a timeline of
 the behaviours per tick with the abort marked, how every object was typed
 and why, the PDDL problem the planner was given, the plan (with its

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import py_trees
 
-from executive.tree_picture import tree_to_dot
+from executive.views.tree_picture import tree_to_dot
 
 
 @dataclass

@@ -11,8 +11,8 @@ import time
 from pathlib import Path
 
 from executive.errors import EXIT_OK, EXIT_UNSAFE, InputError
-from executive.knowledge import classify_scene
-from executive.scene_file import bundled_scene_path, load_scene_file
+from executive.inputs.knowledge import classify_scene
+from executive.inputs.scenes import bundled_scene_path, load_scene_file
 from ontology_client import Classifier
 from planning import mapper, safety
 from planning.cleanup import plan_cleanup

@@ -1,7 +1,7 @@
-"""`python -m executive.bench`: how fast abort-to-plan, planning at scale and the sim are.
+"""`python -m executive.tools.bench`: how fast abort-to-plan, planning at scale and the sim are.
 
-    python -m executive.bench [--runs 5] [--sizes 10 25 50 100 200 400] [--json out.json]
-    python -m executive.bench --quick          # CI: paper scenarios, 10 and 50 items, 2 runs
+    python -m executive.tools.bench [--runs 5] [--sizes 10 25 50 100 200 400] [--json out.json]
+    python -m executive.tools.bench --quick          # CI: paper scenarios, 10 and 50 items, 2 runs
 
 Three sections, printed as tables and written as JSON with `--json`:
 
@@ -38,7 +38,8 @@ import time
 from pathlib import Path
 from typing import Any
 
-ROOT = Path(__file__).resolve().parent.parent
+from executive.bundled import REPO_ROOT
+
 PAPER_SCENARIOS = ("paper_fetch_bowl", "paper_cut_onion")
 QUICK_SIZES = (10, 50)
 DEFAULT_SIZES = (10, 25, 50, 100, 200, 400)
@@ -79,12 +80,12 @@ def _plan_valid(report: dict[str, Any]) -> bool:
 
 
 def bench_paper(runs: int) -> list[dict[str, Any]]:
-    from executive.recipe import load_recipe
+    from executive.inputs.recipe import load_recipe
     from executive.runner import RunOptions, run_recipe
 
     rows = []
     for name in PAPER_SCENARIOS:
-        recipe = load_recipe(ROOT / "recipes" / f"{name}.yaml")
+        recipe = load_recipe(REPO_ROOT / "recipes" / f"{name}.yaml")
         a2p: list[float] = []
         motion: list[float] = []
         reaction_ms: list[float] = []
@@ -139,7 +140,7 @@ def bench_paper(runs: int) -> list[dict[str, Any]]:
 
 def bench_scaling(sizes: list[int], timeout_s: float, use_worker: bool | None = None,
                   prune: bool = True) -> list[dict[str, Any]]:
-    repo = str(Path(__file__).resolve().parent.parent)  # benchmarks/ are scripts beside us
+    repo = str(REPO_ROOT)  # benchmarks/ are scripts in the repository, not a package
     if repo not in sys.path:
         sys.path.insert(0, repo)
     from benchmarks.scaling import measure
@@ -153,11 +154,11 @@ def bench_scaling(sizes: list[int], timeout_s: float, use_worker: bool | None = 
 
 
 def bench_sim(ticks: int) -> dict[str, Any]:
-    from executive.scene_file import load_scene_file
+    from executive.inputs.scenes import load_scene_file
     from sim.kitchen import Kitchen
     from sim.skill import SkillStatus
 
-    scene = load_scene_file(ROOT / "scenes" / "default.yaml")
+    scene = load_scene_file(REPO_ROOT / "scenes" / "default.yaml")
     with Kitchen(scene) as kitchen:
         targets = ("fridge", "kitchen_counter", "kitchen_cabinet", "drawer")
         i = 0

@@ -12,10 +12,10 @@ from typing import Any
 
 from behaviours.phases import PHASES_BY_VERB
 from executive.errors import InputError
-from executive.scene_file import resolve_scene
-from executive.validation import Problems, describe, line_of, own_line
-from executive.yaml_lines import LineDict, LineList, YamlSyntaxError, load_yaml
-from sim.scene import Scene
+from executive.inputs.scenes import resolve_scene
+from executive.inputs.validation import Problems, describe, line_of, own_line
+from executive.inputs.yaml_lines import LineDict, LineList, YamlSyntaxError, load_yaml
+from world.scene import Scene
 
 # verb -> (required fields, optional fields with defaults)
 STEP_FIELDS: dict[str, tuple[tuple[str, ...], dict[str, Any]]] = {

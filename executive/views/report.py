@@ -9,8 +9,8 @@ from __future__ import annotations
 from typing import Any
 
 from behaviours.context import RunContext
-from executive.recipe import Recipe
-from sim.world_state import WorldState
+from executive.inputs.recipe import Recipe
+from world.state import WorldState
 
 
 def final_state(world: WorldState, types: dict[str, str]) -> dict[str, Any]:

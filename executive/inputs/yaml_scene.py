@@ -1,4 +1,4 @@
-"""Scene files (YAML) into validated `sim.scene.Scene` records.
+"""YAML scene files into validated `world.scene.Scene` records.
 
 Everything wrong with a scene is collected and reported at once as
 `path:line: message`; nothing is simulated from a scene that has errors.
@@ -7,42 +7,17 @@ Everything wrong with a scene is collected and reported at once as
 from __future__ import annotations
 
 import re
-from pathlib import Path
 from typing import Any
 
-from executive.errors import InputError
-from executive.validation import Problems, describe, line_of, own_line
-from executive.yaml_lines import LineDict, YamlSyntaxError, load_yaml
-from sim.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
+from executive.inputs.scene_records import check_cycles, containers_first
+from executive.inputs.validation import Problems, describe, line_of, own_line
+from world.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
 
-BUNDLED_SCENES = Path(__file__).resolve().parent.parent / "scenes"
 NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 KIND_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_'\-]*$")
 
 FIXTURE_FIELDS = {"name", "kind", "opens", "switchable", "pose", "capacity", "open", "on"}
 ITEM_FIELDS = {"name", "kind", "at", "properties", "store_in"}
-
-
-def bundled_scene_path(name: str) -> Path | None:
-    candidate = BUNDLED_SCENES / f"{name}.yaml"
-    return candidate if candidate.is_file() else None
-
-
-def load_scene_file(path: Path) -> Scene:
-    """Read and validate a scene file (YAML, or an AbeSim world dump in JSON);
-    raise InputError listing every problem."""
-    from executive.abesim_dump import load_dump, looks_like_dump
-
-    if looks_like_dump(path):
-        return load_dump(path)
-    shown = str(path)
-    try:
-        data = load_yaml(path)
-    except OSError as err:
-        raise InputError([f"{shown}:1: cannot read scene file: {err.strerror or err}"]) from err
-    except YamlSyntaxError as err:
-        raise InputError([f"{shown}:{err.line}: {err.message}"]) from err
-    return parse_scene(data, shown, default_line=1)
 
 
 def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
@@ -88,7 +63,7 @@ def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
         if item.store_in is not None and item.store_in not in fixture_names:
             problems.add(line, f"item {item.name!r} store_in {item.store_in!r} is not a fixture "
                          f"of this scene")
-    _check_cycles(items, problems)
+    check_cycles(items, problems)
     if robot is not None:
         spec, line = robot
         if spec.at not in fixture_names:
@@ -98,7 +73,7 @@ def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
     return Scene(
         name=name,
         fixtures=tuple(f for f, _ in fixtures),
-        items=_containers_first(tuple(i for i, _ in items)),
+        items=containers_first(tuple(i for i, _ in items)),
         robot=robot[0],
         source=path,
     )
@@ -244,70 +219,3 @@ def _parse_robot(data: dict, problems: Problems, base: int) -> tuple[RobotSpec, 
     return (RobotSpec(at), line) if at else None
 
 
-def _check_cycles(items: list[tuple[ItemSpec, int]], problems: Problems) -> None:
-    at = {i.name: i.at for i, _ in items}
-    lines = {i.name: line for i, line in items}
-    reported: set[str] = set()
-    for start in at:
-        chain = [start]
-        node = at[start]
-        while node in at and node not in chain:
-            chain.append(node)
-            node = at[node]
-        if node in chain and node not in reported:
-            cycle = chain[chain.index(node):]
-            reported.update(cycle)
-            problems.add(lines[node], "items contain each other in a cycle: "
-                         + " -> ".join([*cycle, node]))
-
-
-def _containers_first(items: tuple[ItemSpec, ...]) -> tuple[ItemSpec, ...]:
-    """Order items so every vessel comes before what it holds (the sim builds in order)."""
-    by_name = {i.name: i for i in items}
-    ordered: list[ItemSpec] = []
-    placed: set[str] = set()
-
-    def place(item: ItemSpec) -> None:
-        if item.name in placed:
-            return
-        placed.add(item.name)
-        if item.at in by_name:
-            place(by_name[item.at])
-        ordered.append(item)
-
-    for item in items:
-        place(item)
-    return tuple(ordered)
-
-
-def resolve_scene(ref: Any, base_dir: Path, path: str, line: int) -> Scene:
-    """A recipe's `scene:` value: bundled name, relative/absolute path, or inline mapping."""
-    if isinstance(ref, LineDict | dict):
-        return parse_scene(ref, path, default_line=line)
-    if not isinstance(ref, str) or not ref:
-        raise InputError([f"{path}:{line}: scene must be a bundled scene name, a path or a "
-                          f"mapping, found {describe(ref)}"])
-    bundled = bundled_scene_path(ref) if "/" not in ref and not ref.endswith(
-        (".yaml", ".yml", ".json")) else None
-    if bundled is not None:
-        return load_scene_file(bundled)
-    candidate = Path(ref)
-    if not candidate.is_absolute():
-        candidate = base_dir / candidate
-    if not candidate.is_file():
-        names = ", ".join(sorted(p.stem for p in BUNDLED_SCENES.glob("*.yaml")))
-        raise InputError([f"{path}:{line}: scene {ref!r} is neither a bundled scene "
-                          f"({names}) nor a file"])
-    return load_scene_file(candidate)
-
-
-def parse_scene_records(name: str, fixtures: tuple[FixtureSpec, ...],
-                        items: tuple[ItemSpec, ...], robot: RobotSpec, path: str,
-                        fixture_names: set[str]) -> Scene:
-    """A scene built from records another format produced (AbeSim dumps): the same
-    cycle check and containers-first order as a YAML scene."""
-    problems = Problems(path)
-    _check_cycles([(i, 1) for i in items], problems)
-    problems.raise_if_any()
-    return Scene(name=name, fixtures=fixtures, items=_containers_first(items), robot=robot,
-                 source=path)

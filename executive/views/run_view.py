@@ -3,7 +3,7 @@
 The runner talks to one RunView: `start` once the tree and context exist,
 `tick` after every tick (a view throttles itself), `line` for each log line
 and tree snapshot text, `stop` at the end whatever happened. PlainView prints
-lines; a live terminal view (executive.live_view) draws the tree in place.
+lines; a live terminal view (executive.views.live_view) draws the tree in place.
 """
 
 from __future__ import annotations

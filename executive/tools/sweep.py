@@ -18,7 +18,7 @@ from collections import Counter
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
-from executive.recipe import AbortTrigger, Recipe
+from executive.inputs.recipe import AbortTrigger, Recipe
 from executive.runner import RunOptions, run_recipe
 
 

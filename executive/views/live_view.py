@@ -3,7 +3,7 @@
 A person at a terminal wants to see what the robot is doing *now* (which
 node runs, which step and phase, what the replanner is busy with) and which
 keys stop it, not a scroll of tree dumps. LiveView draws that with
-`rich.live.Live`; PlainView (executive.view) stays the choice for pipes, CI
+`rich.live.Live`; PlainView (executive.views.run_view) stays the choice for pipes, CI
 and `TERM=dumb`, and `choose_view` picks between them.
 
 The tick loop must never wait for the terminal. So the work is split:
@@ -42,11 +42,11 @@ from rich.segment import Segment
 from rich.text import Text
 from rich.tree import Tree
 
-from executive.view import PlainView, RunView
+from executive.views.run_view import PlainView, RunView
 
 SNAPSHOT_PREFIX = "── tree at "
 
-# Same meaning as the Graphviz pictures (executive.tree_picture): blue runs,
+# Same meaning as the Graphviz pictures (executive.views.tree_picture): blue runs,
 # green succeeded, red failed, grey not ticked.
 STATUS_STYLE = {
     Status.RUNNING: "bold bright_cyan",

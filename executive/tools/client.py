@@ -6,7 +6,7 @@ import json
 import os
 import socket
 
-from executive.abort_sources import TOKEN_ENV, parse_host_port
+from executive.requests.abort_sources import TOKEN_ENV, parse_host_port
 
 DEFAULT_PORT = 7878
 

@@ -17,8 +17,9 @@ from pathlib import Path
 from typing import Any
 
 from executive.errors import InputError
-from executive.validation import Problems
-from sim.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
+from executive.inputs.scene_records import parse_scene_records
+from executive.inputs.validation import Problems
+from world.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
 
 ROBOT_TYPES = {"Abe", "Bea"}
 NOT_FIXTURES = {"Floor", "Ceiling", "NorthWall", "EastWall", "SouthWall", "WestWall"}
@@ -131,8 +132,6 @@ def parse_dump(data: Any, path: str, lines: dict[str, int] | None = None,
         problems.add(1, "the dump has no fixture that can contain things")
     problems.raise_if_any()
     robot_at = _nearest_fixture(fixtures, robot_pos or (0.0, 0.0))
-    from executive.scene_file import parse_scene_records
-
     return parse_scene_records(name, tuple(fixtures), tuple(item_specs), RobotSpec(robot_at),
                                path, fixture_names)
 

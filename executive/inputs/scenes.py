@@ -1,0 +1,57 @@
+"""Where a scene comes from: a bundled name, a file in any accepted format
+(YAML scene, AbeSim world dump), or a mapping inlined in a recipe. The one
+place that picks the format, so every command accepts the same scenes."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any
+
+from executive.bundled import SCENES_DIR
+from executive.errors import InputError
+from executive.inputs.abesim_dump import load_dump, looks_like_dump
+from executive.inputs.validation import describe
+from executive.inputs.yaml_lines import LineDict, YamlSyntaxError, load_yaml
+from executive.inputs.yaml_scene import parse_scene
+from world.scene import Scene
+
+
+def bundled_scene_path(name: str) -> Path | None:
+    candidate = SCENES_DIR / f"{name}.yaml"
+    return candidate if candidate.is_file() else None
+
+
+def load_scene_file(path: Path) -> Scene:
+    """Read and validate a scene file (YAML, or an AbeSim world dump in JSON);
+    raise InputError listing every problem."""
+    if looks_like_dump(path):
+        return load_dump(path)
+    shown = str(path)
+    try:
+        data = load_yaml(path)
+    except OSError as err:
+        raise InputError([f"{shown}:1: cannot read scene file: {err.strerror or err}"]) from err
+    except YamlSyntaxError as err:
+        raise InputError([f"{shown}:{err.line}: {err.message}"]) from err
+    return parse_scene(data, shown, default_line=1)
+
+
+def resolve_scene(ref: Any, base_dir: Path, path: str, line: int) -> Scene:
+    """A recipe's `scene:` value: bundled name, relative/absolute path, or inline mapping."""
+    if isinstance(ref, LineDict | dict):
+        return parse_scene(ref, path, default_line=line)
+    if not isinstance(ref, str) or not ref:
+        raise InputError([f"{path}:{line}: scene must be a bundled scene name, a path or a "
+                          f"mapping, found {describe(ref)}"])
+    bundled = bundled_scene_path(ref) if "/" not in ref and not ref.endswith(
+        (".yaml", ".yml", ".json")) else None
+    if bundled is not None:
+        return load_scene_file(bundled)
+    candidate = Path(ref)
+    if not candidate.is_absolute():
+        candidate = base_dir / candidate
+    if not candidate.is_file():
+        names = ", ".join(sorted(p.stem for p in SCENES_DIR.glob("*.yaml")))
+        raise InputError([f"{path}:{line}: scene {ref!r} is neither a bundled scene "
+                          f"({names}) nor a file"])
+    return load_scene_file(candidate)

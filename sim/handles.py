@@ -1,0 +1,94 @@
+"""The handles of a built kitchen (its pybullet bodies, joints and hands) and
+the face that skills, perception and the camera use to reach them.
+
+They depend on this module and never on `sim.kitchen`, which builds the bodies
+and offers those parts as its methods: so the kitchen can use them without an
+import circle.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+from sim.faults import Faults
+from sim.geometry import Pose, Vec3
+from sim.layout import FixtureGeometry, ItemGeometry
+from world.scene import FixtureSpec, ItemSpec, Scene
+from world.state import WorldState
+
+PHYSICS_HZ = 240.0
+HANDS = ("right", "left")  # preference order when a skill may pick a hand
+# Hand rest/carry poses in the base frame (x forward, y left), yaw relative to the base.
+HAND_REST: dict[str, Vec3] = {"left": (0.3, 0.22, 0.95), "right": (0.3, -0.22, 0.95)}
+HAND_COLORS = {"left": (0.9, 0.75, 0.2, 1.0), "right": (0.2, 0.75, 0.4, 1.0)}
+
+
+@dataclass
+class FixtureBody:
+    """A built fixture: its spec, geometry, floor pose and pybullet handles."""
+
+    spec: FixtureSpec
+    geom: FixtureGeometry
+    pose: Pose
+    body: int
+    door_joint: int | None
+    knob_joint: int | None
+    standing: tuple[float, float, float]  # robot base (x, y, yaw) in front of it
+    door_target: float = 0.0
+    knob_target: float = 0.0
+
+
+@dataclass
+class ItemBody:
+    spec: ItemSpec
+    geom: ItemGeometry
+    body: int
+
+
+@dataclass
+class Hand:
+    """A kinematic hand. Its pose lives in the base frame so it follows the base."""
+
+    name: str
+    body: int
+    local: Vec3
+    yaw: float = 0.0  # relative to the base heading
+    grasp: int | None = None  # constraint id of the grasp, if holding
+    item: str | None = None
+    glue: list[int] = field(default_factory=list)  # constraints tying a vessel's contents
+    carried: list[str] = field(default_factory=list)  # items whose collisions are off
+
+
+class KitchenHandles(Protocol):
+    """What a skill, a look or a camera may read and drive in a built kitchen
+    (`sim.kitchen.Kitchen` is the one implementation)."""
+
+    scene: Scene
+    fixtures: dict[str, FixtureBody]
+    items: dict[str, ItemBody]
+    hands: dict[str, Hand]
+    robot: int
+    sim_time: float
+    ticks: int
+    tick_seconds: float
+    faults: Faults
+
+    @property
+    def client(self) -> Any: ...
+    @property
+    def base(self) -> tuple[float, float, float]: ...
+    def set_base(self, x: float, y: float, yaw: float) -> None: ...
+    def base_pose(self) -> Pose: ...
+    def hand_pose(self, hand: Hand | str) -> Pose: ...
+    def hand_world(self, hand: str) -> tuple[Vec3, float]: ...
+    def set_hand_world(self, hand: str, pos: Vec3, yaw: float) -> None: ...
+    def rest_world(self, hand: str) -> Vec3: ...
+    def joint_value(self, fixture: str, which: str = "door") -> float | None: ...
+    def drive_joint(self, fixture: str, which: str, target: float) -> None: ...
+    def hold_joint_here(self, fixture: str, which: str) -> None: ...
+    def wake(self, items: Iterable[str]) -> None: ...
+    def attach(self, hand: str, item: str) -> None: ...
+    def detach(self, hand: str) -> str | None: ...
+    def snapshot(self) -> WorldState: ...
