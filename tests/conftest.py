@@ -10,20 +10,20 @@ import jsonschema
 import pytest
 
 ROOT = Path(__file__).resolve().parent.parent
-SHARED_SCHEMA = ROOT.parent / "shared" / "schema" / "run-report.schema.json"
-VENDORED_SCHEMA = Path(__file__).resolve().parent / "fixtures" / "run-report.schema.json"
+REPORT_SCHEMA = ROOT / "docs" / "schema" / "run-report.schema.json"
 
 
 def report_schema() -> dict[str, Any]:
-    """The contract's schema; the vendored copy where ../shared is absent."""
-    path = SHARED_SCHEMA if SHARED_SCHEMA.is_file() else VENDORED_SCHEMA
-    return json.loads(path.read_text())
+    """The run report's schema, as docs/CONTRACT.md links it."""
+    return json.loads(REPORT_SCHEMA.read_text(encoding="utf-8"))
 
 
 def assert_valid_report(report: dict[str, Any]) -> None:
     validator = jsonschema.Draft202012Validator(report_schema())
-    errors = [f"{'/'.join(map(str, e.path)) or '(top)'}: {e.message}"
-              for e in validator.iter_errors(report)]
+    errors = [
+        f"{'/'.join(map(str, e.path)) or '(top)'}: {e.message}"
+        for e in validator.iter_errors(report)
+    ]
     assert not errors, errors
 
 
