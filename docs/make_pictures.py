@@ -15,7 +15,8 @@ Writes, each a small PNG (< 150 KB, so the repository stays light):
 
 Needs Graphviz's `dot`; ImageMagick (`convert`, `import`) shrinks the tree
 picture and takes the GUI screenshot, Xvfb (`xvfb-run`) gives the GUI a
-screen on a machine without one: `apt-get install -y graphviz imagemagick xvfb`.
+screen on a machine without one (xauth and Mesa's software OpenGL with it):
+`apt-get install -y graphviz imagemagick xvfb xauth libgl1-mesa-dri`.
 """
 
 from __future__ import annotations
@@ -52,8 +53,9 @@ def _imagemagick() -> str | None:
     if convert is None:
         return None
     try:
-        version = subprocess.run([convert, "-version"], capture_output=True, text=True,
-                                 timeout=20).stdout
+        version = subprocess.run(
+            [convert, "-version"], capture_output=True, text=True, timeout=20
+        ).stdout
     except (OSError, subprocess.SubprocessError):
         return None
     return convert if "ImageMagick" in version else None
@@ -68,8 +70,21 @@ def shrink_png(source: Path, target: Path, colours: int = 32, width: int | None 
         shutil.copyfile(source, target)
         return target
     resize = ["-resize", f"{width}x"] if width else []
-    subprocess.run([convert, str(source), *resize, "-strip", "+dither", "-colors", str(colours),
-                    f"PNG8:{target}"], check=True, capture_output=True, timeout=60)
+    subprocess.run(
+        [
+            convert,
+            str(source),
+            *resize,
+            "-strip",
+            "+dither",
+            "-colors",
+            str(colours),
+            f"PNG8:{target}",
+        ],
+        check=True,
+        capture_output=True,
+        timeout=60,
+    )
     return target
 
 
@@ -98,7 +113,8 @@ class _Moments:
         if kitchen.gui:  # the window looks from where the camera pictures do
             # (the GUI's own lens is wider: come closer to frame the same corner)
             kitchen.client.resetDebugVisualizerCamera(
-                CAMERA["distance"] * 0.75, CAMERA["yaw"], CAMERA["pitch"], CAMERA["target"])
+                CAMERA["distance"] * 0.75, CAMERA["yaw"], CAMERA["pitch"], CAMERA["target"]
+            )
 
     def start(self, root: Any, ctx: Any) -> None:
         self.plain.start(root, ctx)
@@ -129,12 +145,18 @@ class _Moments:
         from sim.kitchen import write_png
 
         width, height = CAMERA_SIZE
-        view = p.computeViewMatrixFromYawPitchRoll(CAMERA["target"], CAMERA["distance"],
-                                                   CAMERA["yaw"], CAMERA["pitch"], 0.0, 2)
+        view = p.computeViewMatrixFromYawPitchRoll(
+            CAMERA["target"], CAMERA["distance"], CAMERA["yaw"], CAMERA["pitch"], 0.0, 2
+        )
         projection = p.computeProjectionMatrixFOV(50.0, width / height, 0.1, 50.0)
         w, h, rgba, _, _ = self.kitchen.client.getCameraImage(
-            width, height, viewMatrix=view, projectionMatrix=projection,
-            renderer=p.ER_TINY_RENDERER, shadow=0)
+            width,
+            height,
+            viewMatrix=view,
+            projectionMatrix=projection,
+            renderer=p.ER_TINY_RENDERER,
+            shadow=0,
+        )
         raw = _as_bytes(rgba, w * h * 4)
         rgb = bytearray(w * h * 3)
         for channel in range(3):
@@ -146,10 +168,12 @@ def _screenshot(target: Path) -> None:
     """The whole X screen (which is the pybullet window: see GUI_SCREEN)."""
     grab = shutil.which("import")
     if grab is None:
-        raise SystemExit("the GUI screenshot needs ImageMagick's `import`: "
-                         "apt-get install -y imagemagick")
-    subprocess.run([grab, "-window", "root", str(target)], check=True, capture_output=True,
-                   timeout=60)
+        raise SystemExit(
+            "the GUI screenshot needs ImageMagick's `import`: apt-get install -y imagemagick"
+        )
+    subprocess.run(
+        [grab, "-window", "root", str(target)], check=True, capture_output=True, timeout=60
+    )
 
 
 def make_headless(out: Path) -> None:
@@ -165,9 +189,16 @@ def make_headless(out: Path) -> None:
         raw = Path(tmp) / "raw"
         raw.mkdir()
         moments = _Moments(raw)
-        result = run_recipe(load_recipe(SCENARIO), RunOptions(
-            snapshots=snaps, keyboard=False, signals=False, view=moments,
-            on_kitchen=moments.on_kitchen))
+        result = run_recipe(
+            load_recipe(SCENARIO),
+            RunOptions(
+                snapshots=snaps,
+                keyboard=False,
+                signals=False,
+                view=moments,
+                on_kitchen=moments.on_kitchen,
+            ),
+        )
         if not result.report["safe"]:
             raise SystemExit("scenario 2 did not end safe; not updating the pictures")
         tree = shrink_png(snaps / "04-cleanup-inserted.png", out / "tree-cleanup-inserted.png")
@@ -183,9 +214,20 @@ def make_gui(out: Path) -> None:
     if not os.environ.get("DISPLAY"):
         xvfb = shutil.which("xvfb-run")
         if xvfb is None:
-            raise SystemExit("no display and no xvfb-run: apt-get install -y xvfb")
-        command = [xvfb, "-a", "-s", f"-screen 0 {GUI_SCREEN}", sys.executable,
-                   str(Path(__file__).resolve()), "--gui-only", "--out", str(out)]
+            raise SystemExit(
+                "no display and no xvfb-run: apt-get install -y xvfb xauth libgl1-mesa-dri"
+            )
+        command = [
+            xvfb,
+            "-a",
+            "-s",
+            f"-screen 0 {GUI_SCREEN}",
+            sys.executable,
+            str(Path(__file__).resolve()),
+            "--gui-only",
+            "--out",
+            str(out),
+        ]
         subprocess.run(command, check=True, timeout=600)
         return
     _project()
@@ -195,9 +237,12 @@ def make_gui(out: Path) -> None:
     with tempfile.TemporaryDirectory(prefix="gui-") as tmp:
         shot = Path(tmp) / "gui.png"
         moments = _Moments(Path(tmp), gui_shot=shot)
-        run_recipe(load_recipe(SCENARIO), RunOptions(
-            gui=True, keyboard=False, signals=False, view=moments,
-            on_kitchen=moments.on_kitchen))
+        run_recipe(
+            load_recipe(SCENARIO),
+            RunOptions(
+                gui=True, keyboard=False, signals=False, view=moments, on_kitchen=moments.on_kitchen
+            ),
+        )
         if not shot.is_file():
             raise SystemExit("the abort never landed: no GUI screenshot")
         picture = shrink_png(shot, out / "kitchen-gui.png", colours=96, width=800)
