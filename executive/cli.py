@@ -14,6 +14,7 @@ import sys
 from pathlib import Path
 
 from executive.errors import EXIT_BAD_INPUT, EXIT_OK, InputError
+from executive.inputs.validation import quote
 from executive.requests.abort_sources import TOKEN_ENV
 from executive.tools.client import DEFAULT_PORT, main_abort
 from ontology_client.errors import OntologyError
@@ -154,7 +155,7 @@ def _trigger_from_flags(args: argparse.Namespace) -> dict | None:
         step, sep, phase = str(value).partition(":")
         if not sep or not step.isdigit() or not phase:
             raise InputError([f"command line:1: --abort-in-step wants N:PHASE such as 1:carry, "
-                              f"found {value!r}"])
+                              f"found {quote(value)}"])
         return {"in_step": int(step), "phase": phase}
     return {key.removeprefix("abort_"): value}
 
@@ -177,7 +178,7 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError(["command line:1: --planner-timeout must be positive"])
     if args.ontology != "local" and not args.ontology.startswith(("http://", "https://")):
         raise InputError([f"command line:1: --ontology wants local or an http(s) URL, "
-                          f"found {args.ontology!r}"])
+                          f"found {quote(args.ontology)}"])
     scene = load_scene_file(args.scene) if args.scene is not None else None
     recipe = load_recipe(args.recipe, scene_override=scene)
     flags = _trigger_from_flags(args)

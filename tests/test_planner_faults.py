@@ -9,8 +9,8 @@ import signal
 from pathlib import Path
 
 from conftest import assert_plan_valid, assert_valid_report
+from proc_helpers import Proc
 from scenario_helpers import recipe, run_quietly
-from test_cli_and_sources import Proc
 from test_planning_cleanup import _fake_driver
 
 from executive.inputs.recipe import parse_recipe

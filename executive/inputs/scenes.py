@@ -10,7 +10,7 @@ from typing import Any
 from executive.bundled import SCENES_DIR
 from executive.errors import InputError
 from executive.inputs.abesim_dump import load_dump, looks_like_dump
-from executive.inputs.validation import describe
+from executive.inputs.validation import describe, quote
 from executive.inputs.yaml_lines import LineDict, YamlSyntaxError, load_yaml
 from executive.inputs.yaml_scene import parse_scene
 from world.scene import Scene
@@ -52,6 +52,6 @@ def resolve_scene(ref: Any, base_dir: Path, path: str, line: int) -> Scene:
         candidate = base_dir / candidate
     if not candidate.is_file():
         names = ", ".join(sorted(p.stem for p in SCENES_DIR.glob("*.yaml")))
-        raise InputError([f"{path}:{line}: scene {ref!r} is neither a bundled scene "
+        raise InputError([f"{path}:{line}: scene {quote(ref)} is neither a bundled scene "
                           f"({names}) nor a file"])
     return load_scene_file(candidate)

@@ -15,7 +15,7 @@ class Problems:
     messages: list[str] = field(default_factory=list)
 
     def add(self, line: int, message: str) -> None:
-        self.messages.append(f"{self.path}:{line}: {message}")
+        self.messages.append(f"{self.path}:{line}: {clip(message)}")
 
     def raise_if_any(self) -> None:
         if self.messages:
@@ -33,6 +33,25 @@ def own_line(value: Any, default: int) -> int:
     return getattr(value, "line", default) or default
 
 
+QUOTE_LIMIT = 200  # characters of rejected input an error message repeats
+
+
+def quote(value: Any, limit: int = QUOTE_LIMIT) -> str:
+    """`repr` of rejected input, cut to about `limit` characters: an error must
+    say what it found without echoing a whole file (a `scene:` naming
+    /etc/passwd) back to the terminal or over the socket."""
+    text = repr(value)
+    if len(text) <= limit:
+        return text
+    return f"{text[:limit]}... ({len(text) - limit} more characters)"
+
+
+def clip(message: str, limit: int = 2 * QUOTE_LIMIT) -> str:
+    """The last guard for messages that repeat input through a plain `!r`
+    (a 10,000-character field name): cut, and say so."""
+    return message if len(message) <= limit else f"{message[:limit]}... (cut)"
+
+
 def describe(value: Any) -> str:
     """Name a YAML value's shape for 'expected X, found Y' messages."""
     if value is None:
@@ -46,5 +65,5 @@ def describe(value: Any) -> str:
     if isinstance(value, int | float):
         return f"a number ({value})"
     if isinstance(value, str):
-        return f"the text {value!r}"
+        return f"the text {quote(value)}"
     return type(value).__name__

@@ -24,6 +24,8 @@ from dataclasses import dataclass, field
 from types import FrameType
 from typing import Any, TextIO
 
+from executive.inputs.validation import quote
+
 MAX_LINE_BYTES = 4096
 MAX_CONNECTIONS = 32
 IDLE_TIMEOUT_S = 10.0  # a client that sends no complete line for this long is let go
@@ -258,7 +260,7 @@ class SocketSource:
             return {"ok": True, "cmd": cmd, "accepted": True}
         if cmd == "status":
             return {"ok": True, "cmd": "status", **self.status()}
-        return {"ok": False, "error": f"unknown cmd {cmd!r} (expected abort, drop, status)"}
+        return {"ok": False, "error": f"unknown cmd {quote(cmd)} (expected abort, drop, status)"}
 
     def stop(self) -> None:
         self._stop.set()
@@ -277,7 +279,7 @@ def parse_host_port(text: str, default_host: str = "127.0.0.1") -> tuple[str, in
     try:
         port = int(port_text)
     except ValueError as err:
-        raise ValueError(f"{text!r}: the port must be a number") from err
+        raise ValueError(f"{quote(text)}: the port must be a number") from err
     if not 0 <= port <= 65535:
-        raise ValueError(f"{text!r}: the port must be between 0 and 65535")
+        raise ValueError(f"{quote(text)}: the port must be between 0 and 65535")
     return host, port
