@@ -16,6 +16,7 @@ from pathlib import Path
 from executive.errors import EXIT_BAD_INPUT, EXIT_OK, InputError
 from executive.inputs.validation import quote
 from executive.requests.abort_sources import TOKEN_ENV
+from executive.requests.zenoh_keys import DEFAULT_ENDPOINT, ZenohOptions, robot_key
 from executive.tools.client import DEFAULT_PORT, main_abort
 from ontology_client.errors import OntologyError
 
@@ -24,6 +25,10 @@ EXAMPLES = """examples:
   python -m executive run recipes/salad.yaml --abort-in-step 2:carry
   python -m executive run recipes/salad.yaml --listen 127.0.0.1:7878
   python -m executive abort --to 127.0.0.1:7878 --kind abort
+  python -m executive router &
+  python -m executive run recipes/salad.yaml --zenoh --robot abe --groot2
+  python -m executive abort --zenoh --robot abe
+  python -m executive status --zenoh --all
   python -m executive plan default --pddl-out out/
   python -m executive classify Onion MediumBowl CookingKnife --json
 """
@@ -64,12 +69,35 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--max-ticks", type=int, default=20_000)
     run.add_argument("--speed", type=float, metavar="X",
                      help="pace a headless run at X times real time (default: as fast as it goes)")
+    _remote_flags(run)
+    run.add_argument("--ros2-names", action="store_true",
+                     help="with --zenoh: also declare abort, drop and status as ROS 2 "
+                     "std_srvs/srv/Trigger services the way rmw_zenoh lays them out "
+                     "(domain: $ROS_DOMAIN_ID, default 0)")
+    run.add_argument("--groot2", type=int, nargs="?", const=1667, metavar="PORT",
+                     help="publish the tree for Groot2 (REP on PORT, default 1667; PUB on PORT+1)")
+    run.add_argument("--btlog", type=Path, metavar="PATH.btlog",
+                     help="write the run as BT.CPP's .btlog file, which Groot2 replays")
 
-    abort = sub.add_parser("abort", help="send abort/drop/status to a running executive")
-    abort.add_argument("--to", default=f"127.0.0.1:{DEFAULT_PORT}", metavar="HOST:PORT")
-    abort.add_argument("--kind", choices=("abort", "drop", "status"), default="abort")
-    abort.add_argument("--token", metavar="SECRET",
-                       help="the run's token (default: $KITCHEN_EXECUTIVE_TOKEN)")
+    for name in ("abort", "drop", "status"):
+        client = sub.add_parser(name, help=f"send {name} to a running executive "
+                                "(over its socket, or --zenoh to one robot or --all)")
+        client.add_argument("--to", default=f"127.0.0.1:{DEFAULT_PORT}", metavar="HOST:PORT")
+        if name == "abort":
+            client.add_argument("--kind", choices=("abort", "drop", "status"), default="abort")
+        else:
+            client.set_defaults(kind=name)
+        client.add_argument("--token", metavar="SECRET",
+                            help="the run's token (default: $KITCHEN_EXECUTIVE_TOKEN)")
+        _remote_flags(client)
+        client.add_argument("--all", action="store_true", help="with --zenoh: every robot")
+        client.add_argument("--timeout", type=float, default=2.0, metavar="S",
+                            help="with --zenoh: wait at most S seconds for the replies")
+
+    router = sub.add_parser("router", help="a Zenoh router on loopback for a fleet to meet at")
+    router.add_argument("--zenoh-endpoint", default=DEFAULT_ENDPOINT, metavar="ENDPOINT")
+    router.add_argument("--zenoh", type=Path, metavar="CONFIG", dest="zenoh_config",
+                        help="a Zenoh JSON5 config file (e.g. user/password authentication)")
 
     plan = sub.add_parser("plan", help="map a scene to PDDL, plan its cleanup, print the plan")
     plan.add_argument("scene", help="a bundled scene name or a scene file")
@@ -117,8 +145,12 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "run":
             return _run(args)
-        if args.command == "abort":
-            return main_abort(args.to, args.kind, args.token)
+        if args.command in ("abort", "drop", "status"):
+            return _client(args)
+        if args.command == "router":
+            from executive.tools.fleet import main_router
+
+            return main_router(_zenoh_options(args.zenoh_config or True, args.zenoh_endpoint))
         if args.command == "plan":
             from executive.tools.plan_command import main_plan
 
@@ -139,6 +171,56 @@ def main(argv: list[str] | None = None) -> int:
     except OntologyError as err:
         print(f"command line:1: --ontology: {err}", file=sys.stderr)
         return EXIT_BAD_INPUT
+
+
+def _remote_flags(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--zenoh", nargs="?", const=True, type=Path, metavar="CONFIG",
+                        help="over Zenoh, on loopback (optional CONFIG: a Zenoh JSON5 file "
+                        "for endpoints and user/password authentication)")
+    parser.add_argument("--zenoh-endpoint", default=DEFAULT_ENDPOINT, metavar="ENDPOINT",
+                        help=f"where the fleet meets (default {DEFAULT_ENDPOINT})")
+    parser.add_argument("--robot", metavar="NAME",
+                        help="the robot's name (run: default the scene's, or 'robot')")
+
+
+def _zenoh_options(flag: Path | bool, endpoint: str, ros2: bool = False) -> ZenohOptions:
+    config = flag if isinstance(flag, Path) else None
+    if config is not None and not config.is_file():
+        raise InputError([f"command line:1: --zenoh: no config file {quote(str(config))}"])
+    if not endpoint.startswith(("tcp/", "udp/", "tls/", "quic/", "unixsock-stream/")):
+        raise InputError([f"command line:1: --zenoh-endpoint wants a Zenoh endpoint such as "
+                          f"{DEFAULT_ENDPOINT}, found {quote(endpoint)}"])
+    try:
+        domain = int(os.environ.get("ROS_DOMAIN_ID", "0"))
+    except ValueError as err:
+        raise InputError(["command line:1: $ROS_DOMAIN_ID must be a number"]) from err
+    return ZenohOptions(endpoint=endpoint, config=config, ros2_names=ros2, ros2_domain=domain)
+
+
+def _robot_flag(name: str | None) -> str | None:
+    if name is None:
+        return None
+    try:
+        return robot_key(name)
+    except ValueError as err:
+        raise InputError([f"command line:1: --robot: {err}"]) from err
+
+
+def _client(args: argparse.Namespace) -> int:
+    kind = args.kind
+    token = args.token or os.environ.get(TOKEN_ENV)
+    if not args.zenoh:
+        if args.all or args.robot:
+            raise InputError(["command line:1: --robot and --all need --zenoh"])
+        return main_abort(args.to, kind, token)
+    if args.all == bool(args.robot):
+        raise InputError(["command line:1: --zenoh wants --robot NAME or --all"])
+    if args.timeout <= 0 or args.timeout > 60:
+        raise InputError(["command line:1: --timeout must be above 0 and at most 60 seconds"])
+    from executive.tools.fleet import main_fleet
+
+    return main_fleet(kind, _robot_flag(args.robot), args.all,
+                      _zenoh_options(args.zenoh, args.zenoh_endpoint), token, args.timeout)
 
 
 def _trigger_from_flags(args: argparse.Namespace) -> dict | None:
@@ -176,6 +258,16 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError(["command line:1: --speed must be positive"])
     if args.planner_timeout <= 0:
         raise InputError(["command line:1: --planner-timeout must be positive"])
+    zenoh = _zenoh_options(args.zenoh, args.zenoh_endpoint, args.ros2_names) \
+        if args.zenoh else None
+    if args.ros2_names and zenoh is None:
+        raise InputError(["command line:1: --ros2-names needs --zenoh"])
+    if args.groot2 is not None and not 1024 <= args.groot2 <= 65534:
+        raise InputError(["command line:1: --groot2 wants a port from 1024 to 65534 "
+                          "(PUB takes the next one)"])
+    if args.btlog is not None and args.btlog.suffix != ".btlog":
+        raise InputError([f"command line:1: --btlog wants a file ending in .btlog (what Groot2 "
+                          f"opens), found {quote(str(args.btlog))}"])
     if args.ontology != "local" and not args.ontology.startswith(("http://", "https://")):
         raise InputError([f"command line:1: --ontology wants local or an http(s) URL, "
                           f"found {quote(args.ontology)}"])
@@ -199,6 +291,7 @@ def _run(args: argparse.Namespace) -> int:
         max_ticks=args.max_ticks, speed=args.speed,
         token=args.token or os.environ.get(TOKEN_ENV) or None,
         improve_s=args.improve if args.improve > 0 else 0.0,
+        robot=_robot_flag(args.robot), zenoh=zenoh, groot2=args.groot2, btlog=args.btlog,
         echo=(lambda line: print(line, flush=True)))
     if args.quiet:
         options.echo = _quiet_echo

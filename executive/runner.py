@@ -27,9 +27,11 @@ from executive.errors import EXIT_OK, EXIT_UNSAFE
 from executive.inputs.knowledge import classify_scene
 from executive.inputs.recipe import Recipe
 from executive.requests.abort_sources import AbortQueue, KeyboardSource, SignalSource, SocketSource
+from executive.requests.remote import remote_parts, robot_name
+from executive.requests.zenoh_keys import ZenohOptions
 from executive.tree import build_tree
 from executive.views.report import build_report
-from executive.views.run_view import PlainView, RunView
+from executive.views.run_view import FanOutView, PlainView, RunView
 from executive.views.snapshots import TreeSnapshots
 from ontology_client import Classifier
 from planning import worker as planning_worker
@@ -59,6 +61,10 @@ class RunOptions:
     view: RunView | None = None  # None: PlainView(echo)
     improve_s: float | None = 0.5  # cost-aware plan improvement after the first plan
     planner_configs: Any = None  # the planner's fallback ladder; tests force faults here
+    robot: str | None = None  # the robot's name (Zenoh keys); None: the scene's, or `robot`
+    zenoh: ZenohOptions | None = None  # commands and status over Zenoh too
+    groot2: int | None = None  # Groot2's live view on this REP port (PUB on the next)
+    btlog: Path | None = None  # write BT.CPP's .btlog file for Groot2 to replay
 
 
 @dataclass
@@ -72,8 +78,9 @@ class RunResult:
 class _Sources:
     """Starts and always stops the abort sources, whatever happens to the run."""
 
-    def __init__(self, inbox: AbortQueue, options: RunOptions, status: Callable[[], dict]):
-        self.started: list[Any] = []
+    def __init__(self, inbox: AbortQueue, options: RunOptions, status: Callable[[], dict],
+                 extra: list[Any] | None = None):
+        self.started: list[Any] = list(extra or [])
         self.socket: SocketSource | None = None
         if options.listen is not None:
             self.socket = SocketSource(inbox, options.listen[0], options.listen[1], status,
@@ -96,7 +103,7 @@ class _Sources:
 
 def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     options = options or RunOptions()
-    view: RunView = options.view or PlainView(options.echo)
+    view = FanOutView([options.view or PlainView(options.echo)])
     echo = view.line
     py_trees.blackboard.Blackboard.clear()
     knowledge = classify_scene(recipe.scene, Classifier(options.ontology))
@@ -122,13 +129,23 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         for node in root.iterate():
             node.setup(context=ctx)
         status = _status_provider(ctx, root)
+        link, extra_views = remote_parts(options.zenoh, options.groot2, options.btlog,
+                                         robot_name(options.robot, recipe.scene), inbox,
+                                         status, options.token)
+        for extra in extra_views:
+            view.add(extra)
         view.start(root, ctx)
-        with _Sources(inbox, options, status) as sources:
+        with _Sources(inbox, options, status, [link] if link else []) as sources:
             if sources.socket is not None:
                 address = sources.socket.address
                 echo(f"listening for abort commands on {address[0]}:{address[1]}")
                 if options.on_listening:
                     options.on_listening(address)
+            if link is not None:
+                echo(f"zenoh: robot {link.robot} answers {link.keys.command('*')} "
+                     f"(meeting point {link.options.endpoint})")
+            if options.groot2 is not None:
+                echo(f"groot2: publishing the tree on 127.0.0.1:{options.groot2}")
             stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo, view)
         final_world = kitchen.snapshot()
         violations = judge(ctx)

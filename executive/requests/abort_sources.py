@@ -9,7 +9,6 @@ Scripted triggers live in the tree itself (behaviours.abort).
 from __future__ import annotations
 
 import contextlib
-import hmac
 import json
 import os
 import queue
@@ -19,12 +18,12 @@ import socket
 import sys
 import threading
 import time
-from collections.abc import Callable
 from dataclasses import dataclass, field
 from types import FrameType
 from typing import Any, TextIO
 
 from executive.inputs.validation import quote
+from executive.requests.commands import StatusProvider, answer
 
 MAX_LINE_BYTES = 4096
 MAX_CONNECTIONS = 32
@@ -160,9 +159,6 @@ class SignalSource:
         self._previous = {}
 
 
-StatusProvider = Callable[[], dict[str, Any]]
-
-
 class SocketSource:
     """JSON lines on TCP: {"cmd": "abort"|"drop"|"status"}; one JSON reply per line.
 
@@ -249,18 +245,9 @@ class SocketSource:
             return {"ok": False, "error": f"not a JSON line: {str(err)[:200]}"}
         if not isinstance(message, dict) or not isinstance(message.get("cmd"), str):
             return {"ok": False, "error": 'expected an object like {"cmd": "abort"}'}
-        if self.token is not None:
-            given = message.get("token")
-            if not isinstance(given, str) or not hmac.compare_digest(given.encode(),
-                                                                     self.token.encode()):
-                return {"ok": False, "error": "missing or wrong token"}
-        cmd = message["cmd"]
-        if cmd in ("abort", "drop"):
-            self.inbox.put(AbortRequest(cmd, "socket"))
-            return {"ok": True, "cmd": cmd, "accepted": True}
-        if cmd == "status":
-            return {"ok": True, "cmd": "status", **self.status()}
-        return {"ok": False, "error": f"unknown cmd {quote(cmd)} (expected abort, drop, status)"}
+        return answer(message["cmd"], message.get("token"), expected_token=self.token,
+                      submit=lambda kind: self.inbox.put(AbortRequest(kind, "socket")),
+                      status=self.status)
 
     def stop(self) -> None:
         self._stop.set()

@@ -40,3 +40,37 @@ class PlainView:
 
     def stop(self) -> None:
         pass
+
+
+class FanOutView:
+    """Several views as one: the terminal's, plus Groot2, the .btlog file and
+    the Zenoh tree feed when asked. A view that fails to stop does not keep
+    the others from stopping."""
+
+    def __init__(self, views: list[RunView]) -> None:
+        self.views = list(views)
+
+    def add(self, view: RunView) -> None:
+        self.views.append(view)
+
+    def start(self, root: Any, ctx: Any) -> None:
+        for view in self.views:
+            view.start(root, ctx)
+
+    def tick(self, root: Any, ctx: Any) -> None:
+        for view in self.views:
+            view.tick(root, ctx)
+
+    def line(self, text: str) -> None:
+        for view in self.views:
+            view.line(text)
+
+    def stop(self) -> None:
+        errors: list[BaseException] = []
+        for view in self.views:
+            try:
+                view.stop()
+            except Exception as err:
+                errors.append(err)
+        if errors:
+            raise errors[0]
