@@ -68,3 +68,24 @@ class Proc:
         if self.popen.poll() is None:
             self.popen.kill()
             self.popen.wait()
+
+
+def free_port(pairs: int = 1) -> int:
+    """A loopback TCP port that is free now, with the next `pairs - 1` free too
+    (Groot2 takes PORT and PORT+1)."""
+    import socket
+
+    for _ in range(50):
+        with socket.socket() as probe:
+            probe.bind(("127.0.0.1", 0))
+            port = probe.getsockname()[1]
+        if port + pairs > 65535:
+            continue
+        try:
+            for extra in range(1, pairs):
+                with socket.socket() as other:
+                    other.bind(("127.0.0.1", port + extra))
+        except OSError:
+            continue
+        return port
+    raise RuntimeError("no free loopback port")

@@ -34,7 +34,7 @@ TOKEN_ENV = "KITCHEN_EXECUTIVE_TOKEN"
 @dataclass(frozen=True)
 class AbortRequest:
     kind: str  # "abort" or "drop"
-    source: str  # "keyboard", "socket", "signal" or "script"
+    source: str  # "keyboard", "socket", "signal", "script", "zenoh" or "ros2"
     wall_time: float = field(default_factory=time.perf_counter)
 
 

@@ -26,15 +26,13 @@ import json
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
 from typing import Any
 
 import zenoh
 import zenoh.ext as zext
-from pycdr2 import IdlStruct
-from pycdr2.types import uint8
 from zenoh.handlers import RingChannel
 
+from executive.requests.trigger_types import TriggerRequest, TriggerResponse
 from executive.requests.zenoh_keys import COMMANDS, DEFAULT_ROBOT
 
 NODE_NAME = "kitchen_executive"
@@ -46,17 +44,6 @@ ADMIN_SPACE = "@ros2_lv"
 SERVICE_RING = 10  # a ROS 2 service's default queue depth
 GID_SIZE = 16
 Attachment = tuple[zext.Int64, zext.Int64, tuple[(zext.UInt8,) * GID_SIZE]]  # type: ignore[misc]
-
-
-@dataclass
-class TriggerRequest(IdlStruct, typename="std_srvs/srv/Trigger_Request"):
-    structure_needs_at_least_one_member: uint8 = 0
-
-
-@dataclass
-class TriggerResponse(IdlStruct, typename="std_srvs/srv/Trigger_Response"):
-    success: bool
-    message: str
 
 
 def mangle(name: str) -> str:
@@ -154,7 +141,11 @@ class Ros2Services:
             except zenoh.ZError:
                 return
             with query:
-                self._answer(query, cmd, key)
+                try:
+                    self._answer(query, cmd, key)
+                except Exception as err:  # a fault here must not end the service
+                    with contextlib.suppress(zenoh.ZError):
+                        query.reply_err(f"internal error: {str(err)[:200]}")
 
     def _answer(self, query: zenoh.Query, cmd: str, key: str) -> None:
         try:

@@ -168,7 +168,10 @@ class ZenohLink:
                 return  # undeclared: the run is ending
             with query:  # the query is answered (final) when released
                 payload = query.payload.to_bytes() if query.payload is not None else None
-                reply = self.command(cmd, payload)
+                try:
+                    reply = self.command(cmd, payload)
+                except Exception as err:  # a fault here must not end the service
+                    reply = {"ok": False, "error": f"internal error: {str(err)[:200]}"}
                 body = json.dumps(reply)
                 with contextlib.suppress(zenoh.ZError):
                     if reply["ok"]:
