@@ -13,16 +13,8 @@ import py_trees
 from py_trees.common import Access, Status
 
 from behaviours import keys
-from behaviours.context import AbortRecord, RunContext, now
-
-
-class _Request:
-    """What the scripted trigger puts on the queue (same shape as AbortRequest)."""
-
-    def __init__(self, kind: str) -> None:
-        self.kind = kind
-        self.source = "script"
-        self.wall_time = now()
+from behaviours.context import AbortRecord, RunContext, StepStatus, context_from, now
+from behaviours.interruptions import RequestKind, RequestSource, StopRequest
 
 
 class ScriptedAbort(py_trees.behaviour.Behaviour):
@@ -36,26 +28,28 @@ class ScriptedAbort(py_trees.behaviour.Behaviour):
         self.context: RunContext | None = None
 
     def setup(self, **kwargs: Any) -> None:
-        self.context = kwargs.get("context")
+        """Once, before the first tick: takes the run context (TypeError without one)."""
+        self.context = context_from(kwargs, self.name)
 
-    def _due(self) -> bool:
-        t, ctx = self.trigger, self.context
-        assert ctx is not None
+    def _due(self, ctx: RunContext) -> bool:
+        t = self.trigger
         if t.at_tick is not None:
             return ctx.tick >= t.at_tick
         if t.at_seconds is not None:
             return ctx.kitchen.sim_time >= t.at_seconds
         if t.after_step is not None:
             record = ctx.steps.get(t.after_step)
-            return record is not None and record.status == "completed"
+            return record is not None and record.status is StepStatus.COMPLETED
         # Entered at any moment, even a phase that had nothing to do and ended
         # within the tick it began (the door was already open).
         return any(step == t.in_step and phase == t.phase for _, step, phase in ctx.phase_log)
 
     def update(self) -> Status:
-        if not self.fired and self._due():
+        """Every tick: puts the request on the queue the tick the trigger is due."""
+        ctx = self.context
+        if ctx is not None and not self.fired and self._due(ctx):
             self.fired = True
-            self.queue.put(_Request(self.trigger.kind))
+            self.queue.put(StopRequest(RequestKind(self.trigger.kind), RequestSource.SCRIPT))
             self.feedback_message = "fired"
         return Status.SUCCESS
 
@@ -77,52 +71,59 @@ class DrainAbortRequests(py_trees.behaviour.Behaviour):
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.WRITE)
 
     def setup(self, **kwargs: Any) -> None:
-        self.context = kwargs.get("context")
+        """Once, before the first tick: takes the run context; no request has landed."""
+        self.context = context_from(kwargs, self.name)
         self.blackboard.set(keys.ABORT_REQUEST, None)
 
     def update(self) -> Status:
+        """Every tick: records each queued request; the first one goes on the blackboard."""
         ctx = self.context
-        assert ctx is not None
+        if ctx is None:
+            return Status.SUCCESS
+        requests = ctx.requests
         for request in ctx.inbox.drain():
-            record = AbortRecord(kind=request.kind, source=request.source,
+            record = AbortRecord(kind=RequestKind(request.kind),
+                                 source=RequestSource(request.source),
                                  requested_tick=ctx.tick, requested_wall=request.wall_time,
                                  during_step=ctx.current_step(),
                                  requested_sim=ctx.kitchen.sim_time)
-            if ctx.abort is None:
-                ctx.abort = record
-                self.blackboard.set(keys.ABORT_REQUEST, ctx.abort)
+            if requests.landed is None:
+                requests.landed = record
+                self.blackboard.set(keys.ABORT_REQUEST, record)
                 ctx.say(f"{request.kind} requested by {request.source}")
                 ctx.note("abort landed")
-                if ctx.cleanup_attempts > 0:  # the task had failed: its cleanup is running
+                if ctx.cleanup.attempts > 0:  # the task had failed: its cleanup is running
                     self._nested(ctx, record, None)
             else:
-                self._nested(ctx, record, ctx.nested[-1] if ctx.nested else ctx.abort)
-        if ctx.abort is not None:
-            self.feedback_message = f"{ctx.abort.kind} from {ctx.abort.source}"
-            if ctx.nested:
-                self.feedback_message += f", then {len(ctx.nested)} more"
+                self._nested(ctx, record, requests.latest)
+        if requests.landed is not None:
+            self.feedback_message = f"{requests.landed.kind} from {requests.landed.source}"
+            if requests.nested:
+                self.feedback_message += f", then {len(requests.nested)} more"
         return Status.SUCCESS
 
     @staticmethod
     def _nested(ctx: RunContext, record: AbortRecord, previous: AbortRecord | None) -> None:
+        requests = ctx.requests
         if previous is not None:
-            ctx.nested.append(record)
-        if record.kind == "drop":
-            ctx.drop_requested = True
+            requests.nested.append(record)
+        window = requests.escalation_window_s
+        if record.kind is RequestKind.DROP:
+            requests.dropped = True
             ctx.say(f"drop from {record.source} during the cleanup: stopping where it is")
-        elif ctx.drop_requested:
+        elif requests.dropped:
             ctx.say(f"abort from {record.source} ignored: the run was dropped")
             return
         elif previous is not None and (
-                record.requested_wall - previous.requested_wall <= ctx.escalation_window_s
-                and record.requested_sim - previous.requested_sim <= ctx.escalation_window_s):
-            ctx.escalated = True
-            ctx.say(f"second abort from {record.source} within {ctx.escalation_window_s:g} s: "
+                record.requested_wall - previous.requested_wall <= window
+                and record.requested_sim - previous.requested_sim <= window):
+            requests.escalated = True
+            ctx.say(f"second abort from {record.source} within {window:g} s: "
                     "escalating to the safe stop")
         else:
             ctx.say(f"abort from {record.source} during the cleanup: replanning from the "
                     "current state, keeping the scope so far")
-        ctx.cleanup_generation += 1
+        requests.generation += 1
         ctx.note("nested abort")
 
 
@@ -146,9 +147,11 @@ class AbortHandler(py_trees.decorators.Decorator):
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
 
     def setup(self, **kwargs: Any) -> None:
-        self.context = kwargs.get("context")
+        """Once, before the first tick: takes the run context."""
+        self.context = context_from(kwargs, self.name)
 
     def tick(self):
+        """Every tick: runs the task until a request lands, then preempts it for good."""
         request = self.blackboard.get(keys.ABORT_REQUEST)
         if self.task_failed:
             # A failed task is never restarted: the cleanup below owns the robot now.
@@ -187,8 +190,8 @@ class AbortHandler(py_trees.decorators.Decorator):
         yield self
 
     def update(self) -> Status:
-        # Latched here, inside Decorator.tick: a parent selector stops iterating this
-        # generator as soon as it sees SUCCESS, so code after `yield from` never runs.
+        """After the task's tick: latches its end (a selector above stops iterating this
+        generator as soon as it sees SUCCESS, so code after `yield from` never runs)."""
         status = self.decorated.status
         self.task_done = status == Status.SUCCESS
         self.task_failed = status == Status.FAILURE
@@ -209,18 +212,22 @@ class RestartOnNestedAbort(py_trees.decorators.Decorator):
         self.generation = 0
 
     def setup(self, **kwargs: Any) -> None:
-        self.context = kwargs.get("context")
+        """Once, before the first tick: takes the run context."""
+        self.context = context_from(kwargs, self.name)
 
     def tick(self):
+        """Every tick of the cleanup: restarts it on a nested request, ends it on a drop."""
         ctx = self.context
-        assert ctx is not None
-        if ctx.cleanup_generation != self.generation:
-            self.generation = ctx.cleanup_generation
+        if ctx is None:
+            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        requests = ctx.requests
+        if requests.generation != self.generation:
+            self.generation = requests.generation
             if self.decorated.status == Status.RUNNING:
                 self.decorated.stop(Status.INVALID)
-            if ctx.drop_requested:
+            if requests.dropped:
                 ctx.say("cleanup stopped by the drop")
-        if ctx.drop_requested:
+        if requests.dropped:
             self.feedback_message = "dropped: no more cleanup"
             self.status = Status.SUCCESS
             yield self
@@ -228,4 +235,5 @@ class RestartOnNestedAbort(py_trees.decorators.Decorator):
         yield from super().tick()
 
     def update(self) -> Status:
+        """After the cleanup's tick: its status is ours."""
         return self.decorated.status

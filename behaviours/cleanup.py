@@ -13,15 +13,11 @@ from collections.abc import Sequence
 import py_trees
 
 from behaviours.skill import SkillBehaviour
-from behaviours.steps import fetch_phases
+from behaviours.steps import fetch_phases, touch
 
 
 def _navigate(target: str, phase: str = "navigate") -> SkillBehaviour:
     return SkillBehaviour(f"go to {target}", phase, lambda ctx, t=target: ctx.kitchen.navigate(t))
-
-
-def _touch(item: str):
-    return lambda ctx: ctx.touched.add(item)
 
 
 def action_subtree(name: str, args: Sequence[str]) -> py_trees.behaviour.Behaviour:
@@ -39,7 +35,7 @@ def action_subtree(name: str, args: Sequence[str]) -> py_trees.behaviour.Behavio
                            lambda ctx, i=item: ctx.kitchen.navigate(i)),
             SkillBehaviour(f"grasp {item} ({hand})", "grasp",
                            lambda ctx, i=item, h=hand: ctx.kitchen.grasp(i, h),
-                           on_success=_touch(item)),
+                           on_success=touch(item)),
         ]
     elif name == "move" and len(args) == 3:  # the paper's domain, and older plans
         item, source, to = args

@@ -1,5 +1,6 @@
-"""What one run shares between its behaviours: the simulation, the knowledge
-decided at load time, and the record that becomes the run report.
+"""What one run shares between its behaviours: the simulation, the planner built
+at load time, what the cleanup covers, the requests that landed and the record
+that becomes the run report.
 
 The context is handed to behaviours in `setup(context=...)`; behaviours stay
 cheap to construct, so a tree can be built and drawn without a simulation.
@@ -7,28 +8,44 @@ cheap to construct, so a tree can be built and drawn without a simulation.
 
 from __future__ import annotations
 
+import enum
 import threading
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import TYPE_CHECKING, Any
+
+from behaviours.interruptions import RequestInbox, RequestKind, RequestSource
+from planning.planner import CleanupOutcome, CleanupPlanner, PlanSource
 
 if TYPE_CHECKING:
-    from planning.fast_downward import PlanAction
     from sim.kitchen import Kitchen
-    from world.scene import Scene
     from world.state import WorldState
 
 
-class RequestInbox(Protocol):
-    """The abort queue as seen from the tree (executive.requests.abort_sources.AbortQueue)."""
+class StepStatus(enum.StrEnum):
+    RUNNING = "running"
+    COMPLETED = "completed"
+    FAILED = "failed"
+    PREEMPTED = "preempted"
 
-    def drain(self) -> list[Any]: ...
+
+@dataclass
+class StepRecord:
+    index: int
+    describe: str
+    started_tick: int
+    ended_tick: int | None = None
+    status: StepStatus = StepStatus.RUNNING
 
 
 @dataclass
 class AbortRecord:
-    kind: str
-    source: str
+    """One request as it landed on the tree: when, during which step, and when it
+    preempted the task."""
+
+    kind: RequestKind
+    source: RequestSource
     requested_tick: int
     requested_wall: float
     during_step: int | None
@@ -38,54 +55,96 @@ class AbortRecord:
 
 
 @dataclass
-class StepRecord:
-    index: int
-    describe: str
-    started_tick: int
-    ended_tick: int | None = None
-    status: str = "running"
+class Interruptions:
+    """The request that stopped the task and those that came during its cleanup."""
+
+    landed: AbortRecord | None = None
+    nested: list[AbortRecord] = field(default_factory=list)
+    escalation_window_s: float = 2.0  # a second abort this soon (clock and sim) escalates
+    escalated: bool = False
+    dropped: bool = False  # a drop came during the cleanup: stop it where it is
+    generation: int = 0  # bumped by each nested request: the cleanup restarts
+
+    @property
+    def latest(self) -> AbortRecord | None:
+        return self.nested[-1] if self.nested else self.landed
+
+
+@dataclass
+class CleanupScope:
+    """What the cleanup must make safe (`relevant`: the items the steps begun name,
+    those the robot touched, and whatever earlier cleanups covered; `all`: every
+    item). The planner adds held items and everything inside (planning.planner)."""
+
+    mode: str  # "relevant" or "all"
+    step_items: dict[int, list[str]]  # the items each step names
+    touched: set[str] = field(default_factory=set)
+    covered: set[str] = field(default_factory=set)  # every item a cleanup or verdict covered
+
+    def named(self, steps_begun: Any) -> set[str] | None:
+        """The items to ask the planner for; None means every item."""
+        if self.mode == "all":
+            return None
+        named = self.touched | self.covered
+        for index in steps_begun:
+            named.update(self.step_items.get(index, []))
+        return named
+
+
+@dataclass
+class CleanupRecord:
+    """What the cleanups planned and found, for the report and the views. Fields
+    keep their last known value across attempts (a safe stop after an escalation
+    still reports the problem the planner was given before)."""
+
+    attempts: int = 0
+    started_wall: float | None = None
+    ended_wall: float | None = None
+    planning_since: float | None = None  # when the running planner call started
+    scope: list[str] = field(default_factory=list)
+    violations: list[str] = field(default_factory=list)
+    problem_pddl: str | None = None
+    plan: list[Any] | None = None  # PlanAction, scene names
+    plan_cost: float | None = None
+    plan_source: PlanSource | None = None
+    planner_status: str | None = None
+    planner_config: str | None = None
+    planner_attempts: list[str] = field(default_factory=list)
+    plan_explanations: list[str] = field(default_factory=list)
+    notes: list[str] = field(default_factory=list)
+
+    def take(self, outcome: CleanupOutcome) -> None:
+        """Record the cleanup about to run."""
+        if outcome.problem_pddl is not None:
+            self.problem_pddl = outcome.problem_pddl
+        if outcome.planner_status is not None:
+            self.planner_status = outcome.planner_status
+            self.planner_attempts = list(outcome.attempts)
+        if outcome.config is not None:
+            self.planner_config = outcome.config
+        if outcome.scope:
+            self.scope = list(outcome.scope)
+        self.notes.extend(outcome.notes)
+        self.plan = list(outcome.actions)
+        self.plan_cost = outcome.cost
+        self.plan_source = outcome.source
+        self.plan_explanations = list(outcome.explanation)
 
 
 @dataclass
 class RunContext:
     kitchen: Kitchen
-    scene: Scene
     inbox: RequestInbox
-    types: dict[str, str]  # PDDL type of every item and fixture
-    step_items: dict[int, list[str]]  # the items each step names (cleanup scope)
-    cleanup_scope: str = "relevant"  # or "all"
-    planner_timeout: float = 10.0
-    improve_s: float | None = 0.5  # cost-aware improvement after the first plan
-    planner_configs: Any = None  # None: the planning ladder's defaults (tests force faults)
-    store_in: dict[str, str] = field(default_factory=dict)  # the scene's per-item overrides
-    evidence: dict[str, str] = field(default_factory=dict)  # classification evidence per item
-    max_cleanup_attempts: int = 3
+    planner: CleanupPlanner
+    scope: CleanupScope
+    # Told of every moment worth a tree snapshot (tick, event); the runner's seam.
+    on_event: Callable[[int, str], None] | None = None
     tick: int = 0
-    abort: AbortRecord | None = None
-    nested: list[AbortRecord] = field(default_factory=list)  # requests during the cleanup
-    escalation_window_s: float = 2.0  # a second abort this soon (clock and sim) escalates
-    escalated: bool = False
-    drop_requested: bool = False
-    cleanup_generation: int = 0  # bumped by each nested request: the cleanup restarts
-    scope_union: set[str] = field(default_factory=set)
     steps: dict[int, StepRecord] = field(default_factory=dict)
-    touched: set[str] = field(default_factory=set)
+    requests: Interruptions = field(default_factory=Interruptions)
+    cleanup: CleanupRecord = field(default_factory=CleanupRecord)
     events: list[tuple[int, str]] = field(default_factory=list)
     timings_ms: dict[str, float] = field(default_factory=dict)
-    problem_pddl: str | None = None
-    plan: list[PlanAction] | None = None
-    plan_cost: float | None = None
-    plan_source: str | None = None  # "fast-downward", "safe-stop" or "none"
-    planner_status: str | None = None
-    planner_config: str | None = None
-    planner_attempts: list[str] = field(default_factory=list)
-    plan_explanations: list[str] = field(default_factory=list)
-    planning_notes: list[str] = field(default_factory=list)
-    scope: list[str] = field(default_factory=list)
-    violations: list[str] = field(default_factory=list)
-    cleanup_attempts: int = 0
-    cleanup_started_wall: float | None = None
-    cleanup_ended_wall: float | None = None
     log: list[str] = field(default_factory=list)
     phase_log: list[tuple[int, int | None, str]] = field(default_factory=list)  # tick, step, phase
     # True while a worker (the planner) runs: the tick loop then paces itself to
@@ -94,33 +153,41 @@ class RunContext:
     wake: threading.Event = field(default_factory=threading.Event)  # set when a worker finishes
 
     def note(self, event: str) -> None:
-        """Mark a moment worth a tree snapshot (the runner takes it after the tick)."""
+        """Mark a moment worth a tree snapshot."""
         self.events.append((self.tick, event))
+        if self.on_event is not None:
+            self.on_event(self.tick, event)
 
     def say(self, message: str) -> None:
         self.log.append(f"[tick {self.tick}] {message}")
 
     def current_step(self) -> int | None:
-        running = [s.index for s in self.steps.values() if s.status == "running"]
+        running = [s.index for s in self.steps.values() if s.status is StepStatus.RUNNING]
         return running[-1] if running else None
 
-    def scope_items(self, world: WorldState) -> set[str] | None:
-        """The items the cleanup must make safe (CONTRACT: Cleanup scope); None means all."""
-        if self.cleanup_scope == "all":
-            return None
-        scope = set(self.touched)
-        for index in self.steps:
-            scope.update(self.step_items.get(index, []))
-        for hand_item in (world.robot.left, world.robot.right):
-            if hand_item:
-                scope.add(hand_item)
-        scope |= self.scope_union
-        expanded = set(scope)
-        for name in scope:
-            expanded |= world.inside_transitively(name)
-        result = {n for n in expanded if n in world.items}
-        self.scope_union |= result
-        return result
+    def scope_request(self) -> set[str] | None:
+        """The items this cleanup is asked to cover (see CleanupScope)."""
+        return self.scope.named(self.steps)
+
+    def covered(self, items: list[str]) -> None:
+        """What a plan or verdict covered stays in scope for every later one."""
+        self.scope.covered |= set(items)
+
+    def judge(self, world: WorldState) -> list[str]:
+        """The safety verdict on `world` over the run's scope, recorded."""
+        verdict = self.planner.judge(world, self.scope_request())
+        self.covered(verdict.scope)
+        self.cleanup.scope = list(verdict.scope)
+        return verdict.violations
+
+
+def context_from(kwargs: dict[str, Any], who: str) -> RunContext:
+    """The context a behaviour's setup() must be given: a clear TypeError otherwise."""
+    context = kwargs.get("context")
+    if not isinstance(context, RunContext):
+        found = type(context).__name__ if context is not None else "nothing"
+        raise TypeError(f"{who}: setup() needs context=RunContext, got {found}")
+    return context
 
 
 def now() -> float:

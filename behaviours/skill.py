@@ -16,7 +16,7 @@ import py_trees
 from py_trees.common import Status
 
 from behaviours import keys
-from behaviours.context import RunContext, now
+from behaviours.context import RunContext, context_from, now
 from sim.skill import Skill, SkillStatus
 
 # Given the run context, start a skill, or return None when the phase has
@@ -43,28 +43,33 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         self.blackboard.register_key(keys.PHASE, access=py_trees.common.Access.WRITE)
 
     def setup(self, **kwargs: Any) -> None:
-        """The run context (simulation, records) arrives here, never in __init__."""
-        context = kwargs.get("context")
-        if not isinstance(context, RunContext):
-            raise TypeError(f"{self.name}: setup needs context=RunContext")
-        self.context = context
+        """Once, before the first tick (or when a cleanup is inserted): takes the run
+        context (simulation, records), never in __init__; TypeError without one."""
+        self.context = context_from(kwargs, self.name)
+
+    def _ctx(self) -> RunContext:
+        if self.context is None:
+            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        return self.context
 
     def initialise(self) -> None:
-        assert self.context is not None, "setup(context=...) was not called"
+        """When the phase begins: decides from the world as it is now and starts the skill."""
+        ctx = self._ctx()
         self.blackboard.set(keys.PHASE, self.phase)
-        self.context.phase_log.append((self.context.tick, self.step_index, self.phase))
-        self.skill = self._start(self.context)
+        ctx.phase_log.append((ctx.tick, self.step_index, self.phase))
+        self.skill = self._start(ctx)
         self.feedback_message = self.skill.phase if self.skill else "nothing to do"
 
     def update(self) -> Status:
-        assert self.context is not None
+        """Every tick: one step of the skill; its end is the phase's end. Never blocks."""
+        ctx = self._ctx()
         if self.skill is None:
             return self._succeed()
-        ctx = self.context
-        if (ctx.abort is not None and ctx.cleanup_started_wall is not None
+        landed = ctx.requests.landed
+        if (landed is not None and ctx.cleanup.started_wall is not None
                 and "abort_to_first_motion" not in ctx.timings_ms):
             # the first step of a skill after the recipe was preempted: a cleanup motion
-            ctx.timings_ms["abort_to_first_motion"] = (now() - ctx.abort.requested_wall) * 1000
+            ctx.timings_ms["abort_to_first_motion"] = (now() - landed.requested_wall) * 1000
         state = self.skill.step()
         self.feedback_message = self.skill.phase
         if state is SkillStatus.RUNNING:
@@ -72,7 +77,7 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         if state is SkillStatus.SUCCEEDED:
             return self._succeed()
         self.feedback_message = f"failed: {self.skill.failure}"
-        self.context.say(f"{self.name}: {self.skill.name} failed: {self.skill.failure}")
+        ctx.say(f"{self.name}: {self.skill.name} failed: {self.skill.failure}")
         return Status.FAILURE
 
     def _succeed(self) -> Status:

@@ -7,13 +7,14 @@ world: `open` opens the fixture the object is in only if it is closed, and
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from typing import Any
 
 import py_trees
 from py_trees.common import Status
 
 from behaviours import keys
-from behaviours.context import RunContext, StepRecord
+from behaviours.context import RunContext, StepRecord, StepStatus, context_from
 from behaviours.skill import SkillBehaviour, SkillStarter
 from sim.skill import Skill
 from world.state import WorldState
@@ -42,26 +43,31 @@ class StepSequence(py_trees.composites.Sequence):
         self.blackboard.register_key(keys.STEP, access=py_trees.common.Access.WRITE)
 
     def setup(self, **kwargs: Any) -> None:
-        self.context = kwargs.get("context")
+        """Once, before the first tick: takes the run context (TypeError without one)."""
+        self.context = context_from(kwargs, self.name)
 
     def initialise(self) -> None:
-        assert self.context is not None
+        """When the step begins: records it (its items join the cleanup scope)."""
+        ctx = self.context
+        if ctx is None:
+            raise TypeError(f"{self.name}: ticked before setup(context=...)")
         self.blackboard.set(keys.STEP, self.index)
-        self.context.steps[self.index] = StepRecord(self.index, self.name, self.context.tick)
-        self.context.say(f"step {self.index} begins: {self.name}")
+        ctx.steps[self.index] = StepRecord(self.index, self.name, ctx.tick)
+        ctx.say(f"step {self.index} begins: {self.name}")
 
     def terminate(self, new_status: Status) -> None:
+        """When the step ends or is preempted: records how (idempotent)."""
         if self.context is None or self.index not in self.context.steps:
             return
         record = self.context.steps[self.index]
-        if record.status != "running":
+        if record.status is not StepStatus.RUNNING:
             return
         if new_status == Status.SUCCESS:
-            record.status = "completed"
+            record.status = StepStatus.COMPLETED
         elif new_status == Status.FAILURE:
-            record.status = "failed"
+            record.status = StepStatus.FAILED
         elif self.status == Status.RUNNING:
-            record.status = "preempted"
+            record.status = StepStatus.PREEMPTED
         else:
             return
         record.ended_tick = self.context.tick
@@ -117,8 +123,9 @@ def _grasp(item: str, hand: str | None = None) -> SkillStarter:
     return start
 
 
-def _touch(item: str):
-    return lambda ctx: ctx.touched.add(item)
+def touch(item: str) -> Callable[[RunContext], None]:
+    """Remember that the robot handled `item`: it joins the cleanup scope."""
+    return lambda ctx: ctx.scope.touched.add(item)
 
 
 def _place(item: str, to: str) -> SkillStarter:
@@ -133,7 +140,7 @@ def fetch_phases(index: int | None, item: str, to: str, hand: str | None = None,
         SkillBehaviour(f"approach {source or item}", "approach", _navigate(source or item), index),
         SkillBehaviour("open", "open", _open_around(item, src_doors), index),
         SkillBehaviour(f"grasp {item}", "grasp", _grasp(item, hand), index,
-                       on_success=_touch(item)),
+                       on_success=touch(item)),
         SkillBehaviour("close", "close", _close_opened(src_doors), index),
         SkillBehaviour(f"carry to {to}", "carry", _navigate(to), index),
         SkillBehaviour("open", "open", _open_around(to, dst_doors), index),
@@ -155,7 +162,7 @@ def build_step(step: Any) -> py_trees.behaviour.Behaviour:
             SkillBehaviour(f"approach {obj}", "approach", _navigate(obj), i),
             SkillBehaviour("open", "open", _open_around(obj, doors), i),
             SkillBehaviour(f"grasp {obj}", "grasp", _grasp(obj, f.get("hand")), i,
-                           on_success=_touch(obj)),
+                           on_success=touch(obj)),
             SkillBehaviour("close", "close", _close_opened(doors), i),
         ]
     elif verb == "put":
@@ -179,12 +186,12 @@ def build_step(step: Any) -> py_trees.behaviour.Behaviour:
         children = [
             SkillBehaviour(f"approach {tool}", "approach", _navigate(tool), i),
             SkillBehaviour("open", "open", _open_around(tool, doors), i),
-            SkillBehaviour(f"grasp {tool}", "grasp", _grasp(tool), i, on_success=_touch(tool)),
+            SkillBehaviour(f"grasp {tool}", "grasp", _grasp(tool), i, on_success=touch(tool)),
             SkillBehaviour("close", "close", _close_opened(doors), i),
             SkillBehaviour(f"carry to {obj}", "carry", _navigate(obj), i),
             SkillBehaviour(f"{verb} {obj} ({strokes} strokes)", verb,
                            lambda ctx, o=obj, t=tool, n=strokes: ctx.kitchen.cut(o, t, n), i,
-                           on_success=_touch(obj)),
+                           on_success=touch(obj)),
         ]
     elif verb == "bake":
         oven = step.fields.get("oven") or "oven"

@@ -1,5 +1,5 @@
 """Verify: a fresh look at the world after the cleanup, judged by the domain's
-own derived predicates (planning.safety), never by what the plan claimed."""
+own derived predicates (through the run's planner), never by what the plan claimed."""
 
 from __future__ import annotations
 
@@ -9,17 +9,9 @@ import py_trees
 from py_trees.common import Access, Status
 
 from behaviours import keys
-from behaviours.context import RunContext, now
-from planning import mapper, safety
-
-
-def judge(ctx: RunContext) -> list[str]:
-    """Violations of the safety rules on a fresh snapshot, over the run's scope."""
-    world = ctx.kitchen.snapshot()
-    scope = ctx.scope_items(world)
-    problem = mapper.map_world(world, ctx.types, scope, store_in=ctx.store_in)
-    ctx.scope = list(problem.scope)
-    return [v.message for v in safety.violations(problem)]
+from behaviours.context import RunContext, context_from, now
+from behaviours.interruptions import RequestKind
+from planning.planner import PlanSource
 
 
 class Verify(py_trees.behaviour.Behaviour):
@@ -35,22 +27,26 @@ class Verify(py_trees.behaviour.Behaviour):
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
 
     def setup(self, **kwargs: Any) -> None:
-        self.context = kwargs.get("context")
+        """Once, before the first tick: takes the run context (TypeError without one)."""
+        self.context = context_from(kwargs, self.name)
 
     def update(self) -> Status:
+        """Once per attempt, after the cleanup ran: judge a fresh snapshot."""
         ctx = self.context
-        assert ctx is not None
-        ctx.violations = judge(ctx)
-        ctx.cleanup_ended_wall = now()
+        if ctx is None:
+            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        violations = ctx.judge(ctx.kitchen.snapshot())
+        ctx.cleanup.violations = violations
+        ctx.cleanup.ended_wall = now()
         request = self.blackboard.get(keys.ABORT_REQUEST)
-        if not ctx.violations:
+        if not violations:
             self.feedback_message = "safe"
             ctx.say("verified safe")
             return Status.SUCCESS
-        self.feedback_message = "; ".join(ctx.violations)
+        self.feedback_message = "; ".join(violations)
         ctx.say(f"not safe: {self.feedback_message}")
-        if ctx.drop_requested or (request is not None and request.kind == "drop"):
+        if ctx.requests.dropped or (request is not None and request.kind is RequestKind.DROP):
             return Status.SUCCESS
-        if ctx.plan_source == "safe-stop":
+        if ctx.cleanup.plan_source is PlanSource.SAFE_STOP:
             return Status.SUCCESS  # the last rung of the ladder: report, don't loop
         return Status.FAILURE

@@ -6,7 +6,7 @@ Scenes come from benchmarks.generated_scenes, made harder the way an abort
 finds a kitchen: both hands full, some items nested in bowls and cups, doors
 open, the oven on. Each size is planned for scope `relevant` (the held items
 plus three named ones: what a task touched) and `all` (every item), with
-planning.cleanup.plan_cleanup asked for its first plan (`improve_s=0`)
+the run's planning face (planning.planner) asked for its first plan (`improve_s=0`)
 within `--timeout` seconds; a size that does not finish says "timeout". A
 scope of more than planning.batches.BATCH_ABOVE items is planned in batches
 (the `batches` column); `first_plan_ms` is when the first one was ready.
@@ -19,7 +19,6 @@ import os
 import re
 import resource
 import sys
-import time
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -27,9 +26,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks.generated_scenes import Scene, generated_scene
 from planning.check import check_plan
-from planning.cleanup import plan_cleanup
-from planning.mapper import map_world
 from planning.plan import PlanAction
+from planning.planner import CleanupPlanner, PlannerSettings
 from planning.problem import MappedProblem
 from world.state import ItemState, WorldState
 
@@ -109,13 +107,12 @@ def measure(size: int, scope: str, *, timeout_s: float = 20.0, prune: bool = Tru
     """One size and scope: map, plan (first plan), check."""
     scene = scaling_scene(size)
     items = relevant_scope(scene) if scope == "relevant" else set(scene.world.items)
-    t0 = time.perf_counter()
-    problem = map_world(scene.world, scene.types, items, prune_stowed=prune,
-                         prune_ranks=prune, prune_objects=prune)
-    map_ms = (time.perf_counter() - t0) * 1000
-    t1 = time.perf_counter()
-    result = plan_cleanup(problem, timeout_s, improve_s=0.0, use_worker=use_worker)
-    plan_ms = (time.perf_counter() - t1) * 1000
+    planner = CleanupPlanner(scene.types, settings=PlannerSettings(
+        timeout_s=timeout_s, improve_s=0.0, use_worker=use_worker, prune=prune))
+    outcome = planner.plan(scene.world, items)
+    map_ms, plan_ms = outcome.mapping_ms, outcome.planning_ms
+    result = outcome.plan
+    assert result is not None
     own = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss / 1024
     rss = [a.peak_rss_kb for a in result.attempts if a.peak_rss_kb]
     via = ",".join(sorted({a.via for a in result.attempts if a.via}))

@@ -16,15 +16,7 @@ class InputError(ExecutiveError):
         super().__init__("\n".join(self.problems))
 
 
-class PlanningError(ExecutiveError):
-    """The cleanup could not be planned (used where no fallback applies)."""
-
-
-class OntologyUnavailable(ExecutiveError):
-    """A knowledge source could not answer within its deadline."""
-
-
-# Exit codes, grouped by meaning (CONTRACT.md).
+# Exit codes, grouped by meaning (docs/CONTRACT.md lists them per command).
 EXIT_OK = 0  # recipe completed, or aborted/dropped and verified safe
 EXIT_UNSAFE = 1  # aborted/dropped/failed and the kitchen not verified safe
 EXIT_BAD_INPUT = 2  # recipe or scene error, nothing run

@@ -21,11 +21,12 @@ import py_trees
 from py_trees.common import Status
 
 from behaviours import keys
-from behaviours.context import RunContext
-from behaviours.verify import judge
+from behaviours.context import CleanupScope, RunContext, StepStatus
+from behaviours.interruptions import RequestKind
 from executive.errors import EXIT_OK, EXIT_UNSAFE
 from executive.inputs.knowledge import classify_scene
 from executive.inputs.recipe import Recipe
+from executive.outcome import Outcome
 from executive.requests.abort_sources import AbortQueue, KeyboardSource, SignalSource, SocketSource
 from executive.tree import build_tree
 from executive.views.report import build_report
@@ -35,6 +36,7 @@ from ontology_client import Classifier
 from planning import worker as planning_worker
 from planning.domain import DOMAIN_PATH
 from planning.evaluator import evaluator
+from planning.planner import CleanupPlanner, PlannerSettings
 from sim.kitchen import Kitchen, write_png
 
 
@@ -111,13 +113,16 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     try:
         if options.on_kitchen is not None:
             options.on_kitchen(kitchen)
-        ctx = RunContext(
-            kitchen=kitchen, scene=recipe.scene, inbox=inbox, types=knowledge.types,
-            step_items={s.index: s.named_items(recipe.scene) for s in recipe.steps},
-            cleanup_scope=options.cleanup, planner_timeout=options.planner_timeout,
-            improve_s=options.improve_s, planner_configs=options.planner_configs,
+        planner = CleanupPlanner(
+            knowledge.types,
             store_in={i.name: i.store_in for i in recipe.scene.items if i.store_in},
-            evidence={n: r["evidence"] for n, r in knowledge.records.items()})
+            evidence={n: r["evidence"] for n, r in knowledge.records.items()},
+            settings=PlannerSettings(timeout_s=options.planner_timeout,
+                                     improve_s=options.improve_s,
+                                     configs=options.planner_configs))
+        scope = CleanupScope(options.cleanup,
+                             {s.index: s.named_items(recipe.scene) for s in recipe.steps})
+        ctx = RunContext(kitchen=kitchen, inbox=inbox, planner=planner, scope=scope)
         ctx.timings_ms["ontology"] = knowledge.elapsed_ms
         for node in root.iterate():
             node.setup(context=ctx)
@@ -131,7 +136,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
                     options.on_listening(address)
             stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo, view)
         final_world = kitchen.snapshot()
-        violations = judge(ctx)
+        violations = ctx.judge(final_world)
         snapshots.take("end", ctx.tick)
         if options.snapshots is not None:
             _camera(kitchen, options.snapshots / "kitchen-end.png")
@@ -143,8 +148,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     finally:
         view.stop()
         kitchen.close()
-    code = EXIT_OK if outcome == "completed" or (outcome != "failed" and report["safe"]) \
-        else EXIT_UNSAFE
+    code = EXIT_OK if outcome is Outcome.COMPLETED or (
+        outcome is not Outcome.FAILED and report["safe"]) else EXIT_UNSAFE
     report["exit_code"] = code
     if options.report is not None:
         options.report.parent.mkdir(parents=True, exist_ok=True)
@@ -163,7 +168,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
 
 class TickPeriods:
     """Wall time between tick starts, while the planner works and otherwise: the
-    loop must never stall on the planner (issue 6: within 2x of normal)."""
+    loop must never stall on the planner (the bench shows both)."""
 
     def __init__(self) -> None:
         self.last: float | None = None
@@ -191,26 +196,16 @@ def _tick_loop(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kit
                echo: Callable[[str], None], view: RunView) -> str | None:
     """Tick until the tree finishes. Returns why the loop stopped early, if it did:
     "stopped" (q, second Ctrl-C) or "tick limit"."""
-    seen_events = 0
     snapshots.take("start", 0)
     if options.snapshots is not None:
         _camera(kitchen, options.snapshots / "kitchen-start.png")
 
-    def on_events() -> None:
-        nonlocal seen_events
-        for tick, event in ctx.events[seen_events:]:
-            snapshots.take(event, tick)
-            if event == "abort landed" and options.snapshots is not None:
-                _camera(kitchen, options.snapshots / "kitchen-abort.png")
-        seen_events = len(ctx.events)
+    def on_event(tick: int, event: str) -> None:
+        snapshots.take(event, tick)
+        if event == "abort landed" and options.snapshots is not None:
+            _camera(kitchen, options.snapshots / "kitchen-abort.png")
 
-    ctx_note = ctx.note
-
-    def note_and_snapshot(event: str) -> None:
-        ctx_note(event)
-        on_events()
-
-    ctx.note = note_and_snapshot  # type: ignore[method-assign]
+    ctx.on_event = on_event
     period = kitchen.tick_seconds
     last = time.perf_counter()
     periods = TickPeriods()
@@ -243,7 +238,8 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
             echo(line)
         printed = len(ctx.log)
         view.tick(root, ctx)
-        if (root.status == Status.SUCCESS and ctx.abort is None and ctx.cleanup_attempts == 0
+        if (root.status == Status.SUCCESS and ctx.requests.landed is None
+                and ctx.cleanup.attempts == 0
                 and not grace_tick_done):
             # One more tick, so that an abort landing as the recipe completes (or a
             # trigger `after_step: LAST`) still cleans up what the recipe left.
@@ -263,15 +259,18 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
             return "tick limit"
 
 
-def _outcome(ctx: RunContext, root: py_trees.behaviour.Behaviour, stopped: str | None) -> str:
+def _outcome(ctx: RunContext, root: py_trees.behaviour.Behaviour,
+             stopped: str | None) -> Outcome:
     if stopped == "tick limit":
-        return "failed"
-    if ctx.abort is not None:
-        return "dropped" if ctx.abort.kind == "drop" or ctx.drop_requested else "aborted"
+        return Outcome.FAILED
+    landed = ctx.requests.landed
+    if landed is not None:
+        dropped = landed.kind is RequestKind.DROP or ctx.requests.dropped
+        return Outcome.DROPPED if dropped else Outcome.ABORTED
     if stopped == "stopped":
-        return "dropped"
-    failed = any(s.status == "failed" for s in ctx.steps.values())
-    return "failed" if failed or root.status != Status.SUCCESS else "completed"
+        return Outcome.DROPPED
+    failed = any(s.status is StepStatus.FAILED for s in ctx.steps.values())
+    return Outcome.FAILED if failed or root.status != Status.SUCCESS else Outcome.COMPLETED
 
 
 def _status_provider(ctx: RunContext, root: py_trees.behaviour.Behaviour
@@ -282,7 +281,9 @@ def _status_provider(ctx: RunContext, root: py_trees.behaviour.Behaviour
     def status() -> dict[str, Any]:
         phase = reader.get(keys.PHASE) if reader.exists(keys.PHASE) else None
         state = "running" if root.status in (Status.RUNNING, Status.INVALID) else "finishing"
-        abort = None if ctx.abort is None else {"kind": ctx.abort.kind, "source": ctx.abort.source}
+        landed = ctx.requests.landed
+        abort = None if landed is None else {"kind": landed.kind.value,
+                                             "source": landed.source.value}
         return {"tick": ctx.tick, "step": ctx.current_step(), "phase": phase, "state": state,
                 "abort": abort}
 
@@ -291,7 +292,5 @@ def _status_provider(ctx: RunContext, root: py_trees.behaviour.Behaviour
 
 def _camera(kitchen: Kitchen, path: Path) -> None:
     path.parent.mkdir(parents=True, exist_ok=True)
-    t0 = time.perf_counter()
     width, height, rgb = kitchen.camera_image(480, 360)
     write_png(path, width, height, rgb)
-    _ = t0

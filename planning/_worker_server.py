@@ -328,11 +328,7 @@ def main() -> int:
         if not line.strip():
             continue
         try:
-            req = json.loads(line)
-            if req.get("op") == "rusage":
-                resp = {"maxrss_kb": resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss}
-            else:
-                resp = _serve_one(req, aliases, search_bin)
+            resp = _serve_one(json.loads(line), aliases, search_bin)
         except Exception:  # a bug here must not take the worker down silently
             resp = {"error": traceback.format_exc()}
         proto.write(json.dumps(resp) + "\n")

@@ -7,7 +7,7 @@ Downward's time budget here: 100 items in scope do not plan within 20 s
 (translation grows with items x places, the search with the plan length, and
 every state evaluates the axioms of every item). Each batch is an ordinary
 cleanup problem of at most `BATCH_ITEMS` items, pruned like any other
-(planning.mapper.hidden_objects) and planned and checked by plan_cleanup;
+(planning.mapper.hidden_objects) and planned and checked on the ladder (planning.ladder);
 the next batch starts from the state the checked plan leaves. No item batch
 asks for the doors and devices, so an open fridge stays open between
 batches that fill it; the doors and devices come last, a few at a time.
@@ -31,19 +31,16 @@ import time
 from collections.abc import Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
-from typing import TYPE_CHECKING
 
 from planning.check import PlanCheck, forget, plan_cost, states
 from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
+from planning.ladder import CleanupPlan, PlannerConfig, plan_problem
 from planning.mapper import counted_fixtures, direct_contents, hidden_objects, recount, render_shown
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
 from planning.safety import violations
-
-if TYPE_CHECKING:
-    from planning.cleanup import CleanupPlan, PlannerConfig
 
 BATCH_ITEMS = 8  # items per batch (measured: 6-10 plan fastest per item)
 BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
@@ -211,15 +208,13 @@ def plan_in_batches(
     use_worker: bool | None = None,
     items: set[str] | None = None,
 ) -> CleanupPlan:
-    """plan_cleanup's answer for a large scope, planned batch by batch within
+    """The cleanup of a large scope, planned batch by batch within
     `deadline_s` (wall, all batches): the items, then one more batch for any a
     later batch made misplaced, then the doors and devices (also in batches:
     one problem closing 45 doors took 3 s, eight at a time 0.1 s each).
     `improve_s` is shared out over the item batches. `items`: the scope's
     items to plan for (default: all; `pending_items` leaves out the safe ones,
     which the final check still judges)."""
-    from planning.cleanup import CleanupPlan, plan_cleanup
-
     start = time.perf_counter()
     doors_planned = False
     jobs: list[tuple[list[str], list[str]]] = [
@@ -252,9 +247,9 @@ def plan_in_batches(
         if left <= 0:
             return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
         sub = batch_problem(problem, state, batch, doors=doors, index=k)
-        result = plan_cleanup(sub, left, improve_s=per_batch_improve if batch else 0.0,
+        result = plan_problem(sub, left, improve_s=per_batch_improve if batch else 0.0,
                               configs=configs, domain_path=domain_path, use_worker=use_worker,
-                              batch_items=0, explain_plan=False)
+                              explain_plan=False)
         attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
                      for a in result.attempts]
         if not result.solved:

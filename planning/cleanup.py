@@ -1,114 +1,37 @@
-"""The cleanup planner with its fallback ladder: the plan the executive inserts.
+"""The cleanup planner for one mapped problem: one problem or batches.
 
     result = plan_cleanup(problem, deadline_s=5.0, improve_s=1.0, evidence=evidence)
     if result.solved:            # checked (planning.check) against `result.problem`
         insert(result.actions)   # result.explanation: one line per action
-    else:
-        insert(safe_stop_plan(world, types))   # the caller's last rung
 
-Rungs, each run by Fast Downward within what is left of the deadline:
-
-1. `costed`: LAMA's first (unit-cost, greedy) search for a first plan, then
-   cost-aware weighted A* iterations improving it (the driver's
-   seq-sat-lama-2011) for at most `improve_s` after the first plan;
-2. `unit-ff`: lazy greedy search with the FF heuristic alone, unit costs: no
-   landmark set-up, the cheapest configuration that still plans well.
-
-A rung that times out, crashes, reports "unsolvable" or returns a plan that
-fails the check hands over to the next. A plan that overfills a fixture the
-mapper left uncapped is planned once more with that fixture counted. Every
-attempt is recorded in `attempts` (config, status, ms, cost); `notes` say
-what the result means (fallback places, which rung, why a rung failed).
-
-Tests force failures with `configs=` (e.g. a config whose `driver` is a
-script that crashes or hangs).
+A scope of more than BATCH_ABOVE items still to move is planned in batches
+(planning.batches); anything smaller is one problem on the fallback ladder
+(planning.ladder). Callers with a world state use planning.planner instead,
+which maps, plans, falls back to the safe stop and judges.
 """
 
 from __future__ import annotations
 
-import time
 from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
 from pathlib import Path
 
-from planning import fast_downward
 from planning.batches import BATCH_ABOVE, BATCH_ITEMS, pending_items, plan_in_batches
-from planning.check import check_plan, plan_cost
 from planning.domain import DOMAIN_PATH
-from planning.explain import explain, placement_notes
-from planning.fast_downward import PlanStatus
-from planning.mapper import recount
-from planning.plan import PlanAction
+from planning.ladder import (
+    COSTED,
+    DEFAULT_LADDER,
+    UNIT_FF,
+    Attempt,
+    CleanupPlan,
+    PlannerConfig,
+    plan_problem,
+)
 from planning.problem import MappedProblem
 
-
-@dataclass(frozen=True)
-class PlannerConfig:
-    """One rung: how Fast Downward is run."""
-
-    name: str
-    alias: str | None = "lama-first"
-    search: tuple[str, ...] | None = None  # replaces the alias: ("--search", "...")
-    translate_options: tuple[str, ...] = ()
-    driver: Path | str | None = None  # another fast-downward.py (or a test's stand-in)
-    anytime: bool = False  # improves its first plan: stop it improve_s after that plan
-    share: float = 0.6  # of the time left, when more rungs follow
-
-
-COSTED = PlannerConfig("costed", alias="seq-sat-lama-2011", anytime=True)
-UNIT_FF = PlannerConfig(
-    "unit-ff",
-    alias=None,
-    search=(
-        "--search",
-        "let(hff,eval_modify_costs(ff(),cost_type=one),"
-        "lazy_greedy([hff],preferred=[hff],cost_type=one))",
-    ),
-)
-DEFAULT_LADDER: tuple[PlannerConfig, ...] = (COSTED, UNIT_FF)
-
-
-@dataclass(frozen=True)
-class Attempt:
-    """One planner call of the ladder."""
-
-    config: str
-    status: str  # a PlanStatus name, or INVALID (a plan that failed the check)
-    ms: float
-    cost: int | None = None
-    first_plan_ms: float | None = None
-    plans: int = 0
-    detail: str = ""
-    peak_rss_kb: int | None = None  # the planner's max RSS, when known (warm worker)
-    via: str = ""  # "worker" or "driver"
-
-    def __str__(self) -> str:
-        cost = f", cost {self.cost}" if self.cost is not None else ""
-        detail = f": {self.detail}" if self.detail else ""
-        return f"{self.config}: {self.status} in {self.ms:.0f} ms{cost}{detail}"
-
-
-@dataclass(frozen=True)
-class CleanupPlan:
-    """What plan_cleanup found. `actions` is empty unless solved."""
-
-    solved: bool
-    actions: list[PlanAction]
-    cost: int | None
-    config: str | None  # the rung that produced the plan
-    problem: MappedProblem  # what the plan was checked against (slots may have been added)
-    attempts: list[Attempt] = field(default_factory=list)
-    notes: list[str] = field(default_factory=list)
-    explanation: list[str] = field(default_factory=list)  # one line per action
-    total_ms: float = 0.0
-    first_plan_ms: float | None = None  # from the call to the first plan of the winning rung
-
-    @property
-    def status(self) -> str:
-        return "solved" if self.solved else "failed"
-
-
-_MIN_RUNG_S = 0.05
+__all__ = [
+    "COSTED", "DEFAULT_LADDER", "UNIT_FF", "Attempt", "CleanupPlan", "PlannerConfig",
+    "plan_cleanup",
+]
 
 
 def plan_cleanup(
@@ -122,152 +45,25 @@ def plan_cleanup(
     use_val: bool = False,
     use_worker: bool | None = None,
     batch_items: int | None = None,
-    explain_plan: bool = True,
 ) -> CleanupPlan:
-    """Plan the cleanup of `problem` within `deadline_s` seconds (wall, all rungs).
+    """Plan the cleanup of `problem` within `deadline_s` seconds (wall, all of it).
 
-    `improve_s` bounds how long an anytime rung improves after its first plan
-    (None: until its share of the deadline). `configs` replaces the ladder.
-    `evidence` (item -> classification evidence) goes into the explanation.
-    `use_val` also runs VAL on the plan (slower; the tests do).
-    `use_worker` goes to `fast_downward.plan` (None: its default, the warm worker).
-    `batch_items`: plan a scope of more items than that in batches of that
-    many, of the items to move only (not yet safe, or held: planning.batches);
-    None: batches of BATCH_ITEMS above BATCH_ABOVE items; 0: one problem,
-    whatever its size. `explain_plan=False` skips the
-    explanation and the placement notes (a batch's: the joined plan gets them).
+    `batch_items`: plan a scope of more items than that in batches of that many,
+    of the items still to move only; None: batches of BATCH_ITEMS above
+    BATCH_ABOVE items; 0: one problem whatever its size. The other arguments go
+    to planning.ladder.plan_problem (and to every batch).
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
     above = BATCH_ABOVE if batch_items is None else batch_items
-    if batch_items is None:
-        batch_items = BATCH_ITEMS
-    if batch_items > 0 and len(problem.scope) > above:
+    size = BATCH_ITEMS if batch_items is None else batch_items
+    if size > 0 and len(problem.scope) > above:
         pending = pending_items(problem, domain_path)  # items already safe need no batch
         if len(pending) < len(problem.scope) or len(pending) > above:
-            return plan_in_batches(problem, deadline_s, batch_items=batch_items,
+            return plan_in_batches(problem, deadline_s, batch_items=size,
                                    improve_s=improve_s, configs=configs, evidence=evidence,
                                    domain_path=domain_path, use_val=use_val,
                                    use_worker=use_worker, items=pending)
-    ladder = tuple(configs) if configs is not None else DEFAULT_LADDER
-    if not ladder:
-        raise ValueError("configs must name at least one configuration")
-    start = time.perf_counter()
-    attempts: list[Attempt] = []
-    notes: list[str] = list(problem.notes)
-    current = problem
-    for index, config in enumerate(ladder):
-        left = deadline_s - (time.perf_counter() - start)
-        if left < _MIN_RUNG_S:
-            notes.append(f"{config.name}: skipped, the deadline has passed")
-            attempts.append(Attempt(config.name, "SKIPPED", 0.0, detail="no time left"))
-            continue
-        last = index == len(ladder) - 1
-        budget = left if last else max(_MIN_RUNG_S, left * config.share)
-        found = _run_rung(current, config, budget, improve_s, domain_path, use_val, attempts,
-                          use_worker)
-        if found is None:
-            notes.append(f"{config.name} failed ({attempts[-1].status}): "
-                         + ("next configuration" if not last else "no plan; safe stop next"))
-            continue
-        current, actions, first_ms, rung_start = found
-        cost = plan_cost(current, actions, domain_path=domain_path)
-        if index > 0:
-            notes.append(f"planned by the fallback configuration {config.name}")
-        if explain_plan:
-            notes += placement_notes(current, actions, domain_path=domain_path)
-        return CleanupPlan(
-            solved=True,
-            actions=actions,
-            cost=cost,
-            config=config.name,
-            problem=current,
-            attempts=attempts,
-            notes=notes,
-            explanation=explain(current, actions, evidence, domain_path=domain_path)
-            if explain_plan else [],
-            total_ms=(time.perf_counter() - start) * 1000,
-            first_plan_ms=None if first_ms is None else (rung_start - start) * 1000 + first_ms,
-        )
-    return CleanupPlan(
-        solved=False,
-        actions=[],
-        cost=None,
-        config=None,
-        problem=current,
-        attempts=attempts,
-        notes=notes,
-        total_ms=(time.perf_counter() - start) * 1000,
-    )
-
-
-def _run_rung(
-    problem: MappedProblem,
-    config: PlannerConfig,
-    budget_s: float,
-    improve_s: float | None,
-    domain_path: Path | str,
-    use_val: bool,
-    attempts: list[Attempt],
-    use_worker: bool | None = None,
-) -> tuple[MappedProblem, list[PlanAction], float | None, float] | None:
-    """Plan with one configuration (and once more with slots for the fixtures a plan
-    overfilled); the checked plan, or None."""
-    rung_start = time.perf_counter()
-    current = problem
-    for _ in range(2):
-        left = budget_s - (time.perf_counter() - rung_start)
-        if left < _MIN_RUNG_S:
-            break
-        result = _call(current, config, left, improve_s, domain_path, use_worker)
-        mem = {"peak_rss_kb": result.peak_rss_kb, "via": result.via}
-        if not result.solved:
-            attempts.append(Attempt(config.name, result.status.name, result.planner_ms,
-                                    detail=_why(result), **mem))
-            return None
-        verdict = check_plan(current, result.actions, use_val=use_val, domain_path=domain_path)
-        cost = plan_cost(current, result.actions, domain_path=domain_path)
-        if verdict.ok:
-            attempts.append(Attempt(config.name, result.status.name, result.planner_ms, cost,
-                                    result.first_plan_ms, result.plans_found,
-                                    f"stopped at {result.stopped}" if result.stopped else "",
-                                    **mem))
-            return current, list(result.actions), result.first_plan_ms, rung_start
-        attempts.append(Attempt(config.name, "INVALID", result.planner_ms, cost,
-                                result.first_plan_ms, result.plans_found, verdict.reason, **mem))
-        if not verdict.overfilled:
-            return None
-        current = recount(current, verdict.overfilled)
-    return None
-
-
-def _call(
-    problem: MappedProblem,
-    config: PlannerConfig,
-    timeout_s: float,
-    improve_s: float | None,
-    domain_path: Path | str,
-    use_worker: bool | None = None,
-) -> fast_downward.PlanResult:
-    try:
-        return fast_downward.plan(
-            domain_path,
-            problem.text,
-            timeout_s=timeout_s,
-            alias=config.alias or "lama-first",
-            search=config.search,
-            translate_options=config.translate_options,
-            driver=config.driver,
-            improve_s=improve_s if config.anytime else None,
-            use_worker=use_worker,
-        )
-    except OSError as err:  # the driver could not be started
-        return fast_downward.PlanResult(PlanStatus.CRASHED, stdout_tail=f"{err}")
-
-
-def _why(result: fast_downward.PlanResult) -> str:
-    if result.status is PlanStatus.TIMEOUT:
-        return "deadline passed"
-    tail = [line for line in result.stdout_tail.strip().splitlines() if line.strip()]
-    code = f"exit code {result.exit_code}" if result.exit_code is not None else "killed"
-    return f"{code}; {tail[-1][:160]}" if tail else code
+    return plan_problem(problem, deadline_s, improve_s=improve_s, configs=configs,
+                        evidence=evidence, domain_path=domain_path, use_val=use_val,
+                        use_worker=use_worker)

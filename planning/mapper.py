@@ -657,53 +657,15 @@ def map_world(
     prune_ranks: bool = False,
     prune_objects: bool = False,
 ) -> MappedProblem:
-    """The cleanup problem for `world`.
+    """The cleanup problem for `world` over `scope` (None: every item; expanded
+    by `expand_scope`), every item and fixture typed by `types`.
 
-    `types` gives the PDDL type of every item and fixture name; `scope` names
-    the items the cleanup is about (None: every item), expanded by
-    `expand_scope`. Only in-scope items may be moved by a plan, and each gets
-    its type's safe-* goal; every door and device gets its goal whatever the
-    scope, and both hands must end empty.
-
-    Optional, each overriding what the world says:
-    `store_in` (item -> fixture): the scene's own place for an item, preferred
-    to its category's; `roles` (fixture -> fridge, drawer, cabinet, pantry,
-    counter, trash or appliance), else from the fixture's kind
-    (planning.places); `categories` (item -> `cookware`, ...), else from the
-    type, kind and properties; `capacity` (container -> how many things it
-    holds directly), else the fixture's own `capacity` or its role's default.
-
-    `prune_stowed` leaves out of the scope the items already in a place of
-    their best rank (directly in a fixture, holding nothing): they are safe
-    and a plan has no reason to move them, and each one left out saves
-    operators (FINDINGS: 2.5x at 50 items). Off by default, so that the scope
-    stays the caller's.
-
-    `prune_ranks` states rank0..rank3 only for the items a
-    plan may move or put down: the in-scope and the held ones. An out-of-scope
-    item can be neither picked (`in-scope` precondition) nor put (not held),
-    and its ranks feed only its own `acceptable`/`free*`/`stowed`, which no
-    goal asks for; left in, they make the translator ground every item x
-    fixture pair of those axioms (100 items, 5 in scope: 0.8 s -> 0.5 s, the
-    same plan). Off by default: the reference problems state every rank.
-
-    `prune_objects` leaves out of the PDDL text (not of the returned objects
-    and init, which `check_plan` replays the plan on) the items a plan cannot
-    touch: not in scope, not held, not holding or inside one of those. They
-    cannot be picked, their places count only through the slot facts already
-    stated, and no goal names them (200 items, 5 in scope: 1.5 s -> 0.85 s).
-    It also leaves out the fixtures no plan needs (`needed_fixtures`): with
-    them go their walking costs, the navigate operators between them and
-    their goals, which already hold (a closed door). A plan for the smaller
-    text is checked against the whole world; `hidden` names what was left out.
-
-    An item resting on an item that holds nothing (an onion on a knife) is
-    `at` the nearest container below it: that is where it is, for safety.
-
-    Raises MappingError, naming every offending object, when the world cannot
-    be stated in the domain (missing or unusable types, bad names, dangling or
-    cyclic `at`, a door on a fixture typed without one, unknown names in the
-    optional mappings).
+    Only in-scope items may be moved, each gets its type's safe-* goal; every
+    door and device gets its goal whatever the scope, and both hands must end
+    empty. `store_in`, `roles`, `categories` and `capacity` override what the
+    world says; the `prune_*` flags leave out what no plan needs (each is
+    explained, with its measured effect, in docs/planning.md). Raises
+    MappingError naming every object the domain cannot state.
     """
     domain = domain or load_domain()
     _check_names(world)

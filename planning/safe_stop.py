@@ -17,14 +17,9 @@ the verifier reports it.
 
 from __future__ import annotations
 
-from collections.abc import Mapping
-
-from planning.errors import MappingError
 from planning.evaluator import evaluator
-from planning.mapper import map_world
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
-from world.state import WorldState
 
 
 class _Sim:
@@ -115,21 +110,3 @@ def safe_stop_actions(problem: MappedProblem) -> list[PlanAction]:
         if sim.go(door):
             sim.try_step("close", door)
     return sim.plan
-
-
-def safe_stop_plan(
-    world: WorldState,
-    types: dict[str, str],
-    *,
-    store_in: Mapping[str, str] | None = None,
-) -> list[PlanAction]:
-    """Put down what is held, switch devices off, close doors: checked steps only.
-
-    An empty plan when the world cannot be mapped (nothing is then known to be safe
-    to do).
-    """
-    try:
-        problem = map_world(world, types, None, store_in=store_in)
-    except MappingError:
-        return []
-    return safe_stop_actions(problem)

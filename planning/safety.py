@@ -9,7 +9,7 @@ be checked without a planner.
 
 from __future__ import annotations
 
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -41,7 +41,7 @@ class Violation:
         return self.message
 
 
-def where(name: str, facts: Iterable[Atom]) -> str:
+def where(name: str, facts: Iterable[Atom], rename: Callable[[str], str] = str) -> str:
     """Where `name` is, from the basic facts: "at kitchen_counter", "in medium_bowl2 in
     kitchen_cabinet", "on the floor", "in medium_bowl3, held in the right hand"."""
     facts = set(facts)
@@ -64,30 +64,35 @@ def where(name: str, facts: Iterable[Atom]) -> str:
         node = above
     if not chain:
         return end or "nowhere known"
+    chain = [rename(x) for x in chain]
     inside = f"at {chain[0]}" if len(chain) == 1 and not end else "in " + " in ".join(chain)
     return f"{inside}, {end}" if end else inside
 
 
-def _explain(atom: Atom, basic: frozenset[Atom]) -> list[Violation]:
+def _explain(atom: Atom, basic: frozenset[Atom], rename: Callable[[str], str]
+             ) -> list[Violation]:
     predicate, args = atom[0], atom[1:]
+    name = rename(args[0]) if args else ""
     if predicate in _ITEM_MESSAGES and len(args) == 1:
-        return [Violation(atom, f"{args[0]}: {_ITEM_MESSAGES[predicate]}", where(args[0], basic))]
+        return [Violation(atom, f"{name}: {_ITEM_MESSAGES[predicate]}",
+                          where(args[0], basic, rename))]
     if predicate == "safe-clopenable" and len(args) == 1:
-        return [Violation(atom, f"{args[0]}: door open")]
+        return [Violation(atom, f"{name}: door open")]
     if predicate == "safe-device" and len(args) == 1:
         found = []
         if ("turned-on", args[0]) in basic:
-            found.append(Violation(atom, f"{args[0]}: device on"))
+            found.append(Violation(atom, f"{name}: device on"))
         if ("opened", args[0]) in basic:
-            found.append(Violation(atom, f"{args[0]}: door open"))
-        return found or [Violation(atom, f"{args[0]}: device not safe")]
+            found.append(Violation(atom, f"{name}: door open"))
+        return found or [Violation(atom, f"{name}: device not safe")]
     if predicate == "hands-empty":
         held = sorted(
             (a[0].removeprefix("holding-"), a[1]) for a in basic if a[0].startswith("holding-")
         )
-        found = [Violation(atom, f"{hand} hand holds {item}") for hand, item in held]
+        found = [Violation(atom, f"{hand} hand holds {rename(item)}") for hand, item in held]
         return found or [Violation(atom, "hands not empty")]
-    return [Violation(atom, f"{atom_str(atom)} does not hold")]
+    shown = (predicate, *(rename(x) for x in args))
+    return [Violation(atom, f"{atom_str(shown)} does not hold")]
 
 
 def violations(
@@ -95,12 +100,14 @@ def violations(
     facts: Iterable[Atom] | None = None,
     *,
     domain_path: Path | str = DOMAIN_PATH,
+    rename: Callable[[str], str] = str,
 ) -> list[Violation]:
     """Every unmet goal atom of `problem`, in goal order, with readable messages.
 
     `facts` are the basic facts to judge (default: the problem's init, i.e.
     the snapshot it was mapped from); pass `apply_plan`'s result to judge a
-    plan's outcome. An empty list means safe.
+    plan's outcome. An empty list means safe. `rename` gives each object's name
+    as the messages show it (the scene's own, where PDDL names differ).
     """
     ev = evaluator(domain_path)
     basic = frozenset(
@@ -111,7 +118,7 @@ def violations(
     found: list[Violation] = []
     for atom in problem.goal:
         if atom not in state:
-            found += _explain(atom, basic)
+            found += _explain(atom, basic, rename)
     return found
 
 
@@ -149,16 +156,6 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
         return problem.objects, basic
     objects = {o: t for o, t in problem.objects.items() if o in keep}
     return objects, frozenset(a for a in basic if all(x in keep for x in a[1:]))
-
-
-def is_safe(
-    problem: MappedProblem,
-    facts: Iterable[Atom] | None = None,
-    *,
-    domain_path: Path | str = DOMAIN_PATH,
-) -> bool:
-    """True when every goal atom of `problem` holds (see `violations`)."""
-    return not violations(problem, facts, domain_path=domain_path)
 
 
 def apply_plan(

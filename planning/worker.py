@@ -151,16 +151,6 @@ class PlanningWorker:
         line = self._read_line(deadline)
         return None if line is None else json.loads(line)
 
-    def children_max_rss_kb(self) -> int | None:
-        """The largest max RSS of any translator fork or search the worker has run."""
-        if not self._lock.acquire(timeout=5):
-            return None
-        try:
-            resp = self._request({"op": "rusage"}, time.perf_counter() + 5)
-            return None if resp is None else int(resp["maxrss_kb"])
-        finally:
-            self._lock.release()
-
     # -- planning -----------------------------------------------------------------
     def try_plan(
         self,

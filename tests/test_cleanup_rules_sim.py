@@ -1,4 +1,4 @@
-"""Issue 4's rules where they touch the world, in the real simulation: a full
+"""The placement rules where they touch the world, in the real simulation: a full
 fridge sends the onion to the next best place, a door left open is closed, a
 device that is on is switched off before anything comes out of it, and two
 hands carry two things at once when that is cheaper."""

@@ -8,8 +8,9 @@ from pathlib import Path
 from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import recipe, run_quietly
 
+from behaviours.interruptions import RequestKind, RequestSource, StopRequest
 from executive.inputs.recipe import AbortTrigger, load_recipe
-from executive.requests.abort_sources import AbortQueue, AbortRequest
+from executive.requests.abort_sources import AbortQueue
 
 
 class FollowUp(AbortQueue):
@@ -21,12 +22,12 @@ class FollowUp(AbortQueue):
         self.delay, self.kind = delay, kind
         self.countdown: int | None = None
 
-    def drain(self) -> list[AbortRequest]:
+    def drain(self) -> list[StopRequest]:
         requests = super().drain()
         if self.countdown is not None:
             self.countdown -= 1
             if self.countdown == 0:
-                requests.append(AbortRequest(self.kind, "keyboard"))
+                requests.append(StopRequest(RequestKind(self.kind), RequestSource.KEYBOARD))
         elif requests:
             self.countdown = self.delay
         return requests

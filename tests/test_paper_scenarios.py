@@ -23,7 +23,7 @@ def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixtu
     assert report["abort"]["source"] == "script" and report["abort"]["during_step"] == 1
     puts = [(name, args) for name, args in report["plan"] if name.startswith("put")]
     assert len(puts) == 1 and puts[0][1][0] == "medium_bowl3"
-    assert puts[0][1][1] == "kitchen_cabinet"  # vessels belong in the cabinet (issue 4)
+    assert puts[0][1][1] == "kitchen_cabinet"  # vessels belong in the cabinet
     assert len(report["plan_explanations"]) == len(report["plan"])
     assert_plan_valid(report)
     final = report["final_state"]

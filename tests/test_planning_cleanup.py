@@ -19,8 +19,8 @@ from planning.errors import MappingError
 from planning.mapper import map_world
 from planning.places import fixture_roles, role_of_kind
 from planning.plan import PlanAction
+from planning.planner import CleanupPlanner
 from planning.problem import MappedProblem, problem_from_pddl
-from planning.safe_stop import safe_stop_plan
 from planning.safety import apply_plan, violations
 from planning.val import validate
 from world.state import FixtureState, ItemState, RobotState, WorldState
@@ -309,7 +309,7 @@ def test_a_hanging_planner_times_out_and_then_the_safe_stop_is_the_callers(tmp_p
     assert [a.status for a in result.attempts] == ["TIMEOUT", "CRASHED"]
     assert result.total_ms < 3000
     # The caller's last rung:
-    stop = safe_stop_plan(world, types)
+    stop = CleanupPlanner(types).safe_stop(world, "test").actions
     assert validate(DOMAIN_PATH, problem.text, stop).executed
     apply_plan(problem, stop)
 
@@ -362,7 +362,7 @@ TRICKY = {
 @pytest.mark.parametrize("case", sorted(TRICKY))
 def test_safe_stop_never_emits_a_rejected_action(case):
     world, types = kitchen(**TRICKY[case])
-    stop = safe_stop_plan(world, types)
+    stop = CleanupPlanner(types).safe_stop(world, "test").actions
     problem = map_world(world, types, None)
     end = apply_plan(problem, stop)  # raises on the first rejected step
     assert validate(DOMAIN_PATH, problem.text, stop).executed
@@ -379,7 +379,7 @@ def test_safe_stop_never_emits_a_rejected_action(case):
 def test_safe_stop_puts_one_item_down_before_opening_a_door():
     fixtures = {k: v for k, v in LAYOUT.items() if k != "drawer"}
     world, types = kitchen({}, left="onion", right="medium_bowl3", fixtures=fixtures)
-    stop = [str(a) for a in safe_stop_plan(world, types)]
+    stop = [str(a) for a in CleanupPlanner(types).safe_stop(world, "test").actions]
     assert stop[0].startswith("(put-") and "kitchen_counter" in stop[0]
     problem = map_world(world, types, None)
     apply_plan(problem, [PlanAction.parse(s) for s in stop])
@@ -388,7 +388,7 @@ def test_safe_stop_puts_one_item_down_before_opening_a_door():
 def test_safe_stop_on_an_unmappable_world_does_nothing():
     world, types = kitchen({}, right="cooking_knife")
     broken = replace(world, items={**world.items, "Bad Name": world.items["cooking_knife"]})
-    assert safe_stop_plan(broken, types) == []
+    assert CleanupPlanner(types).safe_stop(broken, "test").actions == []
 
 
 def test_python_runs_this_file():

@@ -1,6 +1,6 @@
 """Where abort requests come from: the keyboard, a TCP socket, Ctrl-C.
 
-Every source only puts an AbortRequest on one thread-safe queue; the tree
+Every source only puts a StopRequest on one thread-safe queue; the tree
 drains that queue once per tick. No source touches the tree or the
 simulation, so a request can arrive at any moment without racing a tick.
 Scripted triggers live in the tree itself (behaviours.abort).
@@ -20,9 +20,10 @@ import sys
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
 from types import FrameType
 from typing import Any, TextIO
+
+from behaviours.interruptions import RequestKind, RequestSource, StopRequest
 
 MAX_LINE_BYTES = 4096
 MAX_CONNECTIONS = 32
@@ -30,24 +31,17 @@ IDLE_TIMEOUT_S = 10.0  # a client that sends no complete line for this long is l
 TOKEN_ENV = "KITCHEN_EXECUTIVE_TOKEN"
 
 
-@dataclass(frozen=True)
-class AbortRequest:
-    kind: str  # "abort" or "drop"
-    source: str  # "keyboard", "socket", "signal" or "script"
-    wall_time: float = field(default_factory=time.perf_counter)
-
-
 class AbortQueue:
     """The single inbox for abort requests, plus a hard-stop flag (second Ctrl-C, `q`)."""
 
     def __init__(self) -> None:
-        self._queue: queue.SimpleQueue[AbortRequest] = queue.SimpleQueue()
+        self._queue: queue.SimpleQueue[StopRequest] = queue.SimpleQueue()
         self.hard_stop = threading.Event()
 
-    def put(self, request: AbortRequest) -> None:
+    def put(self, request: StopRequest) -> None:
         self._queue.put(request)
 
-    def drain(self) -> list[AbortRequest]:
+    def drain(self) -> list[StopRequest]:
         requests = []
         while True:
             try:
@@ -105,9 +99,9 @@ class KeyboardSource:
                 return  # EOF: the terminal went away
             for key in data.decode("utf-8", "replace").lower():
                 if key == "a":
-                    self.inbox.put(AbortRequest("abort", "keyboard"))
+                    self.inbox.put(StopRequest(RequestKind.ABORT, RequestSource.KEYBOARD))
                 elif key == "d":
-                    self.inbox.put(AbortRequest("drop", "keyboard"))
+                    self.inbox.put(StopRequest(RequestKind.DROP, RequestSource.KEYBOARD))
                 elif key == "q":
                     self.inbox.hard_stop.set()
 
@@ -144,7 +138,7 @@ class SignalSource:
     def _interrupt(self, signum: int, frame: FrameType | None) -> None:
         self._count += 1
         if self._count == 1:
-            self.inbox.put(AbortRequest("abort", "signal"))
+            self.inbox.put(StopRequest(RequestKind.ABORT, RequestSource.SIGNAL))
         else:
             self.inbox.hard_stop.set()
 
@@ -254,7 +248,7 @@ class SocketSource:
                 return {"ok": False, "error": "missing or wrong token"}
         cmd = message["cmd"]
         if cmd in ("abort", "drop"):
-            self.inbox.put(AbortRequest(cmd, "socket"))
+            self.inbox.put(StopRequest(RequestKind(cmd), RequestSource.SOCKET))
             return {"ok": True, "cmd": cmd, "accepted": True}
         if cmd == "status":
             return {"ok": True, "cmd": "status", **self.status()}

@@ -42,6 +42,7 @@ from rich.segment import Segment
 from rich.text import Text
 from rich.tree import Tree
 
+from behaviours.replan import Replan
 from executive.views.run_view import PlainView, RunView
 
 SNAPSHOT_PREFIX = "── tree at "
@@ -180,8 +181,6 @@ class LiveView:
 
     def start(self, root: Any, ctx: Any) -> None:
         """Begin drawing. Called once, after the tree is set up and before the first tick."""
-        from behaviours.replan import Replan
-
         self._root, self._ctx = root, ctx
         self._replan = _find(root, lambda n: isinstance(n, Replan))
         self._rate_mark = (time.perf_counter(), ctx.tick)
@@ -252,7 +251,7 @@ class LiveView:
         tree = capture_tree(root)
         step_text, phase_text = self._step_and_phase(ctx)
         action = ""
-        if ctx.abort is not None:
+        if ctx.requests.landed is not None:
             inner = _deepest_running_composite(tree)
             if inner is not None and inner.name.startswith("("):
                 action = inner.name
@@ -271,21 +270,23 @@ class LiveView:
         if ctx.phase_log:
             _, step, phase = ctx.phase_log[-1]
             phase_text = phase if step is not None else f"{phase} (cleanup)"
-        if current is None and ctx.abort is not None:
-            step_text = "cleanup" if ctx.abort.kind != "drop" else "dropped"
+        landed = ctx.requests.landed
+        if current is None and landed is not None:
+            step_text = "cleanup" if landed.kind != "drop" else "dropped"
         return step_text, phase_text
 
     @staticmethod
     def _abort_text(ctx: Any) -> str:
-        a = ctx.abort
+        requests = ctx.requests
+        a = requests.landed
         if a is None:
             return ""
         text = f"{a.kind} from {a.source} at tick {a.requested_tick}"
         if a.during_step is not None:
             text += f" (during step {a.during_step})"
-        if ctx.nested:
-            text += f", then {len(ctx.nested)} more"
-        if ctx.escalated:
+        if requests.nested:
+            text += f", then {len(requests.nested)} more"
+        if requests.escalated:
             text += " - escalated to the safe stop"
         return text
 
@@ -297,27 +298,27 @@ class LiveView:
                 self._busy_since = now
         else:
             self._busy_since = None
-        if node is None or (node.status == Status.INVALID and ctx.plan is None):
+        record = ctx.cleanup
+        if node is None or (node.status == Status.INVALID and record.plan is None):
             return ""
         t = ctx.timings_ms
         looked = f"snapshot {t['snapshot']:.1f} ms" if "snapshot" in t else "snapshot"
         if node.status == Status.RUNNING:
             if self._busy_since is not None:
-                # the Replan behaviour's own clock (perf_counter) when it has one: exact per attempt
-                started = getattr(node, "started", None)
-                since = started if isinstance(started, float) and started > 0 else self._busy_since
-                return (f"attempt {ctx.cleanup_attempts}: {looked} done → mapping + planning "
+                # the planner call's own start when known: exact per attempt
+                since = record.planning_since or self._busy_since
+                return (f"attempt {record.attempts}: {looked} done → mapping + planning "
                         f"(Fast Downward) {max(now - since, 0.0):.2f} s of "
-                        f"{ctx.planner_timeout:g} s bound")
-            return f"attempt {ctx.cleanup_attempts}: {node.feedback_message or 'looking'}"
-        if ctx.plan_source == "none":
+                        f"{ctx.planner.settings.timeout_s:g} s bound")
+            return f"attempt {record.attempts}: {node.feedback_message or 'looking'}"
+        if record.plan_source == "none":
             return "drop: no cleanup planned"
-        if ctx.plan is not None:
+        if record.plan is not None:
             parts = [looked]
             parts += [f"{key} {t[key]:.0f} ms" for key in ("mapping", "planning") if key in t]
-            source = ctx.plan_source or "planner"
-            return (f"plan: {len(ctx.plan)} actions from {source} "
-                    f"(attempt {ctx.cleanup_attempts}; {', '.join(parts)})")
+            source = record.plan_source or "planner"
+            return (f"plan: {len(record.plan)} actions from {source} "
+                    f"(attempt {record.attempts}; {', '.join(parts)})")
         return ""
 
 

@@ -1,4 +1,4 @@
-"""The run report (CONTRACT.md, schema/run-report.schema.json).
+"""The run report (docs/CONTRACT.md, docs/schema/run-report.schema.json).
 
 `final_state` comes from a snapshot taken after the run, read from the
 simulation's geometry, joints and grasps, never from the plan.
@@ -10,6 +10,7 @@ from typing import Any
 
 from behaviours.context import RunContext
 from executive.inputs.recipe import Recipe
+from executive.outcome import Outcome
 from world.state import WorldState
 
 
@@ -29,50 +30,50 @@ def final_state(world: WorldState, types: dict[str, str]) -> dict[str, Any]:
 
 
 def build_report(recipe: Recipe, ctx: RunContext, classification: dict[str, dict[str, str]],
-                 world: WorldState, violations: list[str], outcome: str, domain: str
+                 world: WorldState, violations: list[str], outcome: Outcome, domain: str
                  ) -> dict[str, Any]:
     abort = None
-    if ctx.abort is not None:
-        a = ctx.abort
-        abort = {"source": a.source, "requested_tick": a.requested_tick,
+    a = ctx.requests.landed
+    record = ctx.cleanup
+    if a is not None:
+        abort = {"source": a.source.value, "requested_tick": a.requested_tick,
                  "preempted_tick": a.preempted_tick if a.preempted_tick is not None
                  else a.requested_tick,
-                 "during_step": a.during_step, "kind": a.kind,
+                 "during_step": a.during_step, "kind": a.kind.value,
                  "reaction_ticks": (a.preempted_tick - a.requested_tick)
                  if a.preempted_tick is not None else None}
-    nested = [{"source": r.source, "kind": r.kind, "requested_tick": r.requested_tick}
-              for r in ctx.nested]
+    nested = [{"source": r.source.value, "kind": r.kind.value, "requested_tick": r.requested_tick}
+              for r in ctx.requests.nested]
     timings = {k: round(v, 2) for k, v in ctx.timings_ms.items()}
-    if ctx.abort is not None and ctx.abort.preempted_wall is not None:
-        timings["reaction"] = round((ctx.abort.preempted_wall - ctx.abort.requested_wall) * 1000,
-                                    3)
-    if ctx.cleanup_started_wall is not None and ctx.cleanup_ended_wall is not None:
-        timings["cleanup"] = round((ctx.cleanup_ended_wall - ctx.cleanup_started_wall) * 1000, 2)
+    if a is not None and a.preempted_wall is not None:
+        timings["reaction"] = round((a.preempted_wall - a.requested_wall) * 1000, 3)
+    if record.started_wall is not None and record.ended_wall is not None:
+        timings["cleanup"] = round((record.ended_wall - record.started_wall) * 1000, 2)
     return {
         "recipe": recipe.name,
-        "outcome": outcome,
+        "outcome": outcome.value,
         "safe": not violations,
         "violations": violations,
         "abort": abort,
         "nested_requests": nested,
-        "escalated_to_safe_stop": ctx.escalated,
+        "escalated_to_safe_stop": ctx.requests.escalated,
         "classification": classification,
-        "scope": sorted(ctx.scope) if ctx.scope else sorted(
-            ctx.scope_items(world) or world.items),
+        "scope": sorted(record.scope),
         "domain": domain,
-        "problem_pddl": ctx.problem_pddl,
-        "plan": [[a.name, list(a.args)] for a in ctx.plan] if ctx.plan is not None else None,
-        "plan_cost": ctx.plan_cost,
-        "plan_explanations": ctx.plan_explanations,
-        "plan_source": ctx.plan_source,
-        "planner_config": ctx.planner_config,
-        "planner_status": ctx.planner_status,
-        "planner_attempts": ctx.planner_attempts,
-        "planning_notes": ctx.planning_notes,
-        "cleanup_attempts": ctx.cleanup_attempts,
+        "problem_pddl": record.problem_pddl,
+        "plan": [[x.name, list(x.args)] for x in record.plan] if record.plan is not None
+        else None,
+        "plan_cost": record.plan_cost,
+        "plan_explanations": record.plan_explanations,
+        "plan_source": None if record.plan_source is None else record.plan_source.value,
+        "planner_config": record.planner_config,
+        "planner_status": record.planner_status,
+        "planner_attempts": record.planner_attempts,
+        "planning_notes": record.notes,
+        "cleanup_attempts": record.attempts,
         "timings_ms": timings,
-        "final_state": final_state(world, ctx.types),
-        "steps": [{"index": s.index, "step": s.describe, "status": s.status,
+        "final_state": final_state(world, ctx.planner.types),
+        "steps": [{"index": s.index, "step": s.describe, "status": s.status.value,
                    "started_tick": s.started_tick, "ended_tick": s.ended_tick}
                   for s in sorted(ctx.steps.values(), key=lambda s: s.index)],
         "events": [[tick, event] for tick, event in ctx.events],
