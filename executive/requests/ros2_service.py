@@ -32,6 +32,7 @@ import zenoh
 import zenoh.ext as zext
 from zenoh.handlers import RingChannel
 
+from behaviours.interruptions import RequestSource
 from executive.requests.trigger_types import TriggerRequest, TriggerResponse
 from executive.requests.zenoh_keys import COMMANDS, DEFAULT_ROBOT
 
@@ -156,7 +157,7 @@ class Ros2Services:
             with contextlib.suppress(zenoh.ZError):
                 query.reply_err(f"not a std_srvs/srv/Trigger request: {str(err)[:200]}")
             return
-        reply = self.command(cmd, None, source="ros2")
+        reply = self.command(cmd, None, source=RequestSource.ROS2)
         response = TriggerResponse(success=bool(reply["ok"]), message=json.dumps(reply))
         with contextlib.suppress(zenoh.ZError):
             query.reply(key, response.serialize(),

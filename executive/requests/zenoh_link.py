@@ -19,8 +19,9 @@ from typing import Any
 import zenoh
 from zenoh.handlers import RingChannel
 
+from behaviours.interruptions import RequestKind, RequestSource, StopRequest
 from executive.errors import InputError
-from executive.requests.abort_sources import MAX_LINE_BYTES, AbortQueue, AbortRequest
+from executive.requests.abort_sources import MAX_LINE_BYTES, AbortQueue
 from executive.requests.commands import StatusProvider, answer
 from executive.requests.zenoh_keys import COMMANDS, RobotKeys, ZenohOptions
 
@@ -140,7 +141,8 @@ class ZenohLink:
         self._threads.append(thread)
 
     # -- requests ----------------------------------------------------------
-    def command(self, cmd: str, payload: bytes | None, source: str = "zenoh") -> dict[str, Any]:
+    def command(self, cmd: str, payload: bytes | None,
+                source: RequestSource = RequestSource.ZENOH) -> dict[str, Any]:
         """The reply object for one request whose payload is an optional JSON
         object carrying the token."""
         given: object = None
@@ -155,7 +157,7 @@ class ZenohLink:
                 return {"ok": False, "error": 'expected an object like {"token": "..."}'}
             given = message.get("token")
         reply = answer(cmd, given, expected_token=self.token,
-                       submit=lambda kind: self.inbox.put(AbortRequest(kind, source)),
+                       submit=lambda kind: self.inbox.put(StopRequest(RequestKind(kind), source)),
                        status=self.status)
         return {**reply, "robot": self.robot}
 
