@@ -30,4 +30,7 @@ def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):
     big = next(r for r in data["scaling"] if (r["size"], r["scope"]) == (50, "all"))
     assert big["status"] != "solved" or big["batches"] > 1  # 50 items are planned in batches
     assert data["sim"]["ticks_per_s"] > 0
+    remote = data["remote"]
+    assert remote["outcome"] == "completed" and remote["zenoh_rtt_ms"]["n"] > 0, remote
+    assert remote["tick_period_ms"]["n"] > 0 and remote["tick_period_flood_ms"]["n"] > 0
     assert "abort_to_plan" in capsys.readouterr().out

@@ -21,6 +21,10 @@ Three sections, printed as tables and written as JSON with `--json`:
   sizes grow), plan length; "timeout" after `--size-timeout` seconds.
 - `sim`: ticks per second and real-time factor of `sim.kitchen.Kitchen` in
   DIRECT mode over `--ticks` ticks with a skill running.
+- `remote`: one paced run with Zenoh and Groot2 on loopback and a client in
+  another process: the round trips of a Zenoh status query and of Groot2's
+  status request, and the tick period while 1000 queries arrive beside the
+  normal one, in the same run (executive.tools.bench_remote).
 
 No thresholds are asserted: the numbers are this machine's, now.
 """
@@ -220,6 +224,10 @@ def print_tables(out: dict[str, Any]) -> None:
         print(f"sim (DIRECT): {s['ticks']} ticks in {s['wall_s']:.2f} s: "
               f"{s['ticks_per_s']:.0f} ticks/s, real-time factor {s['real_time_factor']:.1f}x "
               f"(tick {s['tick_seconds']} s)")
+    if out.get("remote"):
+        from executive.tools.bench_remote import print_table
+
+        print_table(out["remote"])
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -234,7 +242,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ticks", type=int, default=500)
     parser.add_argument("--quick", action="store_true",
                         help="paper scenarios, 10 and 50 items, 2 runs (for CI)")
-    parser.add_argument("--only", choices=("paper", "scaling", "sim"), action="append",
+    parser.add_argument("--only", choices=("paper", "scaling", "sim", "remote"), action="append",
                         help="run only these sections (repeatable)")
     parser.add_argument("--driver", action="store_true",
                         help="plan with the driver subprocess, not the warm worker")
@@ -245,7 +253,7 @@ def main(argv: list[str] | None = None) -> int:
     runs = args.runs if args.runs is not None else (2 if args.quick else 5)
     sizes = args.sizes if args.sizes is not None else list(
         QUICK_SIZES if args.quick else DEFAULT_SIZES)
-    sections = set(args.only or ("paper", "scaling", "sim"))
+    sections = set(args.only or ("paper", "scaling", "sim", "remote"))
     if runs < 1:
         parser.error("--runs must be at least 1")
 
@@ -266,6 +274,10 @@ def main(argv: list[str] | None = None) -> int:
                                        prune=not args.no_prune)
     if "sim" in sections:
         out["sim"] = bench_sim(args.ticks)
+    if "remote" in sections:
+        from executive.tools.bench_remote import bench_remote
+
+        out["remote"] = bench_remote()
     out["children_max_rss_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     out["bench_s"] = time.perf_counter() - t0
     print_tables(out)
