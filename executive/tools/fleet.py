@@ -108,8 +108,8 @@ def main_fleet(cmd: str, robot: str | None, everyone: bool, options: ZenohOption
     finally:
         session.close()
     if not rows:
-        who = "no robot" if everyone else f"robot {robot!r} did not"
-        print(f"{cmd}: {who} answer on {options.endpoint} within {timeout:g} s")
+        who = "no robot answered" if everyone else f"robot {robot!r} did not answer"
+        print(f"{cmd}: {who} on {options.endpoint} within {timeout:g} s")
         return 1
     for row in rows:
         print(json.dumps(row))
