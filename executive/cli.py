@@ -187,6 +187,10 @@ def _zenoh_options(flag: Path | bool, endpoint: str, ros2: bool = False) -> Zeno
     config = flag if isinstance(flag, Path) else None
     if config is not None and not config.is_file():
         raise InputError([f"command line:1: --zenoh: no config file {quote(str(config))}"])
+    if config is not None:  # read it now: a broken file is bad input, before anything runs
+        from executive.requests.zenoh_link import load_config
+
+        load_config(config)
     if not endpoint.startswith(("tcp/", "udp/", "tls/", "quic/", "unixsock-stream/")):
         raise InputError([f"command line:1: --zenoh-endpoint wants a Zenoh endpoint such as "
                           f"{DEFAULT_ENDPOINT}, found {quote(endpoint)}"])

@@ -266,3 +266,54 @@ def test_client_without_a_network_says_so_and_exits_1() -> None:
     result = subprocess.run([PY, "-m", "executive", "abort", "--zenoh"], cwd=ROOT,
                             capture_output=True, text=True, timeout=30)
     assert result.returncode == 2 and "--robot NAME or --all" in result.stderr
+
+
+def test_zenoh_user_password_from_the_config_file_keeps_others_out(tmp_path: Path) -> None:
+    users = tmp_path / "users.txt"
+    users.write_text("kitchen:s3cret\n")
+    run_config, client_config = tmp_path / "run.json5", tmp_path / "client.json5"
+    run_config.write_text(json.dumps({"transport": {"auth": {"usrpwd": {
+        "user": "kitchen", "password": "s3cret", "dictionary_file": str(users)}}}}))
+    client_config.write_text(json.dumps({"transport": {"auth": {"usrpwd": {
+        "user": "kitchen", "password": "s3cret"}}}}))
+    at, report = endpoint(), tmp_path / "report.json"
+    proc = Proc(["run", RECIPE, "--quiet", "--speed", "1", "--zenoh", str(run_config),
+                 "--zenoh-endpoint", at, "--robot", "abe", "--report", str(report)])
+    try:
+        proc.wait_for(r"step 1 begins")
+        code, rows = client("status", "--zenoh", "--zenoh-endpoint", at, "--robot", "abe")
+        assert code == 1 and rows == []  # no credentials: not even connected
+        code, rows = client("abort", "--zenoh", str(client_config), "--zenoh-endpoint", at,
+                            "--robot", "abe")
+        assert code == 0 and rows[0]["accepted"] is True
+        data = finish(proc, report)
+        assert data["outcome"] == "aborted" and data["safe"] is True
+    finally:
+        proc.kill()
+
+
+@pytest.mark.parametrize(("args", "message"), [
+    (["run", RECIPE, "--zenoh", "/nonexistent/zenoh.json5"], "--zenoh: no config file"),
+    (["run", RECIPE, "--zenoh", "--zenoh-endpoint", "127.0.0.1:7447"],
+     "--zenoh-endpoint wants a Zenoh endpoint"),
+    (["run", RECIPE, "--zenoh", "--robot", "a/b"], "--robot: a robot name is"),
+    (["run", RECIPE, "--ros2-names"], "--ros2-names needs --zenoh"),
+    (["run", RECIPE, "--btlog", "run.log"], "--btlog wants a file ending in .btlog"),
+    (["run", RECIPE, "--groot2", "80"], "--groot2 wants a port"),
+    (["status", "--all"], "--robot and --all need --zenoh"),
+    (["abort", "--zenoh", "--robot", "abe", "--all"], "--robot NAME or --all"),
+])
+def test_bad_remote_options_exit_2_with_a_message(args: list[str], message: str) -> None:
+    result = subprocess.run([PY, "-m", "executive", *args], cwd=ROOT, capture_output=True,
+                            text=True, timeout=60)
+    assert result.returncode == 2 and message in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr
+
+
+def test_a_broken_zenoh_config_file_is_bad_input(tmp_path: Path) -> None:
+    broken = tmp_path / "zenoh.json5"
+    broken.write_text("{ mode: ")
+    result = subprocess.run([PY, "-m", "executive", "run", RECIPE, "--zenoh", str(broken)],
+                            cwd=ROOT, capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2 and "not a Zenoh config" in result.stderr, result.stderr
+    assert "Traceback" not in result.stderr
