@@ -1,13 +1,14 @@
 """Classification of kitchen object kinds for the cleanup planner.
 
 `Classifier.classify(kind, properties)` types a kind as the kitchen domain's
-`perishable`, `nonperishable`, `utensil`, `vessel`, `disposable` or (an
-appliance) `device`, from simulator properties first, then a DBpedia-style
-knowledge graph (the embedded one, offline, or a SPARQL endpoint the user
-names, with a deadline, a disk cache and a fallback to the embedded graph),
-then a conservative default, and says which decided and on what evidence.
-`classify_items` types a scene's movable items in one batch; `classify_fixture`
-types storages and devices.
+`perishable`, `nonperishable`, `utensil`, `vessel`, `disposable`, (an
+appliance) `device`, a fixture type or `not_an_item`, from simulator
+properties first (the scene's, then AbeSim's knowledge of the kind), then
+WordNet (shipped with the product, offline, or a SPARQL endpoint the user
+names, with a deadline, a disk cache and a fallback to the shipped copy);
+what nothing can type is `unknown`. Every decision says which source decided
+and on what evidence. `classify_items` types a scene's movable items in one
+batch; `classify_fixture` types storages and devices.
 """
 
 from typing import TYPE_CHECKING, Any
@@ -19,7 +20,7 @@ from ontology_client.errors import (
     OntologyError,
     OntologyUnavailable,
 )
-from ontology_client.sources import KnowledgeSource, LocalGraphSource, Lookup
+from ontology_client.sources import KnowledgeSource, LocalWordNetSource
 
 if TYPE_CHECKING:
     from ontology_client.cache import QueryCache
@@ -31,8 +32,7 @@ __all__ = [
     "EndpointError",
     "KnowledgeGraphError",
     "KnowledgeSource",
-    "LocalGraphSource",
-    "Lookup",
+    "LocalWordNetSource",
     "OntologyError",
     "OntologyUnavailable",
     "QueryCache",

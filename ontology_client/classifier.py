@@ -1,47 +1,35 @@
 """Decide each object's PDDL type, and record why.
 
 The order is the paper's: simulator properties first, because they describe
-this very object (`canCut` makes a utensil whatever it is called); then the
-knowledge graph, which knows what the kind usually is; then a conservative
-default, so an unknown object is still put somewhere safe.
+this very object (`canCut` makes a utensil whatever it is called), the
+scene's own flags or else AbeSim's knowledge of the kind; then WordNet,
+which knows what the kind usually is, through the rule table and sense
+choice of rules.py (a few overrides first); then nothing: the kind is
+`unknown`.
 
-The knowledge graph is the embedded one (`Classifier()`, offline), or a
-SPARQL endpoint the user names (`Classifier("https://dbpedia.org/sparql")`).
-An endpoint is asked with a hard deadline per call and its answers are
-cached on disk; on any failure the classifier falls back to the embedded
-graph for the rest of its life (a circuit breaker: one failure costs one
+`unknown` is not a guess. The old default, `perishable`, sent a pot or a
+candle to the fridge; any guess is wrong for some kinds. An unknown item
+is set down on a counter, which is safe for anything, and the verdict never
+calls it safe: a violation names it, so a person sees it and can add a
+rule. The cost is a run that ends "not safe" for a kind the client could
+not type, which is the honest answer.
+
+The knowledge is the shipped WordNet (`Classifier()`, offline), or a SPARQL
+endpoint loaded with the same RDF (`Classifier("http://host/query")`). An
+endpoint is asked with a hard deadline per call and its answers are cached
+on disk; on any failure the classifier falls back to the shipped WordNet
+for the rest of its life (a circuit breaker: one failure costs one
 deadline, not one per kind), and says so in each decision's `evidence` and
-in `notes`, which the executive copies into the run report. A kind the
-endpoint knows nothing of is typed by the embedded graph too (`fill_misses`),
-again with evidence that says so. Each decision's `source` is where its
-answer came from: `properties`, `ontology` (the embedded graph), `endpoint`,
-`cache` (the endpoint's answer, read from disk) or `default`.
+in `notes`, which the executive copies into the run report. Each decision's
+`source` is where its answer came from: `properties`, `ontology`,
+`endpoint`, `cache` or `default` (type `unknown`).
 
-The default for an unknown kind is `perishable`. In the kitchen domain
-(pddl/kitchen.pddl) a nonperishable, utensil or vessel is safe in any
-storage, the open counter included, so any of those defaults would let the
-cleanup leave an unknown object exactly where it lies; only `perishable`
-makes the cleanup put it away, into the fridge: a closed storage, and the
-only place where a food the graph does not know cannot spoil. Guessing
-wrong the other way round (an unknown cheese left in the cabinet) is a harm
-the robot cannot undo; a gadget in the fridge a person undoes in a second.
-The costs: fridge capacity when a scene is full of unknown kinds, and an
-unsolvable cleanup in a scene without a fridge.
-
-Appliances are the domain's `device`: `classify("Toaster")` says so. But a
-device is a fixture in the domain (it is switched off where it stands, never
-carried), so a *movable* item whose kind is an appliance cannot be one: the
-planner could not put it away. Items are movable when they come through
-`classify_items` (the scene's `items`, movable by the contract) or when their
-properties say `graspable: true`; `immobile: true` or `graspable: false`
-keeps the device type. A movable appliance takes the next type its
-categories give: a kettle is a vessel, a toaster or blender a utensil (put
-away like a tool), and its evidence says "a movable appliance, so not a
-device". Whether such an item is switched on is not modelled for items.
-
-Fixtures (immobile storages and devices) are typed from their flags and a few
-well-known kinds only: whether a door opens or a device switches is a fact of
-the scene, not of DBpedia.
+A movable item whose kind is an appliance is not a `device` (a fixture in
+the domain, switched off where it stands, never carried): it takes
+`utensil`, put away like a tool, and its evidence says so. A movable item
+whose kind WordNet calls furniture, structure, a plant or a robot is
+`unknown`: the scene moves what the knowledge says is not an item, and a
+person should look.
 """
 
 from __future__ import annotations
@@ -52,23 +40,26 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 from typing import Final, Literal, TypeVar
 
+from ontology_client import abesim, rules
 from ontology_client.errors import EndpointError
-from ontology_client.names import Resolution, candidates, resolve_batch
-from ontology_client.queries import DEVICE, QUERIES
-from ontology_client.sources import KnowledgeSource, LocalGraphSource
+from ontology_client.names import Candidate, candidates, lemmas
+from ontology_client.sources import KnowledgeSource, LocalWordNetSource
 from ontology_client.vocabulary import (
     DEFAULT_CACHE_TTL_S,
     DEFAULT_DEADLINE_S,
+    NOT_AN_ITEM,
+    UNKNOWN,
     FixtureType,
     ItemType,
+    KindType,
     Source,
 )
+from ontology_client.wordnet import Synset, noun_exceptions
 
-#: Type given to a kind that neither properties nor the graph can type (see module doc).
-DEFAULT_TYPE: Final[ItemType] = "perishable"
-DEFAULT_EVIDENCE: Final = "no ontology match"
 #: Added to the evidence of a movable item whose kind is an appliance.
 MOVABLE_APPLIANCE: Final = "a movable appliance, so not a device"
+#: Added to the evidence of a movable item whose kind is not an item.
+MOVED_NOT_AN_ITEM: Final = "the scene moves it, but that is not an item"
 
 #: Simulator capabilities that make an item a tool. The paper used canCut and
 #: canBake; the others are AbeSim's `fn` flags for what only tools do.
@@ -97,6 +88,9 @@ TRASH_KINDS: Final = frozenset(
     }
 )  # fmt: skip
 
+#: Never a storage, whatever a simulator lets rest on it (things on the floor are not safe).
+FLOOR_KINDS: Final = frozenset({"floor", "ground"})
+
 K = TypeVar("K")
 Properties = Mapping[str, object] | None
 
@@ -105,16 +99,16 @@ Properties = Mapping[str, object] | None
 class Classification:
     """One typing decision and its provenance, as the run report shows it.
 
-    `evidence` is what decided: a property (`canCut`), a category
-    (`dbc:Edible_fruits`) or `no ontology match`, followed by remarks when
-    the endpoint failed or a movable appliance was not made a device.
-    `resource` is the graph resource the kind resolved to
-    (`dbr:Chef's_knife`), and `rule` how the kind's name led there
-    (`CamelCase; redirect Cooking_knife -> Chef's_knife`).
+    `evidence` is what decided: a property (`canCut`), a WordNet chain
+    (`masher.n.02 > kitchen_utensil.n.01 (a tool, put away in a drawer);
+    sense 2 of 2; not wolf.n.04 (noun.person)`), an override, or why nothing
+    did. `resource` is the synset the kind was read as (`wn:masher.n.02`),
+    and `rule` how the kind's name led to its lemma (`CamelCase; dropped
+    'egg'`).
     """
 
     kind: str
-    type: ItemType | FixtureType
+    type: KindType
     source: Source
     evidence: str
     resource: str | None = None
@@ -127,35 +121,29 @@ class Classification:
 
 @dataclass(frozen=True, slots=True)
 class _Knowledge:
-    """What one source said about one kind, before the mobility rule picks a type."""
+    """What one source said about one kind's lemmas, before the rules pick a type."""
 
-    resolutions: tuple[Resolution, ...]
-    matches: Mapping[str, Mapping[str, tuple[str, ...]]]  # query name -> resource -> categories
+    lemmas: tuple[Candidate, ...]
+    senses: Mapping[str, tuple[Synset, ...]]
+    ancestry: Mapping[str, Synset]
     provenance: Source
     remark: str | None = None  # why this source answered rather than the one asked
-
-    @property
-    def answered(self) -> bool:
-        return any(self.matches[q.name].get(r.resource) for r in self.resolutions for q in QUERIES)
 
 
 class Classifier:
     """Types scene objects for the PDDL mapper; one per run, safe to share across threads.
 
-    `source` is `"local"` (the embedded graph, offline), an http(s) URL of a
-    SPARQL endpoint, or any `KnowledgeSource`. The keywords configure an
-    endpoint (they are ignored for `"local"`): `deadline_s` bounds each HTTP
-    call, `cache_dir` (default `$KITCHEN_ONTOLOGY_CACHE`, else
-    `~/.cache/kitchen-executive/sparql`) and `cache_ttl_s` (default 7 days;
-    `<= 0` turns caching off) the disk cache. `fallback` answers when the
-    source fails or knows nothing of a kind: `"local"` (the embedded graph)
-    or another source, or None for no fallback; `fill_misses=False` keeps
-    the source's "no match" (then typed by the default).
+    `source` is `"local"` (the shipped WordNet, offline), an http(s) URL of a
+    SPARQL endpoint loaded with the shipped RDF, or any `KnowledgeSource`.
+    The keywords configure an endpoint (ignored for `"local"`): `deadline_s`
+    bounds each HTTP call, `cache_dir` (default `$KITCHEN_ONTOLOGY_CACHE`,
+    else `~/.cache/kitchen-executive/sparql`) and `cache_ttl_s` (default 7
+    days; `<= 0` turns caching off) the disk cache. `fallback` answers when
+    the source fails: `"local"` or another source, or None for no fallback.
 
-    Construction is cheap and offline: the graph is loaded, and an endpoint
-    first asked, on first use or by `load()`, which the executive should call
-    at start-up so an abort never pays for it. Answers are cached per kind
-    for the life of the object.
+    Construction is cheap and offline; the index is read, and an endpoint
+    first asked, on first use or by `load()`. Answers are cached per kind for
+    the life of the object.
     """
 
     def __init__(
@@ -166,11 +154,10 @@ class Classifier:
         cache_dir: Path | str | None = None,
         cache_ttl_s: float = DEFAULT_CACHE_TTL_S,
         fallback: KnowledgeSource | Literal["local"] | None = "local",
-        fill_misses: bool = True,
     ) -> None:
         if isinstance(source, str):
             if source == "local":
-                self._source: KnowledgeSource = LocalGraphSource()
+                self._source: KnowledgeSource = LocalWordNetSource()
             elif source.startswith(("http://", "https://")):
                 # Imported here: HTTP and the cache are not needed offline.
                 from ontology_client.endpoint import SparqlEndpointSource
@@ -189,17 +176,16 @@ class Classifier:
                 f"source must be 'local', a URL or a KnowledgeSource, got {type(source).__name__}"
             )
         self._fallback: KnowledgeSource | None
-        if fallback is None or isinstance(self._source, LocalGraphSource):
+        if fallback is None or isinstance(self._source, LocalWordNetSource):
             self._fallback = None
         elif fallback == "local":
-            self._fallback = LocalGraphSource()
+            self._fallback = LocalWordNetSource()
         elif isinstance(fallback, KnowledgeSource):
             self._fallback = fallback
         else:
             raise TypeError(
                 f"fallback must be 'local', a KnowledgeSource or None, got {fallback!r}"
             )
-        self._fill_misses = fill_misses
         self._known: dict[str, _Knowledge] = {}
         self._decided: dict[tuple[str, bool], Classification] = {}
         self._lock = threading.Lock()
@@ -208,21 +194,17 @@ class Classifier:
 
     @property
     def source(self) -> KnowledgeSource:
-        """The knowledge source the ontology step asks first."""
+        """The knowledge source the WordNet step asks first."""
         return self._source
 
     @property
     def fallback(self) -> KnowledgeSource | None:
-        """The source asked when the first one fails or knows nothing (None for 'local')."""
+        """The source asked when the first one fails (None for 'local')."""
         return self._fallback
 
     @property
     def notes(self) -> list[str]:
-        """What the run report should say about the knowledge used: failures, fallbacks.
-
-        E.g. "endpoint http://127.0.0.1:9/query unreachable (connection
-        refused in 1 ms); used the embedded graph". Empty when all went well.
-        """
+        """What the run report should say about the knowledge used: failures, fallbacks."""
         with self._lock:
             notes = list(self._notes)
         return notes + [n for n in getattr(self._source, "notes", ()) if n not in notes]
@@ -232,45 +214,24 @@ class Classifier:
         """Why the source was given up on (the breaker is open), or None."""
         return self._failure
 
-    def retry_endpoint(self) -> None:
-        """Close the breaker: ask the source again from the next new kind on."""
-        with self._lock:
-            self._failure = None
-
     def load(self, kinds: Iterable[str] | None = None) -> None:
-        """Pay the start-up costs now: parse the embedded graph, prefetch from an endpoint.
+        """Pay the start-up costs now: read the index, and ask an endpoint about `kinds`.
 
-        For an endpoint, `kinds` (a scene's kinds) are classified now, in one
-        batch; without them the embedded graph's whole vocabulary is looked
-        up and categorised (a few batched requests, then cached on disk), so
-        that later kinds mostly need no request. A failure here opens the
-        breaker and adds a note; it is not raised.
+        A failure here opens the breaker and adds a note; it is not raised.
         """
         if isinstance(kinds, str):
             kinds = [kinds]
-        wanted = list(kinds) if kinds is not None else None
-        for kind in wanted or ():
+        wanted = list(kinds) if kinds is not None else []
+        for kind in wanted:
             _check_kind(kind)
         self._source.load()
         if self._fallback is not None:
             self._fallback.load()
-        if wanted is not None:
+        if wanted:
             self._knowledge(set(wanted))
-            return
-        prefetch = getattr(self._source, "prefetch", None)
-        vocabulary = getattr(self._fallback, "vocabulary", None)
-        if prefetch is None or vocabulary is None or self._failure is not None:
-            return
-        try:
-            prefetch(vocabulary(), QUERIES)
-        except Exception as err:  # any failure: the embedded graph answers instead
-            self._trip(err)
 
     def clear_cache(self) -> None:
-        """Forget answers held in memory (after the graph behind the source has changed).
-
-        The disk cache of an endpoint is left alone (it expires by itself).
-        """
+        """Forget answers held in memory (the endpoint's disk cache expires by itself)."""
         with self._lock:
             self._known.clear()
             self._decided.clear()
@@ -281,10 +242,11 @@ class Classifier:
     # ------------------------------------------------------------------ items
 
     def classify(self, kind: str, properties: Properties = None) -> Classification:
-        """Type one kind: properties, then the graph, then the default.
+        """Type one kind: properties, then WordNet, else `unknown`.
 
         Without properties this is what the kind *is* (a toaster is a
-        `device`); with `graspable: true` it is typed as a movable item.
+        `device`, a table `not_an_item`); with `graspable: true` it is typed
+        as a movable item.
         """
         return self._classify({kind: (kind, properties)}, movable=False)[kind]
 
@@ -292,34 +254,28 @@ class Classifier:
         self,
         kinds_with_props: Mapping[str, Properties] | Iterable[str | tuple[str, Properties]],
     ) -> dict[str, Classification]:
-        """Type many kinds at once, keyed by kind; the graph is asked once per query.
+        """Type many kinds at once, keyed by kind; the source is asked once per batch.
 
         Accepts `{kind: properties}` or an iterable of kinds or `(kind,
         properties)` pairs. A kind given twice with different properties is
-        ambiguous here (use `classify_items`, keyed by item name). Kinds are
-        typed as `classify` types them (appliances are devices).
+        ambiguous here (use `classify_items`, keyed by item name).
         """
-        pairs = _pairs(kinds_with_props)
         merged: dict[str, Properties] = {}
-        for kind, props in pairs:
+        for kind, props in _pairs(kinds_with_props):
             if kind in merged and dict(merged[kind] or {}) != dict(props or {}):
                 raise ValueError(
                     f"kind {kind!r} given twice with different properties; use classify_items"
                 )
             merged[kind] = props
-        return self._classify(
-            {kind: (kind, props) for kind, props in merged.items()}, movable=False
-        )
+        return self._classify({k: (k, p) for k, p in merged.items()}, movable=False)
 
     def classify_items(self, items: Mapping[K, tuple[str, Properties]]) -> dict[K, Classification]:
         """Type a scene's movable items: `{name: (kind, properties)}` -> `{name: Classification}`.
 
         The mapper's entry point at scene load: items whose properties decide
-        are typed at once; all the other kinds go to the graph in one batch
-        (for an endpoint: one or two name lookups and one request per
-        category query, whatever the scene's size). Items are movable, so an
-        appliance among them is not a device (see the module doc) unless its
-        properties say `immobile: true` or `graspable: false`.
+        are typed at once; the other kinds go to WordNet in one batch. Items
+        are movable, so an appliance among them is a utensil, not a device,
+        unless its properties say `immobile: true` or `graspable: false`.
         """
         return self._classify(items, movable=True)
 
@@ -330,14 +286,13 @@ class Classifier:
         pending: dict[K, tuple[str, bool]] = {}
         for key, (kind, props) in items.items():
             _check_kind(kind)
-            by_props = _from_properties(kind, props)
-            if by_props is not None:
-                decided[key] = by_props
-                continue
-            is_movable = _mobility(props, movable)
-            by_name = None if is_movable else _fixture_by_name(kind)
-            if by_name is not None:
-                decided[key] = by_name
+            known = abesim.flags_for(kind)
+            is_movable = _mobility({**known, **(props or {})}, movable)
+            found = None if is_movable else _fixture_by_name(kind)
+            if found is None:
+                found = _from_properties(kind, props, known, is_movable)
+            if found is not None:
+                decided[key] = found
             else:
                 pending[key] = (kind, is_movable)
         if pending:
@@ -355,14 +310,13 @@ class Classifier:
         with self._lock:
             return self._decided.setdefault((kind, movable), result)
 
-    # ------------------------------------------------------------------ graph
+    # -------------------------------------------------------------- knowledge
 
     def _knowledge(self, kinds: set[str]) -> dict[str, _Knowledge]:
-        """Graph answers for these kinds, from memory or one batch of queries.
+        """WordNet's answers for these kinds, from memory or one batch of questions.
 
-        The lock guards the memory only, not the queries, so that a slow source
-        never blocks other threads' hits; two threads may then answer the
-        same new kind twice, with the same result.
+        The lock guards the memory only, not the questions, so that a slow
+        source never blocks other threads' hits.
         """
         with self._lock:
             answers = {k: self._known[k] for k in kinds if k in self._known}
@@ -376,38 +330,16 @@ class Classifier:
         return answers
 
     def _consult(self, kinds: list[str]) -> dict[str, _Knowledge]:
-        """Ask the source; on any failure, or for kinds it does not know, the fallback."""
+        """Ask the source; on any failure, the fallback."""
         if self._fallback is None:
             return _ask(self._source, kinds)
         if self._failure is None:
             try:
-                found = _ask(self._source, kinds)
+                return _ask(self._source, kinds)
             except Exception as err:  # any failure: fall back, and say so
                 self._trip(err)
-            else:
-                return self._fill(found) if self._fill_misses else found
-        remark = f"{self._source_label} {self._failure}; {_name(self._fallback)} answered"
+        remark = f"{self._source_label} {self._failure}; the local WordNet answered"
         return _ask(self._fallback, kinds, remark)
-
-    def _fill(self, found: dict[str, _Knowledge]) -> dict[str, _Knowledge]:
-        """Kinds the source could not type at all: the fallback's answer, when it has one."""
-        assert self._fallback is not None
-        misses = [kind for kind, knowledge in found.items() if not knowledge.answered]
-        if not misses:
-            return found
-        fallback = _name(self._fallback)
-        remark = f"{self._source_label} had no match; {fallback} answered"
-        filled = _ask(self._fallback, misses, remark)
-        typed = [kind for kind in misses if filled[kind].answered]
-        for kind in typed:
-            found[kind] = filled[kind]
-        if typed:
-            shown = ", ".join(typed[:8]) + (", ..." if len(typed) > 8 else "")
-            self._note(
-                f"{self._source_label} had no match for {len(typed)} kind(s) ({shown}); "
-                f"{fallback} typed them"
-            )
-        return found
 
     def _trip(self, err: BaseException) -> None:
         problem = err.problem if isinstance(err, EndpointError) else _describe_error(err)
@@ -415,7 +347,7 @@ class Classifier:
             if self._failure is not None:
                 return
             self._failure = problem
-        fallback = _name(self._fallback) if self._fallback is not None else "nothing"
+        fallback = "the local WordNet" if self._fallback is not None else "nothing"
         self._note(f"{self._source_label} {problem}; used {fallback}")
 
     def _note(self, text: str) -> None:
@@ -438,13 +370,7 @@ class Classifier:
         switchable: bool,
         properties: Mapping[str, object] | None = None,
     ) -> Classification:
-        """Type an immobile fixture from its kind and flags (source `properties`).
-
-        A fridge is recognised by name or by AbeSim's `canRefrigerate`; a
-        trash can by name. Otherwise a switchable fixture is a device (an
-        oven must end switched off), one that opens is a clopenable storage
-        (it must end closed), and anything else is an open storage.
-        """
+        """Type an immobile fixture from its kind and flags (see `classify_fixture`)."""
         return classify_fixture(kind, opens, switchable, properties)
 
 
@@ -454,20 +380,22 @@ def classify_fixture(
     switchable: bool,
     properties: Mapping[str, object] | None = None,
 ) -> Classification:
-    """Module-level form of `Classifier.classify_fixture`: it needs no graph."""
+    """Type an immobile fixture from its kind and flags (source `properties`).
+
+    A fridge is recognised by name or by AbeSim's `canRefrigerate`; a trash
+    can by name. Otherwise a switchable fixture is a device (an oven must
+    end switched off), one that opens is a clopenable storage (it must end
+    closed), and anything else is an open storage. Whether a door opens is a
+    fact of the scene, not of WordNet.
+    """
     _check_kind(kind)
     props = properties or {}
-    cands = candidates(kind)
-    # Any wine fridge or mini fridge is a fridge; but only a kind that *is* a
-    # bin is a trash can (a bread bin is a storage), so no modifiers dropped.
-    heads = {_fold_fixture(c.name) for c in cands}
-    wholes = {_fold_fixture(c.name) for c in cands if "dropped" not in c.rule}
     fixture_type: FixtureType
-    if heads & FRIDGE_KINDS:
+    if _names_a(kind, FRIDGE_KINDS, whole=False):
         fixture_type, evidence = "fridge", f"kind {kind}"
     elif props.get("canRefrigerate") is True:
         fixture_type, evidence = "fridge", "canRefrigerate"
-    elif wholes & TRASH_KINDS:
+    elif _names_a(kind, TRASH_KINDS, whole=True):
         fixture_type, evidence = "trash_can", f"kind {kind}"
     elif switchable:
         fixture_type, evidence = "device", "switchable"
@@ -478,8 +406,15 @@ def classify_fixture(
     return Classification(kind=kind, type=fixture_type, source="properties", evidence=evidence)
 
 
-def _fold_fixture(name: str) -> str:
-    return name.replace("_", "").casefold()
+def _names_a(kind: str, names: frozenset[str], whole: bool) -> bool:
+    """Any wine fridge or mini fridge is a fridge; but only a kind that *is* a bin is a
+    trash can (a bread bin is a storage), so `whole` keeps every modifier."""
+    found = {
+        c.name.replace("_", "").casefold()
+        for c in candidates(kind)
+        if not whole or not ("dropped" in c.rule or "stripped" in c.rule)
+    }
+    return bool(found & names)
 
 
 def _check_kind(kind: object) -> None:
@@ -490,14 +425,13 @@ def _check_kind(kind: object) -> None:
 
 
 def _pairs(
-    kinds_with_props: Mapping[str, Mapping[str, object] | None]
-    | Iterable[str | tuple[str, Mapping[str, object] | None]],
-) -> list[tuple[str, Mapping[str, object] | None]]:
+    kinds_with_props: Mapping[str, Properties] | Iterable[str | tuple[str, Properties]],
+) -> list[tuple[str, Properties]]:
     if isinstance(kinds_with_props, Mapping):
         return list(kinds_with_props.items())
     if isinstance(kinds_with_props, str):
         raise TypeError("classify_many takes several kinds; use classify for one")
-    pairs: list[tuple[str, Mapping[str, object] | None]] = []
+    pairs: list[tuple[str, Properties]] = []
     for entry in kinds_with_props:
         if isinstance(entry, str):
             pairs.append((entry, None))
@@ -511,26 +445,31 @@ def _pairs(
 def _ask(
     source: KnowledgeSource, kinds: list[str], remark: str | None = None
 ) -> dict[str, _Knowledge]:
-    """One batch: every kind's names looked up at once, then each query over all resources."""
-    resolutions = resolve_batch(kinds, source)
-    resources = list(dict.fromkeys(r.resource for rs in resolutions.values() for r in rs))
-    matches = {q.name: source.match(q, resources) for q in QUERIES}
+    """One batch: every kind's lemmas looked up at once, then the hypernyms of all senses."""
+    exceptions = noun_exceptions()
+    table = rules.overrides()
+    per_kind = {kind: lemmas(kind, exceptions) for kind in kinds}
+    wanted = {c.name for cs in per_kind.values() for c in cs}
+    aliases = {o.synset for w, o in table.items() if w in wanted and o.synset}
+    senses = source.senses(sorted(wanted))
+    ids = {s.id for ss in senses.values() for s in ss if s.shipped}
+    ancestry = source.ancestry(sorted(ids)) if ids else {}
+    alias_senses = source.senses(sorted({a.split(".")[0] for a in aliases})) if aliases else {}
+    alias_ids = {s.id for ss in alias_senses.values() for s in ss if s.name in aliases}
+    if alias_ids:
+        ancestry = {**ancestry, **source.ancestry(sorted(alias_ids))}
+        for ss in alias_senses.values():
+            ancestry.update({s.id: s for s in ss if s.id in alias_ids and s.id not in ancestry})
     provenance_for = getattr(source, "provenance_for", None)
     out: dict[str, _Knowledge] = {}
-    for kind in kinds:
-        found = resolutions[kind]
-        own = {r.resource for r in found}
-        mine = {q.name: {r: c for r, c in matches[q.name].items() if r in own} for q in QUERIES}
+    for kind, cands in per_kind.items():
+        mine = {c.name: senses[c.name] for c in cands if c.name in senses}
         if provenance_for is not None:
-            provenance = provenance_for([c.name for c in candidates(kind)], own)
+            provenance = provenance_for([c.name for c in cands], ids)
         else:
             provenance = source.provenance
-        out[kind] = _Knowledge(tuple(found), mine, provenance, remark)
+        out[kind] = _Knowledge(cands, mine, ancestry, provenance, remark)
     return out
-
-
-def _name(source: KnowledgeSource) -> str:
-    return "the embedded graph" if isinstance(source, LocalGraphSource) else source.description
 
 
 def _describe_error(err: BaseException) -> str:
@@ -550,69 +489,148 @@ def _mobility(props: Properties, default: bool) -> bool:
 
 def _fixture_by_name(kind: str) -> Classification | None:
     """A fridge or trash can named as a kind (not as an item) is typed like the fixture."""
-    cands = candidates(kind)
-    heads = {_fold_fixture(c.name) for c in cands}
-    wholes = {_fold_fixture(c.name) for c in cands if "dropped" not in c.rule}
-    if heads & FRIDGE_KINDS:
-        return Classification(
-            kind=kind, type="fridge", source="properties", evidence=f"kind {kind}"
-        )
-    if wholes & TRASH_KINDS:
+    if _names_a(kind, FRIDGE_KINDS, whole=False):
+        return Classification(kind=kind, type="fridge", source="properties", evidence=f"kind {kind}")
+    if _names_a(kind, TRASH_KINDS, whole=True):
         return Classification(
             kind=kind, type="trash_can", source="properties", evidence=f"kind {kind}"
         )
     return None
 
 
-def _from_properties(kind: str, props: Mapping[str, object] | None) -> Classification | None:
+def _from_properties(
+    kind: str, props: Properties, known: Mapping[str, bool], movable: bool
+) -> Classification | None:
     """The paper's first step: the simulator's own flags for this object.
 
-    Flags must be literally True (YAML `true`): AbeSim's `fn` also holds
-    dictionaries of tuning values, which are not capabilities. An item is
-    taken as graspable unless it says otherwise, since only movable items
-    are classified here.
+    The scene's flags come first; AbeSim's knowledge of the kind fills in
+    the flags the scene does not state. Flags must be literally True (YAML
+    `true`). A kind AbeSim holds immobile is typed as its fixture when asked
+    as a kind (a movable item's mobility is the scene's word, not AbeSim's).
     """
-    if not props:
+    own = {k: v for k, v in (props or {}).items()}
+    flags: dict[str, object] = {**{k: v for k, v in known.items() if k not in own}, **own}
+    if not flags:
         return None
+
+    def said(flag: str) -> str:
+        return flag if flag in own else f"{flag} (AbeSim's objectknowledge)"
+
+    if not movable and flags.get("immobile") is True and "immobile" not in own:
+        return _abesim_fixture(kind, flags, said)
     for flag in TOOL_PROPERTIES:
-        if props.get(flag) is True:
-            return Classification(kind=kind, type="utensil", source="properties", evidence=flag)
-    if props.get(CONTAINER_PROPERTY) is True and props.get("graspable", True) is not False:
+        if flags.get(flag) is True:
+            return Classification(kind=kind, type="utensil", source="properties", evidence=said(flag))
+    if flags.get(CONTAINER_PROPERTY) is True and flags.get("graspable", True) is not False:
         return Classification(
-            kind=kind, type="vessel", source="properties", evidence=CONTAINER_PROPERTY
+            kind=kind, type="vessel", source="properties", evidence=said(CONTAINER_PROPERTY)
         )
     return None
 
 
-def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
-    """The most specific candidate that any query answers, typed by query precedence.
-
-    A movable item skips the device query (see the module doc): the next
-    query its resource answers decides, and the evidence says why.
-    """
-    remark = f"; {knowledge.remark}" if knowledge.remark else ""
-    for res in knowledge.resolutions:
-        appliance = bool(knowledge.matches[DEVICE.name].get(res.resource))
-        for query in QUERIES:  # precedence order, see queries.QUERIES
-            if movable and query is DEVICE:
-                continue
-            categories = knowledge.matches[query.name].get(res.resource)
-            if categories:
-                why = f"; {MOVABLE_APPLIANCE}" if movable and appliance else ""
-                return Classification(
-                    kind=kind,
-                    type=query.item_type,
-                    source=knowledge.provenance,
-                    evidence=f"dbc:{categories[0]}{why}{remark}",
-                    resource=f"dbr:{res.resource}",
-                    rule=res.rule,
-                )
-    first = knowledge.resolutions[0] if knowledge.resolutions else None
+def _abesim_fixture(kind: str, flags: Mapping[str, object], said: object) -> Classification:
+    """What an AbeSim type that never moves is: its fixture type, or not an item."""
+    fixture: KindType
+    if flags.get("canRefrigerate") is True:
+        fixture, why = "fridge", "canRefrigerate"
+    elif flags.get("turnable") is True:
+        fixture, why = "device", "turnable"
+    elif flags.get("clopenable") is True:
+        fixture, why = "clopenablestorage", "clopenable"
+    elif flags.get("canContain") is True and not _names_a(kind, FLOOR_KINDS, whole=True):
+        fixture, why = "notclopenablestorage", "canContain"
+    else:
+        fixture, why = "not_an_item", "holds nothing"
     return Classification(
         kind=kind,
-        type=DEFAULT_TYPE,
-        source="default",
-        evidence=DEFAULT_EVIDENCE + remark,
-        resource=f"dbr:{first.resource}" if first else None,
-        rule=first.rule if first else None,
+        type=fixture,
+        source="properties",
+        evidence=f"immobile, {why} (AbeSim's objectknowledge)",
+    )
+
+
+def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
+    """The first candidate lemma an override or a typed sense decides; else `unknown`."""
+    remark = f"; {knowledge.remark}" if knowledge.remark else ""
+    table = rules.overrides()
+    untyped: list[str] = []
+    for cand in knowledge.lemmas:
+        override = table.get(cand.name)
+        if override is not None and override.type is not None:
+            return _adjust(
+                Classification(
+                    kind=kind,
+                    type=override.type,
+                    source="ontology",
+                    evidence=f"override {cand.name}: {override.why}{remark}",
+                    rule=cand.rule,
+                ),
+                movable,
+            )
+        if override is not None and override.synset is not None:
+            synset = next(
+                (s for s in knowledge.ancestry.values() if s.name == override.synset), None
+            )
+            typing = rules.type_of(synset, knowledge.ancestry) if synset else None
+            if synset is not None and typing is not None:
+                return _adjust(
+                    Classification(
+                        kind=kind,
+                        type=typing.rule.type,
+                        source=knowledge.provenance,
+                        evidence=f"override {cand.name} = {synset.name} ({override.why}); "
+                        f"{typing.evidence}{remark}",
+                        resource=f"wn:{synset.name}",
+                        rule=cand.rule,
+                    ),
+                    movable,
+                )
+        senses = knowledge.senses.get(cand.name)
+        if not senses:
+            continue
+        choice = rules.choose_sense(senses, knowledge.ancestry)
+        if choice is None:
+            untyped.append(f"{cand.name} ({', '.join(s.name for s in senses[:3])})")
+            continue
+        note = f"; {choice.note}" if choice.note else ""
+        return _adjust(
+            Classification(
+                kind=kind,
+                type=choice.typing.rule.type,
+                source=knowledge.provenance,
+                evidence=f"{choice.typing.evidence}{note}{remark}",
+                resource=f"wn:{choice.synset.name}",
+                rule=cand.rule,
+            ),
+            movable,
+        )
+    tried = ", ".join(c.name for c in knowledge.lemmas[:6])
+    if untyped:
+        why = f"WordNet knows {'; '.join(untyped[:3])}, but no rule types it"
+    else:
+        why = f"no WordNet noun for {tried}"
+    return Classification(kind=kind, type=UNKNOWN, source="default", evidence=why + remark)
+
+
+def _adjust(result: Classification, movable: bool) -> Classification:
+    """A movable item cannot be a fixture: an appliance is put away like a tool, and
+    furniture or a robot the scene moves is unknown."""
+    if not movable:
+        return result
+    item: ItemType
+    if result.type == "device":
+        item, why = "utensil", MOVABLE_APPLIANCE
+    elif result.type in (NOT_AN_ITEM, "fridge", "trash_can", "clopenablestorage",
+                         "notclopenablestorage"):  # fmt: skip
+        item, why = UNKNOWN, MOVED_NOT_AN_ITEM
+    else:
+        return result
+    source: Source = "default" if item == UNKNOWN else result.source
+    return Classification(
+        kind=result.kind,
+        type=item,
+        source=source,
+        evidence=f"{result.evidence}; {why}",
+        resource=result.resource,
+        rule=result.rule,
     )

@@ -1,13 +1,14 @@
-"""From a scene's `kind` to the DBpedia resource names that might denote it.
+"""From a scene's `kind` to the WordNet lemmas that might denote it.
 
 Scenes name kinds three ways: AbeSim CamelCase with the object's state,
 packaging and size folded in (`PeeledRedOnion`, `SugarBag`, `MediumBowl`),
-snake_case (`frying_pan`), or DBpedia resource names (`Frying_pan`,
-`Chef's_knife`). DBpedia knows the thing, not its state: a peeled red onion
-is a red onion, which is an onion. So each kind yields an ordered list of
-candidate names, most specific first, each with the rule that produced it;
-the classifier takes the first candidate the graph can classify, so the
-report can say *why* `GratedMozzarellaBag` was typed as Mozzarella.
+snake_case as other simulators write categories (`frying_pan`,
+`saucepan_with_lid`), or capitalised names (`Frying_pan`). WordNet knows the
+thing, not its state: a peeled red onion is a red onion, which is an onion.
+So each kind yields an ordered list of candidate lemmas, most specific
+first, each with the rule that produced it; the classifier takes the first
+candidate WordNet can type, so the report can say *why*
+`GratedMozzarellaBag` was typed as mozzarella.
 
 English compounds put the head noun last (a *red onion* is an onion, an
 *onion peel* is a peel), so a candidate is shortened by dropping leading
@@ -19,7 +20,7 @@ from __future__ import annotations
 import re
 from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
-from typing import Final, Protocol
+from typing import Final
 
 #: Words for how an item is prepared or kept; DBpedia names the thing without them.
 STATE_WORDS: Final = frozenset(
@@ -65,7 +66,7 @@ _NOT_A_NAME = re.compile(r"[\s<>\"{}|^`\\]")
 
 @dataclass(frozen=True)
 class Candidate:
-    """A DBpedia-style resource name to try, and the rule that produced it."""
+    """A name to try, and the rule that produced it."""
 
     name: str
     rule: str
@@ -175,56 +176,58 @@ def _singulars(name: str) -> list[str]:
     return [prefix + f for f in forms]
 
 
-class NameLookup(Protocol):
-    """Anything that can say which resource a name denotes (a knowledge source)."""
-
-    def resolve(self, names: Iterable[str]) -> Mapping[str, _LookupLike]: ...
-
-
-class _LookupLike(Protocol):
-    @property
-    def resource(self) -> str: ...
-
-    @property
-    def via(self) -> str: ...
+#: Words after which a snake_case category name qualifies its head instead of
+#: naming it: `saucepan_with_lid` is a saucepan, `kettle_non_electric` a kettle.
+QUALIFIER_WORDS: Final = frozenset({"with", "without", "non", "for", "in", "on", "from"})
+#: Regular English plural endings, WordNet's own morphology rules for nouns.
+_NOUN_SUFFIXES: Final = (
+    ("ses", "s"), ("xes", "x"), ("zes", "z"), ("ches", "ch"), ("shes", "sh"),
+    ("men", "man"), ("ies", "y"), ("s", ""),
+)  # fmt: skip
 
 
-@dataclass(frozen=True)
-class Resolution:
-    """A kind resolved to a graph resource: which candidate hit, by which rule and path."""
+def lemmas(kind: str, exceptions: Mapping[str, tuple[str, ...]] | None = None
+           ) -> tuple[Candidate, ...]:
+    """WordNet lemmas worth trying for `kind`, most specific first, each with its rule.
 
-    kind: str
-    candidate: Candidate
-    resource: str
-    via: str
+    The `candidates` names, lower-cased (`Cider_vinegar` -> `cider_vinegar`),
+    each followed by its words run together (`table_spoon` -> `tablespoon`)
+    and its singular forms by WordNet's rules (`knives` -> `knife` from
+    `exceptions`, `strawberries` -> `strawberry`). A snake_case name is cut
+    before a qualifier first (`saucepan_with_lid` -> `saucepan`).
+    """
+    exceptions = exceptions or {}
+    out: dict[str, Candidate] = {}
 
-    @property
-    def rule(self) -> str:
-        """The naming rule, plus the redirect or label step when one was needed."""
-        extra = self.via.removeprefix("resource").lstrip(", ")
-        return f"{self.candidate.rule}; {extra}" if extra else self.candidate.rule
+    def add(lemma: str, rule: str) -> None:
+        if lemma and lemma not in out:
+            out[lemma] = Candidate(lemma, rule)
+
+    def add_forms(lemma: str, rule: str) -> None:
+        add(lemma, rule)
+        head, _, last = lemma.rpartition("_")
+        prefix = f"{head}_" if head else ""
+        for single in _noun_singulars(last, exceptions):
+            add(prefix + single, f"{rule}; singular")
+        if "_" in lemma:
+            joined = lemma.replace("_", "")
+            add(joined, f"{rule}; joined")
+            for single in _noun_singulars(joined, exceptions):
+                add(single, f"{rule}; joined; singular")
+
+    words, _ = _split(kind.strip())
+    cut = next((i for i, w in enumerate(words) if i > 0 and w in QUALIFIER_WORDS), None)
+    if cut is not None:
+        for cand in candidates("_".join(words[:cut])):
+            add_forms(cand.name.lower(), f"cut at {words[cut]!r}; {cand.rule}")
+    for cand in candidates(kind):
+        add_forms(cand.name.lower(), cand.rule)
+    return tuple(out.values())
 
 
-def resolve_all(kind: str, lookup: NameLookup) -> list[Resolution]:
-    """Every candidate of `kind` the graph knows, most specific first."""
-    return resolve_batch([kind], lookup)[kind]
-
-
-def resolve_batch(kinds: Iterable[str], lookup: NameLookup) -> dict[str, list[Resolution]]:
-    """`resolve_all` for many kinds with one `lookup.resolve` call (one round trip remotely)."""
-    cands = {kind: candidates(kind) for kind in dict.fromkeys(kinds)}
-    found = lookup.resolve(list(dict.fromkeys(c.name for cs in cands.values() for c in cs)))
-    return {
-        kind: [
-            Resolution(kind, c, found[c.name].resource, found[c.name].via)
-            for c in cs
-            if c.name in found
-        ]
-        for kind, cs in cands.items()
-    }
-
-
-def resolve(kind: str, lookup: NameLookup) -> Resolution | None:
-    """The most specific candidate of `kind` the graph knows, or None."""
-    hits = resolve_all(kind, lookup)
-    return hits[0] if hits else None
+def _noun_singulars(word: str, exceptions: Mapping[str, tuple[str, ...]]) -> list[str]:
+    """Possible singulars of a noun, WordNet's exceptions first; none for short words."""
+    forms = list(exceptions.get(word, ()))
+    if len(word) > 3 and not word.endswith(("ss", "us", "is")):
+        forms += [word[: -len(end)] + base for end, base in _NOUN_SUFFIXES if word.endswith(end)]
+    return [f for f in dict.fromkeys(forms) if f and f != word]

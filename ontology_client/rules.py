@@ -1,0 +1,244 @@
+"""From WordNet classes to the kitchen domain's types: the rule table and the sense choice.
+
+A kind's type is the rule nearest to its synset up the hypernym graph:
+`saucepan.n.01 > pan.n.01` meets the `pan.n.01` rule (vessel) before
+`cooking_utensil.n.01` (utensil), so a saucepan is a vessel. Ties at one
+distance go to the rule listed first. The table names mid-level classes on
+purpose: WordNet's leaves are too many to list and its top classes too broad
+to say where a thing belongs.
+
+The sense choice prefers what a kitchen meets: among a lemma's senses,
+artifacts and foods first, then substances and natural objects, then
+plants, each tier in WordNet's order (most frequent first); senses of other
+files (people, places, acts) are never chosen. So `masher` is the utensil,
+not the womanizer, `tabasco` the sauce, not the Mexican state, `pepper` the
+seasoning, not the vine. The first sense in that order that a specific rule
+types decides; a sense typed only by a catch-all class (any device, any
+food) is taken when no sense meets a specific one, so `plate` is the dish,
+not baseball's home plate (equipment), and `scale` the weighing instrument.
+
+`data/overrides.toml` holds the few words WordNet gets wrong for a kitchen
+(each with why); an override is consulted before WordNet for its word.
+"""
+
+from __future__ import annotations
+
+import tomllib
+from collections.abc import Mapping, Sequence
+from dataclasses import dataclass
+from functools import cache
+from importlib import resources as importlib_resources
+from pathlib import Path
+from typing import Final
+
+from ontology_client.vocabulary import KIND_TYPES, KindType
+from ontology_client.wordnet import Synset
+
+
+@dataclass(frozen=True, slots=True)
+class Rule:
+    synset: str  # a WordNet synset name, "kitchen_utensil.n.01"
+    type: KindType
+    why: str
+    general: bool = False  # a catch-all class: a sense typed only so is chosen last
+
+
+def _rules(kind: KindType, why: str, *synsets: str) -> list[Rule]:
+    return [Rule(s, kind, why) for s in synsets]
+
+
+def _general(kind: KindType, why: str, *synsets: str) -> list[Rule]:
+    return [Rule(s, kind, why, general=True) for s in synsets]
+
+
+#: The rule table, most specific groups first (the order breaks ties only).
+RULES: Final[tuple[Rule, ...]] = tuple(
+    [
+        # Sauces, dips and dressings want the fridge once opened; vinegar-based
+        # hot sauces, soy sauce and ketchup-like condiments keep in the pantry.
+        *_rules("nonperishable", "keeps at room temperature", "hot_sauce.n.01",
+                "soy_sauce.n.01", "worcester_sauce.n.01"),
+        *_rules("perishable", "spoils once opened", "sauce.n.01", "dip.n.04",
+                "dressing.n.01", "catsup.n.01", "spread.n.05", "relish.n.02"),
+        # Fresh produce, dairy, eggs, meat and fish, dishes and doughs spoil.
+        *_rules("perishable", "fresh food, spoils outside the fridge",
+                "produce.n.01", "edible_fruit.n.01", "vegetable.n.01", "herb.n.02",
+                "garlic.n.02", "fruit_juice.n.01",
+                "dairy_product.n.01", "egg.n.02", "meat.n.01", "fish.n.02",
+                "seafood.n.01", "poultry.n.02", "dish.n.02", "dough.n.01",
+                "juice.n.01", "butter.n.01", "cream.n.02", "frozen_dessert.n.01",
+                "bean_curd.n.01", "batter.n.02", "pie.n.01", "custard.n.01"),
+        # Dried, preserved and pantry goods keep at room temperature.
+        *_rules("nonperishable", "a pantry good, keeps at room temperature",
+                "dried_fruit.n.01", "raisin.n.01", "edible_nut.n.01", "nut.n.01",
+                "legume.n.03", "grain.n.02", "cereal.n.03", "flour.n.01", "meal.n.03",
+                "pasta.n.02", "baked_goods.n.01", "bread.n.01", "cracker.n.01",
+                "cookie.n.01", "candy.n.01", "chocolate.n.02", "sweetening.n.01",
+                "syrup.n.01", "honey.n.01", "spice.n.02", "flavorer.n.01",
+                "condiment.n.01", "vinegar.n.01", "salt.n.02", "leaven.n.01",
+                "vegetable_oil.n.01", "cooking_oil.n.01", "beverage.n.01",
+                "drinking_water.n.01", "water.n.06", "coffee.n.01", "tea.n.01",
+                "mix.n.01", "peanut_butter.n.01", "oatmeal.n.01", "coconut.n.01"),
+        # Any other food: the fridge, where a food WordNet cannot place cannot spoil.
+        *_general("perishable", "a food; the fridge is safe for any food", "food.n.02",
+                  "food.n.01", "foodstuff.n.02", "nutriment.n.01"),
+        # Household chemicals and supplies go to the cabinet with pantry goods.
+        *_rules("nonperishable", "a household supply, kept in a cabinet",
+                "cleansing_agent.n.01", "detergent.n.01", "soap.n.01", "wax.n.01"),
+        # Waste and things made to be thrown away.
+        *_rules("disposable", "waste, or made to be thrown away", "garbage.n.01",
+                "waste.n.01", "paper_towel.n.01", "bin_liner.n.01", "tissue.n.02"),
+        # Appliances must end switched off (a device; see the classifier for movable ones).
+        *_rules("device", "an appliance, switched off where it stands",
+                "home_appliance.n.01", "kitchen_appliance.n.01", "white_goods.n.01",
+                "coffee_maker.n.01", "espresso_maker.n.01", "blender.n.01",
+                "food_processor.n.01", "toaster.n.02", "stove.n.01", "stove.n.02",
+                "electric_mixer.n.01", "dishwasher.n.01", "microwave.n.02", "oven.n.01"),
+        *_general("device", "a machine, switched off where it stands", "machine.n.01"),
+        # Things that hold things: put away with what they contain.
+        *_rules("vessel", "holds things", "pan.n.01", "pot.n.01", "pot.n.04", "dish.n.01",
+                "crockery.n.01", "bowl.n.01", "bowl.n.03", "plate.n.04", "platter.n.01",
+                "tray.n.01", "cup.n.01", "mug.n.04", "glass.n.02", "drinking_vessel.n.01",
+                "bottle.n.01", "jar.n.01", "jug.n.01", "pitcher.n.02", "carafe.n.01",
+                "teapot.n.01", "vase.n.01", "bucket.n.01", "colander.n.01",
+                "cookie_sheet.n.01", "casserole.n.02", "vessel.n.03", "box.n.01", "can.n.01", "bag.n.01",
+                "measuring_cup.n.01", "shaker.n.03"),
+        *_general("vessel", "holds things", "container.n.01"),
+        # Tools and gadgets: put away in a drawer or cabinet.
+        *_rules("utensil", "a tool, put away in a drawer", "kitchen_utensil.n.01",
+                "cooking_utensil.n.01", "cutlery.n.02", "cutter.n.06", "knife.n.01",
+                "spoon.n.01", "fork.n.01", "chopstick.n.01", "utensil.n.01",
+                "implement.n.01", "tool.n.01", "board.n.03", "chopping_board.n.01",
+                "rack.n.05", "strainer.n.01", "sieve.n.01", "grater.n.01",
+                "opener.n.03", "lid.n.02", "cap.n.05", "paper.n.01", "foil.n.01",
+                "wrapping.n.01", "mill.n.04"),
+        *_general("utensil", "a gadget, put away in a drawer", "device.n.01",
+                  "equipment.n.01"),
+        # Kitchen linen, mats and mitts go to a drawer too.
+        *_rules("utensil", "kitchen linen, put away in a drawer", "table_linen.n.01",
+                "towel.n.01", "napkin.n.01", "mat.n.01", "place_mat.n.01", "mitten.n.01",
+                "potholder.n.01", "sponge.n.01", "fabric.n.01"),
+        # Not items: what the robot never carries.
+        *_rules("not_an_item", "furniture, fixtures and structure stay where they are",
+                "furniture.n.01", "plumbing_fixture.n.01", "fixture.n.01",
+                "structure.n.01", "surface.n.01", "countertop.n.01", "door.n.01",
+                "building.n.01", "room.n.01"),
+        *_rules("not_an_item", "a living plant stays where it is", "plant.n.02",
+                "pot_plant.n.01", "houseplant.n.01"),
+        *_rules("not_an_item", "a robot is not an item", "automaton.n.02"),
+        # The broad class of portable artifacts last: put away like a tool.
+        *_general("utensil", "a portable artifact, put away like a tool",
+                  "instrumentality.n.03", "commodity.n.01"),
+    ]
+)  # fmt: skip
+
+_RANK: Final = {rule.synset: i for i, rule in enumerate(RULES)}
+_BY_NAME: Final = {rule.synset: rule for rule in reversed(RULES)}
+
+#: Lexicographer files by preference tier (lower first); others are never chosen.
+SENSE_TIERS: Final[Mapping[str, int]] = {
+    "noun.artifact": 0,
+    "noun.food": 0,
+    "noun.substance": 1,
+    "noun.object": 1,
+    "noun.plant": 2,
+}
+
+
+@dataclass(frozen=True, slots=True)
+class Typing:
+    """What decided a sense's type: the rule and the chain up to its class."""
+
+    rule: Rule
+    chain: tuple[str, ...]  # synset names from the sense to the rule's class
+
+    @property
+    def evidence(self) -> str:
+        return " > ".join(self.chain) + f" ({self.rule.why})"
+
+
+def type_of(synset: Synset, ancestry: Mapping[str, Synset]) -> Typing | None:
+    """The nearest rule above `synset` (breadth first), or None if no rule applies."""
+    layer: list[tuple[str, tuple[str, ...]]] = [(synset.id, (synset.name,))]
+    seen = {synset.id}
+    while layer:
+        hits = [
+            (_RANK[ancestry[sid].name], chain)
+            for sid, chain in layer
+            if sid in ancestry and ancestry[sid].name in _BY_NAME
+        ]
+        if hits:
+            rank, chain = min(hits)
+            return Typing(RULES[rank], chain)
+        following: list[tuple[str, tuple[str, ...]]] = []
+        for sid, chain in layer:
+            node = ancestry.get(sid)
+            for hyper in (node.hypernyms or ()) if node else ():
+                if hyper not in seen and hyper in ancestry:
+                    seen.add(hyper)
+                    following.append((hyper, (*chain, ancestry[hyper].name)))
+        layer = following
+    return None
+
+
+@dataclass(frozen=True, slots=True)
+class SenseChoice:
+    synset: Synset
+    typing: Typing
+    position: int  # 1-based sense number of the lemma
+    count: int
+    passed: tuple[Synset, ...]  # senses before it in WordNet's order, not chosen
+
+    @property
+    def note(self) -> str:
+        """`sense 2 of 2; not wolf.n.04 (noun.person)`, or "" for an only sense."""
+        if self.count == 1:
+            return ""
+        text = f"sense {self.position} of {self.count}"
+        if self.passed:
+            shown = ", ".join(f"{s.name} ({s.lexname})" for s in self.passed[:3])
+            text += f"; not {shown}" + (", ..." if len(self.passed) > 3 else "")
+        return text
+
+
+def choose_sense(senses: Sequence[Synset], ancestry: Mapping[str, Synset]) -> SenseChoice | None:
+    """The kitchen's sense of a lemma (see the module doc), or None if no sense is typed."""
+    order = sorted(
+        (i for i, s in enumerate(senses) if s.lexname in SENSE_TIERS and s.shipped),
+        key=lambda i: (SENSE_TIERS[senses[i].lexname], i),
+    )
+    typed = [(i, t) for i in order if (t := type_of(senses[i], ancestry)) is not None]
+    for i, typing in sorted(typed, key=lambda it: it[1].rule.general):  # stable: tiers kept
+        return SenseChoice(senses[i], typing, i + 1, len(senses), tuple(senses[:i]))
+    return None
+
+
+@dataclass(frozen=True, slots=True)
+class Override:
+    """A word WordNet gets wrong for a kitchen: a type, or the synset to read it as."""
+
+    word: str
+    why: str
+    type: KindType | None = None
+    synset: str | None = None
+
+
+def overrides_path() -> Path:
+    return Path(str(importlib_resources.files("ontology_client") / "data" / "overrides.toml"))
+
+
+@cache
+def overrides(path: Path | None = None) -> Mapping[str, Override]:
+    """The override file by word (WordNet lemma spelling: lower case, underscores)."""
+    path = path or overrides_path()
+    document = tomllib.loads(path.read_text(encoding="utf-8"))
+    out: dict[str, Override] = {}
+    for word, entry in document.get("words", {}).items():
+        kind, synset, why = entry.get("type"), entry.get("synset"), entry.get("why")
+        if not why or (kind is None) == (synset is None) or (kind and kind not in KIND_TYPES):
+            raise ValueError(
+                f"{path}: [words.{word}] needs `why` and exactly one of `type` "
+                f"(one of {', '.join(KIND_TYPES)}) or `synset`"
+            )
+        out[word] = Override(word, why, kind, synset)
+    return out
