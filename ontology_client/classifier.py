@@ -490,7 +490,9 @@ def _mobility(props: Properties, default: bool) -> bool:
 def _fixture_by_name(kind: str) -> Classification | None:
     """A fridge or trash can named as a kind (not as an item) is typed like the fixture."""
     if _names_a(kind, FRIDGE_KINDS, whole=False):
-        return Classification(kind=kind, type="fridge", source="properties", evidence=f"kind {kind}")
+        return Classification(
+            kind=kind, type="fridge", source="properties", evidence=f"kind {kind}"
+        )
     if _names_a(kind, TRASH_KINDS, whole=True):
         return Classification(
             kind=kind, type="trash_can", source="properties", evidence=f"kind {kind}"
@@ -520,7 +522,9 @@ def _from_properties(
         return _abesim_fixture(kind, flags, said)
     for flag in TOOL_PROPERTIES:
         if flags.get(flag) is True:
-            return Classification(kind=kind, type="utensil", source="properties", evidence=said(flag))
+            return Classification(
+                kind=kind, type="utensil", source="properties", evidence=said(flag)
+            )
     if flags.get(CONTAINER_PROPERTY) is True and flags.get("graspable", True) is not False:
         return Classification(
             kind=kind, type="vessel", source="properties", evidence=said(CONTAINER_PROPERTY)

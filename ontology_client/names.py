@@ -186,8 +186,9 @@ _NOUN_SUFFIXES: Final = (
 )  # fmt: skip
 
 
-def lemmas(kind: str, exceptions: Mapping[str, tuple[str, ...]] | None = None
-           ) -> tuple[Candidate, ...]:
+def lemmas(
+    kind: str, exceptions: Mapping[str, tuple[str, ...]] | None = None
+) -> tuple[Candidate, ...]:
     """WordNet lemmas worth trying for `kind`, most specific first, each with its rule.
 
     The `candidates` names, lower-cased (`Cider_vinegar` -> `cider_vinegar`),

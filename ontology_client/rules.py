@@ -101,7 +101,8 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "tray.n.01", "cup.n.01", "mug.n.04", "glass.n.02", "drinking_vessel.n.01",
                 "bottle.n.01", "jar.n.01", "jug.n.01", "pitcher.n.02", "carafe.n.01",
                 "teapot.n.01", "vase.n.01", "bucket.n.01", "colander.n.01",
-                "cookie_sheet.n.01", "casserole.n.02", "vessel.n.03", "box.n.01", "can.n.01", "bag.n.01",
+                "cookie_sheet.n.01", "casserole.n.02", "vessel.n.03", "box.n.01",
+                "can.n.01", "bag.n.01",
                 "measuring_cup.n.01", "shaker.n.03"),
         *_general("vessel", "holds things", "container.n.01"),
         # Tools and gadgets: put away in a drawer or cabinet.

@@ -108,9 +108,7 @@ def select(synsets: dict[str, _Synset]) -> set[str]:
     return chosen
 
 
-def synset_names(
-    synsets: dict[str, _Synset], senses: dict[str, tuple[str, ...]]
-) -> dict[str, str]:
+def synset_names(synsets: dict[str, _Synset], senses: dict[str, tuple[str, ...]]) -> dict[str, str]:
     """`masher.n.02`: the synset's first word and its sense number for that word."""
     names: dict[str, str] = {}
     for offset, synset in synsets.items():
