@@ -2,9 +2,11 @@
 
     python benchmarks/classification_accuracy.py [--json]
 
-Two lists in benchmarks/data/, each `kind TAB expected type`: AbeSim's own
-object kinds (`abesim_kinds.tsv`) and other simulators' snake_case category
-names the rules were not written from (`other_simulators.tsv`). Each kind is
+Three lists in benchmarks/data/, each `kind TAB expected type`: AbeSim's own
+object kinds (`abesim_kinds.tsv`), other simulators' snake_case category
+names (`other_simulators.tsv`, written before the rules, though the rules
+were then corrected on its misses), and a held-out list of such names
+written after the rules were settled and never tuned on (`held_out.tsv`). Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).
@@ -23,7 +25,11 @@ from typing import Any
 
 ROOT = Path(__file__).resolve().parents[1]
 DATA = ROOT / "benchmarks" / "data"
-LISTS = {"abesim": DATA / "abesim_kinds.tsv", "other_simulators": DATA / "other_simulators.tsv"}
+LISTS = {
+    "abesim": DATA / "abesim_kinds.tsv",
+    "other_simulators": DATA / "other_simulators.tsv",
+    "held_out": DATA / "held_out.tsv",
+}
 
 # A fresh interpreter: import, read the index, classify a 40-item scene.
 _COLD = """
