@@ -15,11 +15,16 @@ from planning import mapper, safety
 
 def judge(ctx: RunContext) -> list[str]:
     """Violations of the safety rules on a fresh snapshot, over the run's scope."""
+    return [v.message for v in judge_all(ctx)]
+
+
+def judge_all(ctx: RunContext) -> list[safety.Violation]:
+    """`judge`, with each violation's kind (a standing one no replan can mend)."""
     world = ctx.kitchen.snapshot()
     scope = ctx.scope_items(world)
     problem = mapper.map_world(world, ctx.types, scope, store_in=ctx.store_in)
     ctx.scope = list(problem.scope)
-    return [v.message for v in safety.violations(problem)]
+    return safety.violations(problem)
 
 
 class Verify(py_trees.behaviour.Behaviour):
@@ -40,7 +45,8 @@ class Verify(py_trees.behaviour.Behaviour):
     def update(self) -> Status:
         ctx = self.context
         assert ctx is not None
-        ctx.violations = judge(ctx)
+        found = judge_all(ctx)
+        ctx.violations = [v.message for v in found]
         ctx.cleanup_ended_wall = now()
         request = self.blackboard.get(keys.ABORT_REQUEST)
         if not ctx.violations:
@@ -53,4 +59,6 @@ class Verify(py_trees.behaviour.Behaviour):
             return Status.SUCCESS
         if ctx.plan_source == "safe-stop":
             return Status.SUCCESS  # the last rung of the ladder: report, don't loop
+        if all(v.standing for v in found):
+            return Status.SUCCESS  # only unclassified items: a replan cannot help
         return Status.FAILURE

@@ -18,7 +18,11 @@
 ;           the trash;
 ;   rank 2  the next best: utensils in the cabinet, cookware in the drawer,
 ;           vessels in a pantry, disposables in the cabinet or a pantry;
-;   rank 3  the fallback: the counter, for everything.
+;   rank 3  the fallback: the counter, for everything; the only place of an
+;           `unknown` item (one nothing could classify): set down on a counter,
+;           which is safe for anything. The verifier still names such an item
+;           as a violation (planning/safety.py): the cleanup did its best, but
+;           nobody knows where the thing belongs.
 ; A vessel holding perishables may also stay in the fridge with them, and a
 ; nonperishable sharing such a vessel too (the paper's rule). Fixture roles
 ; (role-fridge, role-drawer, ...) are stated by the mapper from the fixtures'
@@ -79,7 +83,7 @@
 
   (:types
     locatable level - object
-    container utensil food disposable - locatable
+    container utensil food disposable unknown - locatable
     vessel fixture floor - container
     storage trash_can - fixture
     clopenable notclopenablestorage - storage
@@ -152,6 +156,7 @@
     (safe-utensil ?u - utensil)
     (safe-vessel ?v - vessel)
     (safe-disposable ?d - disposable)
+    (safe-unknown ?u - unknown)
     (safe-clopenable ?c - clopenable)
     (safe-device ?d - device))
 
@@ -302,6 +307,9 @@
   (:derived (safe-utensil ?u - utensil) (stowed ?u))
 
   (:derived (safe-disposable ?d - disposable) (stowed ?d))
+
+  ; Only rank 3 (a counter) applies to it, so stowed means on a counter.
+  (:derived (safe-unknown ?u - unknown) (stowed ?u))
 
   (:derived (safe-clopenable ?c - clopenable) (not (opened ?c)))
 

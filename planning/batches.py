@@ -40,7 +40,7 @@ from planning.explain import explain, placement_notes
 from planning.mapper import counted_fixtures, direct_contents, hidden_objects, recount, render_shown
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
-from planning.safety import violations
+from planning.safety import unmet
 
 if TYPE_CHECKING:
     from planning.cleanup import CleanupPlan, PlannerConfig
@@ -56,7 +56,7 @@ def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH)
     """The scope's items a plan has to move: not safe where they are, or held, and
     the scope's vessels they are in."""
     scope = set(problem.scope)
-    unsafe = {v.atom[1] for v in violations(problem, domain_path=domain_path)
+    unsafe = {v.atom[1] for v in unmet(problem, domain_path=domain_path)
               if len(v.atom) > 1 and v.atom[1] in scope}
     pending = unsafe | {a[1] for a in problem.init if a[0] in _HOLDING and a[1] in scope}
     parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
@@ -276,7 +276,7 @@ def plan_in_batches(
         if k == len(jobs) and not repaired:
             repaired = True
             scope = set(problem.scope)
-            undone = sorted({v.atom[1] for v in violations(problem, state, domain_path=domain_path)
+            undone = sorted({v.atom[1] for v in unmet(problem, state, domain_path=domain_path)
                              if len(v.atom) > 1 and v.atom[1] in scope})
             if undone:
                 notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
@@ -323,7 +323,7 @@ def _final_verdict(problem: MappedProblem, actions: Sequence[PlanAction],
                    final: frozenset[Atom], use_val: bool, domain_path: Path | str) -> PlanCheck:
     """The joined plan's check, given that each batch's plan passed its own (see the
     top): the final state against every goal, and VAL on the whole when asked."""
-    left = violations(problem, final, domain_path=domain_path)
+    left = unmet(problem, final, domain_path=domain_path)
     if left:
         return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
     if use_val:

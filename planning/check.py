@@ -25,7 +25,7 @@ from planning.evaluator import evaluator
 from planning.mapper import direct_contents, trimmed_levels
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
-from planning.safety import violations
+from planning.safety import unmet
 
 
 class PlanCheck(tuple):
@@ -195,7 +195,7 @@ def check_plan(
     over = overfilled(problem, trace)
     if over:
         return PlanCheck(False, "overfills " + "; ".join(over.values()), tuple(sorted(over)))
-    left = violations(problem, trace[-1], domain_path=domain_path)
+    left = unmet(problem, trace[-1], domain_path=domain_path)
     if left:
         return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
     if use_val is not False:

@@ -31,6 +31,7 @@ GOAL_PREDICATES: dict[str, str] = {
     "utensil": "safe-utensil",
     "vessel": "safe-vessel",
     "disposable": "safe-disposable",
+    "unknown": "safe-unknown",
     "device": "safe-device",
     "clopenable": "safe-clopenable",
 }
@@ -39,7 +40,14 @@ HANDS_EMPTY: tuple[str, ...] = ("hands-empty",)
 # The concrete types an item or a fixture may have (or a subtype of one). The
 # abstract ones (`food`, `storage`, `clopenable`, ...) are rejected by the
 # mapper: the domain's rules say nothing definite about them.
-ITEM_TYPES: tuple[str, ...] = ("perishable", "nonperishable", "utensil", "vessel", "disposable")
+ITEM_TYPES: tuple[str, ...] = (
+    "perishable",
+    "nonperishable",
+    "utensil",
+    "vessel",
+    "disposable",
+    "unknown",
+)
 FIXTURE_TYPES: tuple[str, ...] = (
     "notclopenablestorage",
     "clopenablestorage",

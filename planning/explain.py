@@ -31,6 +31,7 @@ _CATEGORY_WORDS = {
     "cookware": "cookware",
     "vessel": "a vessel",
     "disposable": "disposable",
+    "unknown": "not classified",
 }
 _PICKS = ("pick-left", "pick-right")
 _PUTS = ("put-left", "put-right")
@@ -126,6 +127,7 @@ def _category_home(problem: MappedProblem, item: str) -> str:
         "vessel": "cabinet",
         "nonperishable": "cabinet or pantry",
         "disposable": "trash can",
+        "unknown": "counter",
     }.get(category or "", "place")
 
 

@@ -64,7 +64,9 @@ _RESERVED = {FLOOR, "object", "either"}
 # Walking cost: this much per step, plus one per tenth of a metre.
 WALK_BASE_COST = 2
 WALK_COST_PER_METRE = 10
-CATEGORIES = ("perishable", "nonperishable", "utensil", "cookware", "vessel", "disposable")
+CATEGORIES = (
+    "perishable", "nonperishable", "utensil", "cookware", "vessel", "disposable", "unknown",
+)  # fmt: skip
 
 
 def expand_scope(world: WorldState, scope: Iterable[str] | None) -> set[str]:

@@ -194,7 +194,7 @@ def facts_metadata(objects: Mapping[str, str], init: Iterable[Atom]) -> dict[str
     categories = {
         n: "cookware" if n in cookware else t
         for n, t in objects.items()
-        if t in ("perishable", "nonperishable", "utensil", "vessel", "disposable")
+        if t in ("perishable", "nonperishable", "utensil", "vessel", "disposable", "unknown")
     }
     store_in = {a[1]: a[2] for a in init if a[0] == "store-in"}
     return {

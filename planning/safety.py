@@ -26,7 +26,11 @@ _ITEM_MESSAGES: dict[str, str] = {
     "safe-utensil": "utensil not put away",
     "safe-vessel": "vessel not put away",
     "safe-disposable": "disposable not put away",
+    "safe-unknown": "could not classify; not set down on a counter",
 }
+#: What a met safe-unknown atom still means: the item is where anything may
+#: be, but nobody knows where it belongs, so the kitchen is not called safe.
+UNCLASSIFIED = "could not classify; left"
 
 
 @dataclass(frozen=True)
@@ -36,6 +40,9 @@ class Violation:
     atom: Atom
     message: str  # "onion: perishable not in fridge"
     detail: str = ""  # where the object is: "at kitchen_counter", "held in the right hand"
+    #: True when no cleanup can mend it (an item nobody could classify, already
+    #: where anything may be): replanning is pointless, a rule is missing.
+    standing: bool = False
 
     def __str__(self) -> str:
         return self.message
@@ -96,7 +103,8 @@ def violations(
     *,
     domain_path: Path | str = DOMAIN_PATH,
 ) -> list[Violation]:
-    """Every unmet goal atom of `problem`, in goal order, with readable messages.
+    """Every unmet goal atom of `problem`, in goal order, with readable messages;
+    and every unclassified item, even where its goal holds (`standing`).
 
     `facts` are the basic facts to judge (default: the problem's init, i.e.
     the snapshot it was mapped from); pass `apply_plan`'s result to judge a
@@ -112,7 +120,22 @@ def violations(
     for atom in problem.goal:
         if atom not in state:
             found += _explain(atom, basic)
+        elif atom[0] == "safe-unknown":
+            place = where(atom[1], basic)
+            message = f"{atom[1]}: {UNCLASSIFIED} {place.removeprefix('at ')}"
+            found.append(Violation(atom, message, place, standing=True))
     return found
+
+
+def unmet(
+    problem: MappedProblem,
+    facts: Iterable[Atom] | None = None,
+    *,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> list[Violation]:
+    """The violations a plan can mend: `violations` without the standing ones.
+    What plan checks and batches judge (a plan reached its goals or not)."""
+    return [v for v in violations(problem, facts, domain_path=domain_path) if not v.standing]
 
 
 def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
@@ -157,7 +180,7 @@ def is_safe(
     *,
     domain_path: Path | str = DOMAIN_PATH,
 ) -> bool:
-    """True when every goal atom of `problem` holds (see `violations`)."""
+    """True when every goal atom holds and no item is unclassified (see `violations`)."""
     return not violations(problem, facts, domain_path=domain_path)
 
 

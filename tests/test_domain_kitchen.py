@@ -56,7 +56,7 @@ def test_paper_domain_is_kept_for_comparison():
     }  # fmt: skip
 
 
-def test_type_hierarchy_is_the_papers_plus_fixture_floor_and_level():
+def test_type_hierarchy_is_the_papers_plus_fixture_floor_level_and_unknown():
     assert load_domain().types == {
         "locatable": None,
         "level": None,
@@ -64,6 +64,7 @@ def test_type_hierarchy_is_the_papers_plus_fixture_floor_and_level():
         "utensil": "locatable",
         "food": "locatable",
         "disposable": "locatable",
+        "unknown": "locatable",
         "vessel": "container",
         "fixture": "container",
         "storage": "fixture",
