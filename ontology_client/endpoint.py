@@ -1,8 +1,8 @@
-"""A SPARQL 1.1 endpoint as a knowledge source: DBpedia's public one, or any other.
+"""A SPARQL 1.1 endpoint holding the shipped WordNet RDF, as a knowledge source.
 
-It answers the classifier's two questions (what does a name denote, which
-resources answer a category query) with the same category query texts as
-the embedded graph, over HTTP with SPARQLWrapper, and keeps three promises:
+It answers the classifier's two questions (which synsets do these lemmas
+denote, what is above these synsets) with the SPARQL of queries.py, over
+HTTP with SPARQLWrapper, and keeps three promises:
 
 * **A hard deadline per call.** SPARQLWrapper has no timeout by default, and
   its socket timeout bounds each read only: a server that trickles bytes
@@ -11,31 +11,24 @@ the embedded graph, over HTTP with SPARQLWrapper, and keeps three promises:
   abandoned call is cut off where possible (its socket shut down once the
   response has started) and otherwise left to die on its socket timeout; as
   a daemon thread it never blocks interpreter exit.
-* **Batches.** Names and resources travel in `VALUES` blocks, up to
-  `batch_size` per request: a whole scene costs one or two lookups of names
-  plus one request per category query, whatever its size.
+* **Batches.** Lemmas and synsets travel in `VALUES` blocks, up to
+  `batch_size` per request: a whole scene costs one senses request and one
+  ancestry request, whatever its size.
 * **A disk cache** (see cache.py) keyed by endpoint and query text: the
   second run in a week sends nothing.
 
 Every failure (refused, unreachable, timed out, HTTP error, a body that is
 not SPARQL JSON results) is raised as `EndpointError`, with a short
 `problem` such as "unreachable (connection refused in 1 ms)"; the classifier
-then falls back to the embedded graph and says so. Answers are remembered
+then falls back to the shipped WordNet and says so. Answers are remembered
 for the life of the source, each with where it came from (`endpoint` or
 `cache`), which `provenance_for` reports per kind.
-
-Name lookup follows the embedded graph's rules (sources.LocalGraphSource):
-an exact resource name first, then a case-insensitive name, then an English
-or untagged `rdfs:label`, then redirects. A remote graph cannot be searched
-case-insensitively without a full scan, so the case-insensitive step tries
-the common spellings only (as written, Sentence_case, lower case, Title_Case).
 """
 
 from __future__ import annotations
 
 import http.client
 import json
-import re
 import socket
 import threading
 import time
@@ -46,22 +39,18 @@ from pathlib import Path
 from typing import Any, Final
 from urllib.parse import urlsplit
 
+from ontology_client import queries
 from ontology_client.cache import DEFAULT_TTL_S, Bindings, QueryCache, is_bindings
 from ontology_client.errors import EndpointError
-from ontology_client.queries import (
-    CategoryQuery,
-    resolve_names_query,
-    resolve_variants_query,
-)
-from ontology_client.sources import Lookup, _fold, lookup_via_redirects
-from ontology_client.vocabulary import DBC, DBR, DEFAULT_DEADLINE_S, Source
+from ontology_client.queries import ancestry_query, senses_query
+from ontology_client.vocabulary import DEFAULT_DEADLINE_S, Source
+from ontology_client.wordnet import Synset
 
-#: Names or resources per request. The embedded vocabulary's ~550 concepts fit
-#: one category query; query texts stay well under 100 kB (sent by POST).
+#: Lemmas or synsets per request; query texts stay well under 100 kB (sent by POST).
 DEFAULT_BATCH_SIZE: Final = 600
 #: A SELECT answer larger than this is not a kitchen classification.
 MAX_RESPONSE_BYTES: Final = 16 * 1024 * 1024
-USER_AGENT: Final = "kitchen-executive-ontology-client/0.2 (SPARQLWrapper; +https://dbpedia.org)"
+USER_AGENT: Final = "kitchen-executive-ontology-client/0.3 (SPARQLWrapper)"
 
 Origin = Source  # "endpoint" or "cache"
 
@@ -74,7 +63,7 @@ class EndpointStats:
     cache_hits: int = 0  # answers read from the disk cache instead
     failures: int = 0  # requests that failed (any reason)
     request_s: list[float] = field(default_factory=list)  # wall time of each successful request
-    #: What each request asked, in order: "names", "variants", or a category query's name.
+    #: What each request asked, in order: "senses" or "ancestry".
     queries: list[str] = field(default_factory=list)
 
 
@@ -116,149 +105,96 @@ class SparqlEndpointSource:
         self.cache = QueryCache(cache_dir, cache_ttl_s)
         self.stats = EndpointStats()
         self._lock = threading.Lock()
-        self._lookups: dict[str, tuple[Lookup | None, Origin]] = {}
-        self._matches: dict[tuple[str, str], tuple[tuple[str, ...], Origin]] = {}
-        self._query_names: set[str] = set()
+        self._senses: dict[str, tuple[tuple[Synset, ...], Origin]] = {}
+        self._synsets: dict[str, tuple[Synset, Origin]] = {}
+        self._closure: set[str] = set()  # synsets whose whole ancestry is in _synsets
 
     # ------------------------------------------------------------ protocol
 
     def load(self) -> None:
-        """Import SPARQLWrapper now; nothing is sent (see `prefetch`)."""
+        """Import SPARQLWrapper now; nothing is sent until a kind is asked."""
         import SPARQLWrapper  # noqa: F401
-
-    def prefetch(self, names: Iterable[str], queries: Sequence[CategoryQuery]) -> None:
-        """Look these names up and run every category query over what they denote."""
-        found = self.resolve(names)
-        resources = list(dict.fromkeys(lk.resource for lk in found.values()))
-        for query in queries:
-            self.match(query, resources)
 
     def forget(self) -> None:
         """Drop the answers held in memory (the disk cache expires by itself)."""
         with self._lock:
-            self._lookups.clear()
-            self._matches.clear()
+            self._senses.clear()
+            self._synsets.clear()
 
     @property
     def notes(self) -> list[str]:
         """Problems worth a line in the run report that did not stop anything."""
         return list(self.cache.problems)
 
-    def resolve(self, names: Iterable[str]) -> dict[str, Lookup]:
-        """Exact name, then case-insensitive name, then label; redirects followed."""
-        wanted = [n for n in dict.fromkeys(names) if _askable(n)]
+    def senses(self, lemmas: Iterable[str]) -> dict[str, tuple[Synset, ...]]:
+        """Each known lemma's synsets in WordNet's order, asked in batches."""
+        wanted = [lemma for lemma in dict.fromkeys(lemmas) if lemma]
         with self._lock:
-            missing = [n for n in wanted if n not in self._lookups]
-        if missing:
-            found = self._resolve_remote(missing)
-            with self._lock:
-                for name, entry in found.items():
-                    self._lookups.setdefault(name, entry)
-        with self._lock:
-            entries = {n: self._lookups[n][0] for n in wanted}
-        return {n: lk for n, lk in entries.items() if lk is not None}
-
-    def match(self, query: CategoryQuery, resources: Sequence[str]) -> dict[str, tuple[str, ...]]:
-        """Run one category query over the resources not answered before, in batches."""
-        wanted = list(dict.fromkeys(resources))
-        with self._lock:
-            self._query_names.add(query.name)
-            missing = [r for r in wanted if (query.name, r) not in self._matches]
+            missing = [lemma for lemma in wanted if lemma not in self._senses]
         for chunk in _chunks(missing, self.batch_size):
-            rows, origin = self._select(query.render(chunk), query.name)
-            hits: dict[str, set[str]] = {}
+            rows, origin = self._select(senses_query(chunk), "senses")
+            found: dict[str, list[tuple[int, Synset]]] = {}
             for row in rows:
-                x, category = _uri(row, "x"), _uri(row, "category")
-                if x and category and x.startswith(DBR) and category.startswith(DBC):
-                    hits.setdefault(x[len(DBR) :], set()).add(category[len(DBC) :])
+                lemma, rank, synset = _text(row, "lemma"), _text(row, "rank"), _uri(row, "synset")
+                name, lexname = _text(row, "name"), _text(row, "lexname")
+                offset = queries.synset_id(synset or "")
+                if None in (lemma, rank, name, lexname, offset) or not str(rank).isdigit():
+                    continue
+                shipped = _text(row, "shipped") in ("true", "1")
+                entry = Synset(str(offset), str(name), str(lexname), () if shipped else None)
+                found.setdefault(str(lemma), []).append((int(str(rank)), entry))
             with self._lock:
-                for resource in chunk:
-                    cats = tuple(sorted(hits.get(resource, ()), key=lambda c: (query.rank(c), c)))
-                    self._matches.setdefault((query.name, resource), (cats, origin))
+                for lemma in chunk:
+                    ranked = tuple(s for _, s in sorted(found.get(lemma, ()), key=lambda r: r[0]))
+                    self._senses.setdefault(lemma, (ranked, origin))
         with self._lock:
-            answers = {r: self._matches[(query.name, r)][0] for r in wanted}
-        return {r: cats for r, cats in answers.items() if cats}
+            answers = {lemma: self._senses[lemma][0] for lemma in wanted}
+        return {lemma: found for lemma, found in answers.items() if found}
 
-    def provenance_for(self, names: Iterable[str], resources: Iterable[str]) -> Source:
-        """`endpoint` if any answer behind these names and resources came over HTTP, else
+    def ancestry(self, ids: Iterable[str]) -> dict[str, Synset]:
+        """These synsets and every hypernym above them (one property-path query a batch)."""
+        wanted = list(dict.fromkeys(ids))
+        with self._lock:
+            missing = [i for i in wanted if i not in self._closure]
+        for chunk in _chunks(missing, self.batch_size):
+            rows, origin = self._select(ancestry_query(chunk), "ancestry")
+            names: dict[str, tuple[str, str]] = {}
+            hypernyms: dict[str, set[str]] = {}
+            for row in rows:
+                sid = queries.synset_id(_uri(row, "s") or "")
+                name, lexname = _text(row, "name"), _text(row, "lexname")
+                if sid is None or name is None or lexname is None:
+                    continue
+                names[sid] = (name, lexname)
+                hyper = queries.synset_id(_uri(row, "h") or "")
+                hypernyms.setdefault(sid, set())
+                if hyper is not None:
+                    hypernyms[sid].add(hyper)
+            with self._lock:
+                for sid, (name, lexname) in names.items():
+                    synset = Synset(sid, name, lexname, tuple(sorted(hypernyms[sid])))
+                    self._synsets.setdefault(sid, (synset, origin))
+                for sid in chunk:
+                    self._closure.add(sid)
+        out: dict[str, Synset] = {}
+        with self._lock:
+            todo = [i for i in wanted if i in self._synsets]
+            while todo:
+                sid = todo.pop()
+                if sid in out or sid not in self._synsets:
+                    continue
+                out[sid] = self._synsets[sid][0]
+                todo.extend(out[sid].hypernyms or ())
+        return out
+
+    def provenance_for(self, lemmas: Iterable[str], ids: Iterable[str]) -> Source:
+        """`endpoint` if any answer behind these lemmas and synsets came over HTTP, else
         `cache`."""
         origins: set[str] = set()
         with self._lock:
-            for name in names:
-                if name in self._lookups:
-                    origins.add(self._lookups[name][1])
-            for resource in set(resources):
-                for query_name in self._query_names:
-                    entry = self._matches.get((query_name, resource))
-                    if entry is not None:
-                        origins.add(entry[1])
+            origins |= {self._senses[x][1] for x in lemmas if x in self._senses}
+            origins |= {self._synsets[i][1] for i in ids if i in self._synsets}
         return "cache" if origins == {"cache"} else "endpoint"
-
-    # ------------------------------------------------------------ lookup
-
-    def _resolve_remote(self, names: list[str]) -> dict[str, tuple[Lookup | None, Origin]]:
-        """Two round trips at most: the names as written, then other spellings and labels.
-
-        Most names a scene produces are either resource names as written or
-        not known at all, so the second step is sent only for the misses.
-        """
-        redirects: dict[str, set[str]] = {}
-        exists: set[str] = set()
-        origin_of: dict[str, Origin] = {}
-        for chunk in _chunks(names, self.batch_size):
-            rows, origin = self._select(resolve_names_query(chunk), "names")
-            origin_of.update(dict.fromkeys(chunk, origin))
-            for row in rows:
-                x = _local(row, "x")
-                if x is not None:
-                    exists.add(x)
-                    _collect_redirects(row, x, redirects)
-        out: dict[str, tuple[Lookup | None, Origin]] = {}
-        for name in names:
-            if name in exists:
-                out[name] = (self._lookup(name, name, "resource", redirects), origin_of[name])
-        misses = [n for n in names if n not in out]
-        if not misses:
-            return out
-        # A chunk of misses: their spellings and labels (as variants) in one request.
-        spelled: set[str] = set()
-        by_fold: dict[str, list[tuple[str, str]]] = {}
-        for chunk in _chunks(misses, max(1, self.batch_size // 4)):
-            variants = {v for n in chunk for v in _case_variants(n) if v != n}
-            labels = [v for n in chunk for v in _case_variants(n.replace("_", " "))]
-            rows, origin = self._select(
-                resolve_variants_query(sorted(variants), labels), "variants"
-            )
-            for name in chunk:
-                origin_of[name] = _worst([origin_of[name], origin])
-            for row in rows:
-                x = _local(row, "x")
-                if x is None:
-                    continue
-                if "label" in row:
-                    label = _literal(row, "label")
-                    if label is not None:
-                        by_fold.setdefault(_fold(label), []).append((x, label))
-                else:
-                    spelled.add(x)
-                _collect_redirects(row, x, redirects)
-        for name in misses:
-            spellings = sorted(v for v in _case_variants(name) if v in spelled)
-            labelled = sorted(by_fold.get(_fold(name), ()))
-            if spellings:  # a name beats a label, as in the embedded graph
-                found = self._lookup(name, spellings[0], "case-insensitive name", redirects)
-            elif labelled:
-                resource, label = labelled[0]
-                found = self._lookup(name, resource, f"label {label!r}", redirects)
-            else:
-                found = None
-            out[name] = (found, origin_of[name])
-        return out
-
-    @staticmethod
-    def _lookup(name: str, resource: str, via: str, redirects: dict[str, set[str]]) -> Lookup:
-        # One target per redirect page (the smallest, should a graph hold two).
-        return lookup_via_redirects(name, resource, via, {s: min(t) for s, t in redirects.items()})
 
     # ------------------------------------------------------------ HTTP
 
@@ -496,22 +432,6 @@ def _ms(seconds: float) -> str:
 # ---------------------------------------------------------------- helpers
 
 
-def _askable(name: str) -> bool:
-    """Names worth sending: not empty, not a category (lookups never yield categories)."""
-    return bool(name) and not name.startswith("Category:")
-
-
-def _case_variants(text: str) -> list[str]:
-    """The spellings tried for a case-insensitive match, the text itself first.
-
-    As written, Sentence case (Wikipedia's titles), and Title Case with words
-    split at spaces, underscores and hyphens (`Parmigiano-Reggiano`).
-    """
-    sentence = text[:1].upper() + text[1:].lower()
-    title = re.sub(r"(^|[ _-])(\w)", lambda m: m.group(1) + m.group(2).upper(), text.lower())
-    return list(dict.fromkeys([text, sentence, title]))
-
-
 def _chunks(items: Sequence[str], size: int) -> Iterable[list[str]]:
     for start in range(0, len(items), size):
         yield list(items[start : start + size])
@@ -524,40 +444,9 @@ def _uri(row: dict[str, dict[str, str]], var: str) -> str | None:
     return term["value"]
 
 
-def _local(row: dict[str, dict[str, str]], var: str) -> str | None:
-    """A resource's local name, or None for anything that is not a plain DBpedia resource."""
-    iri = _uri(row, var)
-    if iri is None or not iri.startswith(DBR) or iri.startswith(DBC):
-        return None
-    return iri[len(DBR) :]
-
-
-def _literal(row: dict[str, dict[str, str]], var: str) -> str | None:
+def _text(row: dict[str, dict[str, str]], var: str) -> str | None:
+    """A literal's lexical form (plain, typed or tagged), or None."""
     term = row.get(var)
     if term is None or term.get("type") not in ("literal", "typed-literal"):
         return None
-    lang = term.get("xml:lang")
-    if lang not in (None, "", "en"):
-        return None
     return term["value"]
-
-
-def _collect_redirects(
-    row: dict[str, dict[str, str]], start: str, out: dict[str, set[str]]
-) -> None:
-    """The hop-by-hop redirects of one answer row (?x -> ?t1 -> ?t2 ...)."""
-    previous = start
-    for hop in range(1, 10):
-        var = f"t{hop}"
-        if var not in row:
-            break
-        target = _local(row, var)
-        if target is None:
-            break
-        out.setdefault(previous, set()).add(target)
-        previous = target
-
-
-def _worst(origins: Iterable[str]) -> Origin:
-    """`endpoint` if any answer came over HTTP: that is what the decision relied on."""
-    return "endpoint" if "endpoint" in set(origins) else "cache"

@@ -174,7 +174,7 @@ def type_of(synset: Synset, ancestry: Mapping[str, Synset]) -> Typing | None:
         following: list[tuple[str, tuple[str, ...]]] = []
         for sid, chain in layer:
             node = ancestry.get(sid)
-            for hyper in (node.hypernyms or ()) if node else ():
+            for hyper in sorted(node.hypernyms or ()) if node else ():  # any source's order
                 if hyper not in seen and hyper in ancestry:
                     seen.add(hyper)
                     following.append((hyper, (*chain, ancestry[hyper].name)))

@@ -6,8 +6,10 @@ WordNet 3.0's `data.noun`, `index.noun` and `noun.exc` and writes, into
 
 * `wordnet-kitchen.nt.gz`: the RDF (N-Triples, sorted lines): every noun
   synset a kitchen can meet (food, plants, artifacts, substances, natural
-  objects) with its hypernyms up to `entity`, and every sense of their
-  lemmas in WordNet's order. Load it into a SPARQL server for `--ontology URL`.
+  objects) with its hypernyms up to `entity` (`kx:Synset`), and every sense
+  of their lemmas in WordNet's order (`kx:lemma`, `kx:rank`, `kx:synset`;
+  a sense in another file is a `kx:ExternalSynset`, its name and file only).
+  Load it into a SPARQL server for `--ontology URL`.
 * `index.tsv.gz`: the same facts as a sorted index the classifier bisects
   at run time, so no run pays for parsing RDF or JSON.
 * `noun-exceptions.tsv`: irregular plurals (`knives` -> `knife`).
@@ -176,7 +178,8 @@ def _triples(
 ) -> Iterable[str]:
     for offset in mentioned:
         node = f"<{WN30}{offset}-n>"
-        yield f"{node} <{RDF_TYPE}> <{KX}Synset> .\n"
+        kind = "Synset" if offset in shipped else "ExternalSynset"
+        yield f"{node} <{RDF_TYPE}> <{KX}{kind}> .\n"
         yield f"{node} <{KX}name> {_literal(names[offset])} .\n"
         yield f"{node} <{KX}lexname> {_literal(LEXNAMES[synsets[offset].lexfile])} .\n"
         if offset in shipped:
