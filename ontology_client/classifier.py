@@ -139,7 +139,8 @@ class Classifier:
     bounds each HTTP call, `cache_dir` (default `$KITCHEN_ONTOLOGY_CACHE`,
     else `~/.cache/kitchen-executive/sparql`) and `cache_ttl_s` (default 7
     days; `<= 0` turns caching off) the disk cache. `fallback` answers when
-    the source fails: `"local"` or another source, or None for no fallback.
+    the source fails, or knows no lemma of a kind (unless `fill_misses` is
+    False): `"local"` or another source, or None for no fallback.
 
     Construction is cheap and offline; the index is read, and an endpoint
     first asked, on first use or by `load()`. Answers are cached per kind for
@@ -154,6 +155,7 @@ class Classifier:
         cache_dir: Path | str | None = None,
         cache_ttl_s: float = DEFAULT_CACHE_TTL_S,
         fallback: KnowledgeSource | Literal["local"] | None = "local",
+        fill_misses: bool = True,
     ) -> None:
         if isinstance(source, str):
             if source == "local":
@@ -186,6 +188,7 @@ class Classifier:
             raise TypeError(
                 f"fallback must be 'local', a KnowledgeSource or None, got {fallback!r}"
             )
+        self._fill_misses = fill_misses
         self._known: dict[str, _Knowledge] = {}
         self._decided: dict[tuple[str, bool], Classification] = {}
         self._lock = threading.Lock()
@@ -335,11 +338,36 @@ class Classifier:
             return _ask(self._source, kinds)
         if self._failure is None:
             try:
-                return _ask(self._source, kinds)
+                found = _ask(self._source, kinds)
             except Exception as err:  # any failure: fall back, and say so
                 self._trip(err)
+            else:
+                return self._fill(found) if self._fill_misses else found
         remark = f"{self._source_label} {self._failure}; the local WordNet answered"
         return _ask(self._fallback, kinds, remark)
+
+    def _fill(self, found: dict[str, _Knowledge]) -> dict[str, _Knowledge]:
+        """Kinds the source knows no lemma of: the fallback's answer, when it has one.
+
+        A server loaded with other data (an older build) still answers; a
+        kind it cannot read is then not left unknown for want of a lemma.
+        """
+        assert self._fallback is not None
+        misses = [kind for kind, knowledge in found.items() if not knowledge.senses]
+        if not misses:
+            return found
+        remark = f"{self._source_label} had no match; the local WordNet answered"
+        filled = _ask(self._fallback, misses, remark)
+        typed = [kind for kind in misses if filled[kind].senses]
+        for kind in typed:
+            found[kind] = filled[kind]
+        if typed:
+            shown = ", ".join(typed[:8]) + (", ..." if len(typed) > 8 else "")
+            self._note(
+                f"{self._source_label} had no match for {len(typed)} kind(s) ({shown}); "
+                "the local WordNet typed them"
+            )
+        return found
 
     def _trip(self, err: BaseException) -> None:
         problem = err.problem if isinstance(err, EndpointError) else _describe_error(err)

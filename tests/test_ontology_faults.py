@@ -1,5 +1,5 @@
 """An endpoint that fails in every way a network can: each is abandoned within the
-deadline, and the embedded graph answers instead, saying so.
+deadline, and the shipped WordNet answers instead, saying so.
 
 Each fault is a small server thread on 127.0.0.1 (a socket, not a mock): one
 that accepts and never answers, one that trickles a body or its headers
@@ -187,8 +187,8 @@ def classify_timed(c: Classifier, kind: str) -> tuple[object, float]:
 
 
 def assert_fell_back(c: Classifier, embedded: Classifier, url: str, words: str) -> None:
-    """The embedded graph answered (source ontology), and evidence and notes say why."""
-    for kind in ("Banana", "SugarBag", "CookingKnife", "MediumBowl"):
+    """The local WordNet answered (source ontology), and evidence and notes say why."""
+    for kind in ("Banana", "SugarBag", "kitchen_knife", "mixing_bowl"):
         result, here = c.classify(kind), embedded.classify(kind)
         assert (result.type, result.source, result.resource) == (
             here.type,
@@ -196,10 +196,10 @@ def assert_fell_back(c: Classifier, embedded: Classifier, url: str, words: str) 
             here.resource,
         )
         assert result.evidence.startswith(here.evidence + f"; endpoint {url} {words}")
-        assert result.evidence.endswith("; the embedded graph answered")
+        assert result.evidence.endswith("; the local WordNet answered")
     assert len(c.notes) == 1, c.notes
     assert c.notes[0].startswith(f"endpoint {url} {words}")
-    assert c.notes[0].endswith("; used the embedded graph")
+    assert c.notes[0].endswith("; used the local WordNet")
     assert c.endpoint_failure is not None
 
 
@@ -236,11 +236,11 @@ def test_a_slow_endpoint_at_load_opens_the_breaker_once(embedded: Classifier) ->
     with FaultServer(trickle_body) as server:
         c = Classifier(server.url, deadline_s=DEADLINE_S)
         started = time.perf_counter()
-        c.load()  # the prefetch fails: a note, not an exception
+        c.load(["Banana", "kitchen_knife"])  # the scene's kinds fail: a note, not an exception
         elapsed = time.perf_counter() - started
         print(f"\nload against a trickling endpoint: {elapsed * 1000:.0f} ms")
-        assert elapsed < BOUND_S + 1.0  # the embedded graph is parsed here too
-        typed = c.classify_items({"banana": ("Banana", None), "knife": ("CookingKnife", None)})
+        assert elapsed < BOUND_S + 1.0  # the local index is read here too
+        typed = c.classify_items({"banana": ("Banana", None), "knife": ("kitchen_knife", None)})
         assert {c.source for c in typed.values()} == {"ontology"}
         assert server.connections == 1
         assert_fell_back(c, embedded, server.url, "timed out")
@@ -329,7 +329,7 @@ def test_failures_are_never_cached(tmp_path: Path) -> None:
 # ---------------------------------------------------------------- knows nothing
 
 
-def test_kinds_the_endpoint_does_not_know_are_typed_by_the_embedded_graph(
+def test_kinds_the_endpoint_does_not_know_are_typed_by_the_local_wordnet(
     embedded: Classifier,
 ) -> None:
     empty = answer("200 OK", "application/sparql-results+json", results([]))
@@ -337,14 +337,19 @@ def test_kinds_the_endpoint_does_not_know_are_typed_by_the_embedded_graph(
         c = Classifier(server.url, deadline_s=DEADLINE_S)
         banana, zorblax = c.classify("Banana"), c.classify("Zorblax")
         assert (banana.type, banana.source) == ("perishable", "ontology")
-        assert banana.evidence == (
-            f"dbc:Edible_fruits; endpoint {server.url} had no match; the embedded graph answered"
+        assert banana.evidence.endswith(
+            f"(fresh food, spoils outside the fridge); sense 2 of 2; not banana.n.01 (noun.plant); "
+            f"endpoint {server.url} "
+            "had no match; the local WordNet answered"
         )
-        assert (zorblax.source, zorblax.evidence) == ("default", "no ontology match")
+        assert (zorblax.type, zorblax.source) == ("unknown", "default")
         assert c.endpoint_failure is None  # it worked, it just knew nothing
         assert any("had no match for 1 kind(s) (Banana)" in n for n in c.notes)
         strict = Classifier(server.url, deadline_s=DEADLINE_S, fill_misses=False)
-        assert strict.classify("Banana").source == "default"
+        assert (strict.classify("Banana").type, strict.classify("Banana").source) == (
+            "unknown",
+            "default",
+        )
 
 
 # ---------------------------------------------------------------- exit
@@ -367,7 +372,7 @@ def test_an_abandoned_call_never_blocks_interpreter_exit() -> None:
         print(f"\nsubprocess with a stuck call exited in {elapsed:.2f} s: {proc.stdout.strip()}")
         assert proc.returncode == 0, proc.stderr
         assert proc.stdout.split()[0] == "ontology"
-        # start-up and the graph take ~1 s; the deadline 0.5 s; a hang would hit the timeout
+        # start-up and the index take ~0.3 s; the deadline 0.5 s; a hang would hit the timeout
         assert elapsed < 10
 
 
@@ -376,7 +381,7 @@ def test_the_endpoint_source_raises_one_error_type(closed_port: str) -> None:
 
     source = SparqlEndpointSource(closed_port, deadline_s=DEADLINE_S)
     with pytest.raises(EndpointError) as info:
-        source.resolve(["Banana"])
+        source.senses(["banana"])
     assert isinstance(info.value, OntologyUnavailable)
     assert info.value.kind == "unreachable"
     assert info.value.elapsed_s < BOUND_S
