@@ -166,3 +166,8 @@ def noun_exceptions() -> Mapping[str, tuple[str, ...]]:
         plural, _, bases = line.partition("\t")
         out[plural] = tuple(bases.split())
     return out
+
+
+def rdf_path() -> Path:
+    """The shipped RDF (N-Triples, gzip) to load into a SPARQL server for `--ontology URL`."""
+    return data_dir() / "wordnet-kitchen.nt.gz"

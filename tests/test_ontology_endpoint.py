@@ -1,8 +1,8 @@
 """The endpoint client against a real SPARQL server: oxigraph on 127.0.0.1.
 
-The server holds the embedded graph's own Turtle, so every classification
-through HTTP (SPARQLWrapper, no mocks) must equal the embedded graph's, with
-source `endpoint`; a second classifier sharing the disk cache must answer
+The server holds the shipped WordNet RDF, so every classification through
+HTTP (SPARQLWrapper, no mocks) must equal the local index's, with source
+`endpoint`; a second classifier sharing the disk cache must answer
 with source `cache` and send nothing (the server is stopped first to prove it).
 """
 
@@ -25,9 +25,10 @@ import pytest
 from ontology_client import Classification, Classifier
 from ontology_client.cache import CACHE_ENV, QueryCache, default_cache_dir
 from ontology_client.endpoint import SparqlEndpointSource
-from ontology_client.sources import LocalGraphSource, default_graph_path
+from ontology_client.wordnet import rdf_path
 
 HERE = Path(__file__).resolve().parent
+BENCHMARK_LISTS = sorted((HERE.parent / "benchmarks" / "data").glob("*.tsv"))
 MINI_DUMP = HERE / "fixtures" / "ontology" / "mini_dump.json"
 
 # The AbeSim kinds of the paper's two dumps, and more ways scenes name things.
@@ -42,6 +43,13 @@ ODD_KINDS = [
     "Chef's_knife", "chef's knife", "Parmigiano-reggiano", "creme_fraiche", "Crème_fraîche",
     "Toaster", "Blender", "Kettle", "ChickenBreast", "SunflowerSeeds", "OnionPeel", "Zorblax",
     "KitchenTable", "Category:Meat", "Onion> } DROP", 'Quote"d',
+]  # fmt: skip
+
+# Kinds no AbeSim flag types: WordNet answers each.
+WORDNET_KINDS = [
+    "PeeledRedOnion", "GratedMozzarellaBag", "SugarBag", "CiderVinegar", "MayonnaiseJar",
+    "FreshCilantro", "VanillaExtractBag", "Broccoli", "Potato", "Bacon", "saucepan_with_lid",
+    "pepper_shaker", "tabasco", "scale", "candle", "dish_soap",
 ]  # fmt: skip
 
 
@@ -114,11 +122,11 @@ class Oxigraph:
 
 @pytest.fixture(scope="module")
 def store(tmp_path_factory: pytest.TempPathFactory) -> Path:
-    """The embedded graph's Turtle, loaded into an oxigraph store once per module."""
+    """The shipped WordNet RDF, loaded into an oxigraph store once per module."""
     location = tmp_path_factory.mktemp("oxigraph") / "store"
     subprocess.run(
         [oxigraph_binary(), "load", "--location", str(location), "--file",
-         str(default_graph_path())],
+         str(rdf_path())],
         check=True, capture_output=True, timeout=60,
     )  # fmt: skip
     return location
@@ -142,25 +150,15 @@ def private_cache(tmp_path: Path, monkeypatch: pytest.MonkeyPatch) -> Path:
 
 
 def all_kinds() -> list[str]:
-    """Every name the embedded graph knows, every label, and the scene-style names."""
-    from rdflib import RDFS
-
-    local = LocalGraphSource()
-    labels = {
-        str(label)
-        for subject, label in local.graph.subject_objects(RDFS.label)  # type: ignore[attr-defined]
-        if "Category:" not in str(subject)
+    """The benchmark names, the scene-style names and the odd spellings."""
+    listed = {
+        line.split("\t")[0]
+        for path in BENCHMARK_LISTS
+        for line in path.read_text().splitlines()
+        if line and not line.startswith("#")
     }
     dump = json.loads(MINI_DUMP.read_text())
-    return sorted(
-        {
-            *local.vocabulary(),
-            *labels,
-            *SCENE_KINDS,
-            *ODD_KINDS,
-            *(e["type"] for e in dump.values()),
-        }
-    )
+    return sorted({*listed, *SCENE_KINDS, *ODD_KINDS, *(e["type"] for e in dump.values())})
 
 
 def comparable(c: Classification) -> tuple[Any, ...]:
@@ -182,24 +180,26 @@ def embedded() -> Classifier:
 # ---------------------------------------------------------------- equivalence
 
 
-def test_every_kind_is_typed_as_the_embedded_graph_types_it(
+def test_every_kind_is_typed_as_the_local_index_types_it(
     server: Oxigraph, embedded: Classifier, tmp_path: Path
 ) -> None:
     kinds = all_kinds()
-    assert len(kinds) > 900
+    assert len(kinds) > 400
     remote = Classifier(server.url, cache_dir=tmp_path / "cache")
     remote.load()
     here, there = embedded.classify_many(kinds), remote.classify_many(kinds)
     differ = {k: (here[k], there[k]) for k in kinds if comparable(here[k]) != comparable(there[k])}
     assert differ == {}
     expected_source = {"ontology": "endpoint", "properties": "properties", "default": "default"}
+    # An override that names a type is the product's own file: `ontology` either way.
     wrong_source = {
         k: (here[k].source, there[k].source)
         for k in kinds
         if there[k].source != expected_source[here[k].source]
+        and not (here[k].evidence.startswith("override ") and here[k].resource is None)
     }
     assert wrong_source == {}
-    assert sum(c.source == "endpoint" for c in there.values()) > 800
+    assert sum(c.source == "endpoint" for c in there.values()) > 280
     assert remote.notes == []
     # ... and so are items (movable: appliances are not devices there).
     items = {f"item{i}": (k, None) for i, k in enumerate(kinds)}
@@ -209,7 +209,7 @@ def test_every_kind_is_typed_as_the_embedded_graph_types_it(
     }
 
 
-def test_a_scene_costs_one_request_per_query_kind(server: Oxigraph, tmp_path: Path) -> None:
+def test_a_scene_costs_one_request_per_question(server: Oxigraph, tmp_path: Path) -> None:
     c = Classifier(server.url, cache_dir=tmp_path / "cache")
     items = {f"{kind.lower()}{i}": (kind, None) for i, kind in enumerate(SCENE_KINDS * 3)}
     started = time.perf_counter()
@@ -217,29 +217,11 @@ def test_a_scene_costs_one_request_per_query_kind(server: Oxigraph, tmp_path: Pa
     elapsed = time.perf_counter() - started
     stats = remote_source(c).stats
     print(f"\n{len(items)} items: {stats.queries} in {elapsed * 1000:.0f} ms")
-    # Names as written, then other spellings and labels, then one request per category query.
-    assert stats.queries == [
-        "names", "variants", "perishable", "nonperishable", "device", "vessel", "utensil",
-        "disposable",
-    ]  # fmt: skip
-    assert {c.source for c in typed.values()} == {"endpoint"}
+    # Every candidate lemma of every kind at once, then the hypernyms of all their senses.
+    assert stats.queries == ["senses", "ancestry"]
+    assert {c.source for c in typed.values()} <= {"endpoint", "properties"}
     c.classify_items(items)
-    assert stats.requests == 8  # nothing asked twice
-
-
-def test_load_prefetches_so_later_kinds_need_few_requests(server: Oxigraph, tmp_path: Path) -> None:
-    c = Classifier(server.url, cache_dir=tmp_path / "cache")
-    c.load()
-    stats = remote_source(c).stats
-    after_load = stats.requests
-    assert after_load <= 9, stats.queries
-    # Per-kind calls whose every candidate name is in the vocabulary need nothing more;
-    # others look up only the names the vocabulary lacks (Frying_pan's fallback `Pan`).
-    for kind in ("Onion", "Whisk", "Banana", "Sugar", "Bowl", "Chef's_knife"):
-        assert c.classify(kind).source == "endpoint"
-    assert stats.requests == after_load
-    assert c.classify("Frying_pan").source == "endpoint"
-    assert stats.queries[after_load:] == ["names", "variants"]
+    assert stats.requests == 2  # nothing asked twice
 
 
 def test_load_with_the_scenes_kinds_classifies_them_in_one_batch(
@@ -249,7 +231,7 @@ def test_load_with_the_scenes_kinds_classifies_them_in_one_batch(
     c.load(SCENE_KINDS)
     stats = remote_source(c).stats
     n = stats.requests
-    assert n <= 8
+    assert n == 2
     for kind in SCENE_KINDS:
         c.classify(kind)
     assert stats.requests == n
@@ -265,9 +247,8 @@ def test_a_second_classifier_answers_from_the_disk_cache_without_a_request(
     ox = Oxigraph(store).start()
     try:
         first = Classifier(ox.url, cache_dir=cache_dir)
-        first.load()
         started = time.perf_counter()
-        fresh = first.classify_many(SCENE_KINDS)
+        fresh = first.classify_many(WORDNET_KINDS)
         print(f"\nendpoint: {(time.perf_counter() - started) * 1000:.1f} ms")
         assert {c.source for c in fresh.values()} == {"endpoint"}
     finally:
@@ -275,7 +256,7 @@ def test_a_second_classifier_answers_from_the_disk_cache_without_a_request(
     second = Classifier(ox.url, cache_dir=cache_dir)
     started = time.perf_counter()
     second.load()
-    cached = second.classify_many(SCENE_KINDS)
+    cached = second.classify_many(WORDNET_KINDS)
     print(f"cache: {(time.perf_counter() - started) * 1000:.1f} ms (load and classify)")
     stats = remote_source(second).stats
     assert stats.requests == 0
@@ -296,7 +277,7 @@ def test_an_expired_cache_entry_is_asked_again(store: Path, tmp_path: Path) -> N
         ox.stop()
     assert list(cache_dir.glob("*.json"))
     # Entries older than the TTL are misses: the stopped server is asked, fails,
-    # and the embedded graph answers (the breaker then keeps it from trying again).
+    # and the local WordNet answers (the breaker then keeps it from trying again).
     late = Classifier(ox.url, cache_dir=cache_dir, cache_ttl_s=1e-9, deadline_s=1.0)
     result = late.classify("Banana")
     assert (result.type, result.source) == ("perishable", "ontology")
@@ -306,7 +287,7 @@ def test_an_expired_cache_entry_is_asked_again(store: Path, tmp_path: Path) -> N
 
 def test_cache_entries_expire_and_are_checked(tmp_path: Path) -> None:
     cache = QueryCache(tmp_path, ttl_s=60)
-    rows = [{"x": {"type": "uri", "value": "http://dbpedia.org/resource/Onion"}}]
+    rows = [{"x": {"type": "uri", "value": "http://wordnet-rdf.princeton.edu/wn30/07722217-n"}}]
     cache.put("http://e/query", "SELECT 1", rows, now=1000.0)
     assert cache.get("http://e/query", "SELECT 1", now=1059.0) == rows
     assert cache.get("http://e/query", "SELECT 1", now=1061.0) is None  # expired
@@ -351,22 +332,24 @@ def test_endpoint_answers_carry_evidence_and_resolution_rules(
     server: Oxigraph, tmp_path: Path
 ) -> None:
     c = Classifier(server.url, cache_dir=tmp_path / "cache")
-    knife = c.classify("CookingKnife")
-    assert (knife.type, knife.source, knife.evidence, knife.resource, knife.rule) == (
+    masher = c.classify("masher")
+    assert (masher.type, masher.source, masher.resource, masher.rule) == (
         "utensil",
         "endpoint",
-        "dbc:Kitchen_knives",
-        "dbr:Chef's_knife",
-        "CamelCase; redirect Cooking_knife -> Chef's_knife",
+        "wn:masher.n.02",
+        "snake_case",
     )
-    assert c.classify("Orange").rule == "as given; label 'Orange'"
-    assert c.classify("FRYING_PAN").rule == "as given; case-insensitive name"
-    assert c.classify("Crème_fraîche").type == "perishable"
-    assert c.classify("Toaster").type == "device"
-    toaster = c.classify_items({"t": ("Toaster", None)})["t"]
+    assert masher.evidence == (
+        "masher.n.02 > kitchen_utensil.n.01 (a tool, put away in a drawer); "
+        "sense 2 of 2; not wolf.n.04 (noun.person)"
+    )
+    assert c.classify("TableSpoon").rule == "CamelCase; joined"
+    assert c.classify("Strawberries").rule == "as given; singular"
+    assert c.classify("toaster").type == "device"
+    toaster = c.classify_items({"t": ("toaster", None)})["t"]
     assert (toaster.type, toaster.source) == ("utensil", "endpoint")
     assert c.classify("CookingKnife", {"canCut": True}).source == "properties"
-    assert c.classify("Zorblax").source == "default"
+    assert (c.classify("Zorblax").type, c.classify("Zorblax").source) == ("unknown", "default")
 
 
 def test_concurrent_endpoint_classification_is_consistent(
@@ -375,14 +358,14 @@ def test_concurrent_endpoint_classification_is_consistent(
     import threading
 
     c = Classifier(server.url, cache_dir=tmp_path / "cache")
-    expected = {k: comparable(embedded.classify(k)) for k in SCENE_KINDS}
+    expected = {k: comparable(embedded.classify(k)) for k in WORDNET_KINDS}
     errors: list[BaseException] = []
     barrier = threading.Barrier(6)
 
     def work(offset: int) -> None:
         try:
             barrier.wait()
-            kinds = SCENE_KINDS[offset:] + SCENE_KINDS[:offset]
+            kinds = WORDNET_KINDS[offset:] + WORDNET_KINDS[:offset]
             for kind in kinds:
                 assert comparable(c.classify(kind)) == expected[kind]
         except BaseException as err:  # pragma: no cover - reported below
