@@ -1,5 +1,5 @@
 """A run that names a SPARQL endpoint: a real oxigraph server on 127.0.0.1
-answers the classification; a dead endpoint falls back to the embedded graph,
+answers the classification; a dead endpoint falls back to the shipped WordNet,
 says so in the report, and the abort is handled all the same."""
 
 from __future__ import annotations
@@ -13,14 +13,14 @@ from conftest import assert_valid_report
 from scenario_helpers import recipe, run_quietly
 from test_ontology_endpoint import Oxigraph, free_port, oxigraph_binary
 
-from ontology_client.sources import default_graph_path
+from ontology_client.wordnet import rdf_path
 
 
 @pytest.fixture(scope="module")
 def endpoint(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     location = tmp_path_factory.mktemp("oxigraph-run") / "store"
     subprocess.run([oxigraph_binary(), "load", "--location", str(location), "--file",
-                    str(default_graph_path())], check=True, capture_output=True, timeout=60)
+                    str(rdf_path())], check=True, capture_output=True, timeout=60)
     server = Oxigraph(location).start()
     try:
         yield server.url
@@ -52,5 +52,5 @@ def test_dead_endpoint_falls_back_and_says_so() -> None:
     onion = report["classification"]["onion"]
     assert onion["source"] == "ontology" and onion["type"] == "perishable"
     assert url in onion["evidence"]
-    assert any(url in note and "embedded graph" in note for note in report["knowledge_notes"])
+    assert any(url in note and "local WordNet" in note for note in report["knowledge_notes"])
     assert report["safe"] is True and result.exit_code == 0
