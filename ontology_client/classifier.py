@@ -290,7 +290,9 @@ class Classifier:
         for key, (kind, props) in items.items():
             _check_kind(kind)
             known = abesim.flags_for(kind)
-            is_movable = _mobility({**known, **(props or {})}, movable)
+            # A scene's item moves whatever AbeSim says of its kind; a kind asked
+            # alone is as mobile as AbeSim's flags say.
+            is_movable = _mobility(props if movable else {**known, **(props or {})}, movable)
             found = None if is_movable else _fixture_by_name(kind)
             if found is None:
                 found = _from_properties(kind, props, known, is_movable)

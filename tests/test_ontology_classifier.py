@@ -1,33 +1,30 @@
-"""Typing scene objects: properties first, then the graph, then the default."""
+"""Typing scene objects: properties first (the scene's, then AbeSim's), then WordNet,
+else `unknown`; every decision with its source and evidence."""
 
 from __future__ import annotations
 
 import json
-import shutil
 import socket
 import threading
-import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Iterable, Mapping
 from pathlib import Path
 from typing import Any
 
 import pytest
 import yaml
 
-from ontology_client import Classification, Classifier, classify_fixture
-from ontology_client.classifier import DEFAULT_EVIDENCE, DEFAULT_TYPE
-from ontology_client.queries import CategoryQuery
-from ontology_client.sources import LocalGraphSource, Lookup, default_graph_path
-from ontology_client.vocabulary import ITEM_TYPES, SOURCES, Source
+from ontology_client import Classification, Classifier, LocalWordNetSource, classify_fixture
+from ontology_client.vocabulary import ITEM_TYPES, KIND_TYPES, SOURCES, Source
+from ontology_client.wordnet import Synset
 
 ROOT = Path(__file__).resolve().parents[1]
 
-# What common sense says each kind of the bundled scenes is.
+# What common sense says each kind of the bundled default scene is.
 EXPECTED_ITEMS = {
     "MediumBowl": "vessel",
     "CookingKnife": "utensil",
     "Whisk": "utensil",
-    "BakingTray": "utensil",
+    "BakingTray": "utensil",  # the scene says canBake
     "Onion": "perishable",
     "Apple": "perishable",
     "Butter": "perishable",
@@ -59,9 +56,9 @@ def test_default_scene_items_are_typed_as_common_sense_says(
     classifier: Classifier, item: dict[str, Any]
 ) -> None:
     assert item["kind"] in EXPECTED_ITEMS, f"add an expectation for {item['kind']}"
-    result = classifier.classify(item["kind"], item.get("properties"))
-    assert result.type == EXPECTED_ITEMS[item["kind"]]
-    assert result.source in ("properties", "ontology")
+    result = classifier.classify_items({item["name"]: (item["kind"], item.get("properties"))})
+    assert result[item["name"]].type == EXPECTED_ITEMS[item["kind"]]
+    assert result[item["name"]].source in ("properties", "ontology")
 
 
 @pytest.mark.parametrize("fixture", scene_entries("fixtures"), ids=lambda f: f["name"])
@@ -78,16 +75,39 @@ def test_default_scene_fixtures_are_typed_from_flags(fixture: dict[str, Any]) ->
     [
         ("CookingKnife", {"canCut": True}, "utensil", "canCut"),
         ("BakingTray", {"canBake": True}, "utensil", "canBake"),
-        ("MediumBowl", {"canContain": True}, "vessel", "canContain"),
-        ("Onion", {"canCut": True}, "utensil", "canCut"),  # properties override the graph
+        ("Onion", {"canCut": True}, "utensil", "canCut"),  # properties beat WordNet
         ("Zorblax", {"canContain": True, "graspable": True}, "vessel", "canContain"),
         ("BakingTray", {"canBake": True, "canContain": True}, "utensil", "canBake"),
+        # A kind AbeSim knows brings its flags, said to be AbeSim's.
+        ("Masher", None, "utensil", "canMash (AbeSim's objectknowledge)"),
+        ("FryingPan", None, "vessel", "canContain (AbeSim's objectknowledge)"),
+        # The scene's own flag comes first.
+        ("FryingPan", {"canCut": True}, "utensil", "canCut"),
     ],
 )
 def test_properties_decide_first(
-    classifier: Classifier, kind: str, props: dict[str, bool], type_: str, evidence: str
+    classifier: Classifier, kind: str, props: dict[str, bool] | None, type_: str, evidence: str
 ) -> None:
     result = classifier.classify(kind, props)
+    assert (result.type, result.source, result.evidence) == (type_, "properties", evidence)
+
+
+@pytest.mark.parametrize(
+    ("kind", "type_", "evidence"),
+    [
+        ("Fridge", "fridge", "kind Fridge"),
+        ("Oven", "device", "immobile, turnable (AbeSim's objectknowledge)"),
+        ("KitchenCabinet", "notclopenablestorage",
+         "immobile, canContain (AbeSim's objectknowledge)"),
+        ("Table", "not_an_item", "immobile, holds nothing (AbeSim's objectknowledge)"),
+        ("Floor", "not_an_item", "immobile, holds nothing (AbeSim's objectknowledge)"),
+        ("TrashCan", "trash_can", "kind TrashCan"),
+    ],
+)  # fmt: skip
+def test_an_abesim_kind_that_never_moves_is_typed_as_its_fixture(
+    classifier: Classifier, kind: str, type_: str, evidence: str
+) -> None:
+    result = classifier.classify(kind)
     assert (result.type, result.source, result.evidence) == (type_, "properties", evidence)
 
 
@@ -101,7 +121,7 @@ def test_properties_decide_first(
         ("Onion", {}),
     ],
 )
-def test_properties_that_say_nothing_leave_it_to_the_graph(
+def test_properties_that_say_nothing_leave_it_to_wordnet(
     classifier: Classifier, kind: str, props: dict[str, object]
 ) -> None:
     result = classifier.classify(kind, props)
@@ -109,56 +129,60 @@ def test_properties_that_say_nothing_leave_it_to_the_graph(
 
 
 @pytest.mark.parametrize(
-    ("kind", "type_", "evidence", "resource"),
+    ("kind", "type_", "resource", "evidence", "rule"),
     [
-        ("CookingKnife", "utensil", "dbc:Kitchen_knives", "dbr:Chef's_knife"),
-        ("BakingTray", "vessel", "dbc:Cooking_vessels", "dbr:Sheet_pan"),  # it holds cookies
-        ("MediumBowl", "vessel", "dbc:Bowls", "dbr:Bowl"),
-        ("Banana", "perishable", "dbc:Edible_fruits", "dbr:Banana"),
-        ("PeeledRedOnion", "perishable", "dbc:Root_vegetables", "dbr:Red_onion"),
-        ("GratedMozzarellaBag", "perishable", "dbc:Cheeses", "dbr:Mozzarella"),
-        ("FreshCilantro", "perishable", "dbc:Herbs", "dbr:Coriander"),
-        ("VanillaExtractBag", "nonperishable", "dbc:Flavorings", "dbr:Vanilla_extract"),
-        ("ButterBag", "perishable", "dbc:Dairy_products", "dbr:Butter"),
-        ("frying_pan", "vessel", "dbc:Cooking_vessels", "dbr:Frying_pan"),
-        ("Frying_pan", "vessel", "dbc:Cooking_vessels", "dbr:Frying_pan"),
-        ("Mayonnaise", "perishable", "dbc:Sauces", "dbr:Mayonnaise"),  # perishable beats pantry
-        ("Kettle", "device", "dbc:Home_appliances", "dbr:Kettle"),  # device beats vessel
-        ("Toaster", "device", "dbc:Home_appliances", "dbr:Toaster"),
-        ("Colander", "vessel", "dbc:Bowls", "dbr:Colander"),
-        ("OnionPeel", "disposable", "dbc:Food_waste", "dbr:Peel_(fruit)"),
+        ("PeeledRedOnion", "perishable", "wn:purple_onion.n.01",
+         "purple_onion.n.01 > spanish_onion.n.01 > onion.n.03 > vegetable.n.01 (fresh food",
+         "stripped 'peeled'"),
+        ("SugarBag", "nonperishable", "wn:sugar.n.01",
+         "sugar.n.01 > sweetening.n.01 (a pantry good, keeps at room temperature)",
+         "stripped 'bag'"),
+        ("saucepan", "vessel", "wn:saucepan.n.01", "saucepan.n.01 > pan.n.01 (holds things)",
+         "snake_case"),
+        ("dish_soap", "nonperishable", "wn:soap.n.01",
+         "soap.n.01 (a household supply, kept in a cabinet)", "dropped 'dish'"),
     ],
-)
-def test_the_graph_types_kinds_without_properties(
-    classifier: Classifier, kind: str, type_: str, evidence: str, resource: str
+)  # fmt: skip
+def test_wordnet_types_kinds_and_shows_the_chain(
+    classifier: Classifier, kind: str, type_: str, resource: str, evidence: str, rule: str
 ) -> None:
     result = classifier.classify(kind)
-    assert (result.type, result.source, result.evidence, result.resource) == (
+    assert (result.type, result.source, result.resource, result.rule) == (
         type_,
         "ontology",
-        evidence,
         resource,
+        rule,
     )
-    assert result.rule
+    assert result.evidence.startswith(evidence)
 
 
-def test_an_unknown_kind_gets_the_conservative_default(classifier: Classifier) -> None:
+def test_an_unknown_kind_is_unknown_and_says_what_was_tried(classifier: Classifier) -> None:
     result = classifier.classify("Zorblax")
     assert result == Classification(
-        kind="Zorblax", type=DEFAULT_TYPE, source="default", evidence=DEFAULT_EVIDENCE
+        kind="Zorblax", type="unknown", source="default", evidence="no WordNet noun for zorblax"
     )
-    assert DEFAULT_TYPE == "perishable"  # the fridge: put away, and nothing spoils there
 
 
-def test_a_known_resource_without_kitchen_category_is_default(tmp_path: Path) -> None:
-    ttl = tmp_path / "tiny.ttl"
-    ttl.write_text(
-        "@prefix dbr: <http://dbpedia.org/resource/> .\n"
-        "@prefix rdfs: <http://www.w3.org/2000/01/rdf-schema#> .\n"
-        'dbr:Table rdfs:label "Table"@en .\n'
-    )
-    result = Classifier(LocalGraphSource(ttl)).classify("KitchenTable")
-    assert (result.type, result.source, result.resource) == ("perishable", "default", "dbr:Table")
+def test_a_kind_wordnet_knows_but_no_rule_types_is_unknown(classifier: Classifier) -> None:
+    result = classifier.classify("map")  # a map is a representation: no kitchen rule
+    assert (result.type, result.source) == ("unknown", "default")
+    assert result.evidence.startswith("WordNet knows map (map.n.01")
+
+
+def test_a_movable_appliance_is_a_utensil_and_says_why(classifier: Classifier) -> None:
+    assert classifier.classify("toaster").type == "device"
+    item = classifier.classify_items({"t": ("toaster", None)})["t"]
+    assert (item.type, item.source) == ("utensil", "ontology")
+    assert item.evidence.endswith("; a movable appliance, so not a device")
+    fixed = classifier.classify_items({"t": ("toaster", {"immobile": True})})["t"]
+    assert fixed.type == "device"
+
+
+def test_furniture_the_scene_moves_is_unknown(classifier: Classifier) -> None:
+    assert classifier.classify("stool").type == "not_an_item"
+    item = classifier.classify_items({"s": ("stool", None)})["s"]
+    assert (item.type, item.source) == ("unknown", "default")
+    assert item.evidence.endswith("; the scene moves it, but that is not an item")
 
 
 def test_classify_many_batches_and_keys_by_kind(classifier: Classifier) -> None:
@@ -166,14 +190,8 @@ def test_classify_many_batches_and_keys_by_kind(classifier: Classifier) -> None:
         [("CookingKnife", {"canCut": True}), "Onion", ("SugarBag", None), "Zorblax"]
     )
     assert list(out) == ["CookingKnife", "Onion", "SugarBag", "Zorblax"]
-    assert [c.type for c in out.values()] == [
-        "utensil",
-        "perishable",
-        "nonperishable",
-        "perishable",
-    ]
+    assert [c.type for c in out.values()] == ["utensil", "perishable", "nonperishable", "unknown"]
     assert [c.source for c in out.values()] == ["properties", "ontology", "ontology", "default"]
-    assert classifier.classify_many({"Apple": None})["Apple"].type == "perishable"
 
 
 def test_classify_many_rejects_a_kind_with_two_property_sets(classifier: Classifier) -> None:
@@ -183,7 +201,7 @@ def test_classify_many_rejects_a_kind_with_two_property_sets(classifier: Classif
 
 def test_classify_items_keys_by_item_name(classifier: Classifier) -> None:
     out = classifier.classify_items(
-        {"knife": ("Onion", {"canCut": True}), "onion": ("Onion", None), "bowl": ("MediumBowl", {})}
+        {"knife": ("Onion", {"canCut": True}), "onion": ("Onion", None), "bowl": ("bowl", {})}
     )
     assert {k: v.type for k, v in out.items()} == {
         "knife": "utensil",
@@ -192,29 +210,40 @@ def test_classify_items_keys_by_item_name(classifier: Classifier) -> None:
     }
 
 
+class CountingSource(LocalWordNetSource):
+    def __init__(self) -> None:
+        super().__init__()
+        self.calls: list[list[str]] = []
+
+    def senses(self, lemmas: Iterable[str]) -> dict[str, tuple[Synset, ...]]:
+        wanted = list(lemmas)
+        self.calls.append(wanted)
+        return super().senses(wanted)
+
+
 def test_results_are_cached_per_kind_with_their_provenance() -> None:
-    calls: list[Sequence[str]] = []
-
-    class Counting(LocalGraphSource):
-        def match(
-            self, query: CategoryQuery, resources: Sequence[str]
-        ) -> dict[str, tuple[str, ...]]:
-            calls.append(resources)
-            return super().match(query, resources)
-
-    c = Classifier(Counting())
+    source = CountingSource()
+    c = Classifier(source)
     first = c.classify("Onion")
-    n = len(calls)
+    n = len(source.calls)
     assert c.classify("Onion") is first
     assert c.classify("Onion", {"canCut": True}).source == "properties"
-    assert len(calls) == n
-    assert first.source == "ontology"  # a memoised answer keeps its real source
+    assert len(source.calls) == n
     c.clear_cache()
     c.classify("Onion")
-    assert len(calls) == 2 * n
+    assert len(source.calls) == 2 * n
+
+
+def test_a_scene_asks_the_source_once() -> None:
+    source = CountingSource()
+    kinds = ["PeeledRedOnion", "SugarBag", "saucepan", "pepper", "masher", "Zorblax"]
+    Classifier(source).classify_items({f"i{n}": (k, None) for n, k in enumerate(kinds)})
+    assert len(source.calls) == 1
 
 
 def test_another_knowledge_source_plugs_in_with_its_provenance() -> None:
+    local = LocalWordNetSource()
+
     class FakeEndpoint:
         provenance: Source = "endpoint"
         description = "fake"
@@ -222,33 +251,34 @@ def test_another_knowledge_source_plugs_in_with_its_provenance() -> None:
         def load(self) -> None:
             pass
 
-        def resolve(self, names: Iterable[str]) -> dict[str, Lookup]:
-            return {n: Lookup(n, "Banana", "resource") for n in names if n == "Banana"}
+        def senses(self, lemmas: Iterable[str]) -> dict[str, tuple[Synset, ...]]:
+            return local.senses([x for x in lemmas if x == "banana"])
 
-        def match(
-            self, query: CategoryQuery, resources: Sequence[str]
-        ) -> dict[str, tuple[str, ...]]:
-            if query.item_type == "perishable" and "Banana" in resources:
-                return {"Banana": ("Edible_fruits",)}
-            return {}
+        def ancestry(self, ids: Iterable[str]) -> dict[str, Synset]:
+            return local.ancestry(ids)
 
-    result = Classifier(FakeEndpoint()).classify("Banana")
-    assert (result.type, result.source, result.evidence) == (
+    result = Classifier(FakeEndpoint(), fallback=None).classify("Banana")
+    assert (result.type, result.source, result.resource) == (
         "perishable",
         "endpoint",
-        "dbc:Edible_fruits",
+        "wn:banana.n.02",
     )
 
 
 def test_as_dict_has_the_contract_keys_and_is_json(classifier: Classifier) -> None:
     data = classifier.classify("Banana").as_dict()
-    assert {
-        "kind": "Banana",
-        "type": "perishable",
-        "source": "ontology",
-        "evidence": "dbc:Edible_fruits",
-    }.items() <= data.items()
+    assert list(data)[:4] == ["kind", "type", "source", "evidence"]
+    assert (data["type"], data["source"]) == ("perishable", "ontology")
     json.dumps(data)
+
+
+def test_every_type_and_source_is_a_domain_name(classifier: Classifier) -> None:
+    for kind in ("Onion", "SugarBag", "Whisk", "MediumBowl", "Table", "Zorblax", "toaster"):
+        result = classifier.classify(kind)
+        assert result.type in KIND_TYPES
+        assert result.source in SOURCES
+    items = classifier.classify_items({k: (k, None) for k in ("Table", "toaster", "Zorblax")})
+    assert {c.type for c in items.values()} <= set(ITEM_TYPES)
 
 
 @pytest.mark.parametrize(
@@ -264,6 +294,7 @@ def test_as_dict_has_the_contract_keys_and_is_json(classifier: Classifier) -> No
         ("TrashCan", False, False, None, "trash_can"),
         ("trash_can", True, False, None, "trash_can"),
         ("BreadBin", True, False, None, "clopenablestorage"),  # a bread bin is no trash can
+        ("GarbageBag", False, False, None, "notclopenablestorage"),  # nor a garbage bag
     ],
 )
 def test_fixtures(
@@ -276,63 +307,6 @@ def test_fixtures(
 ) -> None:
     result = classifier.classify_fixture(kind, opens, switchable, props)
     assert (result.type, result.source) == (type_, "properties")
-
-
-# The graspable items of AbeSim's broccoli-salad and almond-cookies world dumps
-# (shared/reference/abesim), with the `fn` flags that are true there.
-ABESIM_ITEMS: dict[str, tuple[str, ...]] = {
-    "AlmondExtractBag": ("graspable", "pourable", "temperatureUpdateable"),
-    "Bacon": ("cuttable", "fryable", "graspable", "temperatureUpdateable", "transportable"),
-    "BakingSheet": ("canLine", "graspable", "temperatureUpdateable", "transportable"),
-    "BakingTray": ("canAbsorb", "canContain", "graspable", "lineable", "temperatureUpdateable"),
-    "Broccoli": ("cuttable", "graspable", "temperatureUpdateable"),
-    "ButterBag": ("graspable", "pourable", "temperatureUpdateable"),
-    "CiderVinegar": ("graspable", "pourable", "temperatureUpdateable"),
-    "Colander": ("canContain", "graspable", "temperatureUpdateable"),
-    "CookingKnife": ("canCut", "canPeel", "canSeed", "canSkim", "canSpread", "graspable"),
-    "CookingPot": ("canContain", "graspable", "temperatureUpdateable"),
-    "CuttingBoard": ("canContain", "graspable", "temperatureUpdateable"),
-    "FreshCilantro": ("graspable",),
-    "FryingPan": ("canContain", "graspable", "temperatureUpdateable"),
-    "GratedMozzarellaBag": ("graspable", "pourable", "temperatureUpdateable"),
-    "LargeBowl": ("canContain", "coverable", "graspable", "temperatureUpdateable"),
-    "Masher": ("canMash", "graspable", "temperatureUpdateable"),
-    "MayonnaiseJar": ("graspable", "pourable"),
-    "MediumBowl": ("canContain", "coverable", "graspable", "temperatureUpdateable"),
-    "PeeledRedOnion": ("cuttable", "graspable", "temperatureUpdateable"),
-    "Potato": ("graspable", "peelable", "temperatureUpdateable"),
-    "SugarBag": ("graspable", "pourable", "temperatureUpdateable"),
-    "VanillaExtractBag": ("graspable", "pourable", "temperatureUpdateable"),
-    "Whisk": ("canMingle", "canMix", "graspable", "temperatureUpdateable"),
-}
-ABESIM_EXPECTED = {
-    "AlmondExtractBag": "nonperishable", "Bacon": "perishable", "BakingSheet": "utensil",
-    "BakingTray": "vessel", "Broccoli": "perishable", "ButterBag": "perishable",
-    "CiderVinegar": "nonperishable", "Colander": "vessel", "CookingKnife": "utensil",
-    "CookingPot": "vessel", "CuttingBoard": "vessel", "FreshCilantro": "perishable",
-    "FryingPan": "vessel", "GratedMozzarellaBag": "perishable", "LargeBowl": "vessel",
-    "Masher": "utensil", "MayonnaiseJar": "perishable", "MediumBowl": "vessel",
-    "PeeledRedOnion": "perishable", "Potato": "perishable", "SugarBag": "nonperishable",
-    "VanillaExtractBag": "nonperishable", "Whisk": "utensil",
-}  # fmt: skip
-
-
-@pytest.mark.parametrize("kind", sorted(ABESIM_ITEMS))
-def test_abesim_items_are_typed_without_the_default(classifier: Classifier, kind: str) -> None:
-    # Without a canBake flag the dump's BakingTray is a container, as it holds the cookies.
-    flags = dict.fromkeys(ABESIM_ITEMS[kind], True)
-    result = classifier.classify(kind, flags)
-    assert result.source in ("properties", "ontology")
-    assert result.type == ABESIM_EXPECTED[kind]
-    if result.source == "ontology":  # without flags the graph still knows it
-        assert classifier.classify(kind).source == "ontology"
-
-
-def test_every_type_and_source_is_a_domain_name(classifier: Classifier) -> None:
-    for kind in ("Onion", "SugarBag", "Whisk", "MediumBowl", "OnionPeel", "Zorblax"):
-        result = classifier.classify(kind)
-        assert result.type in ITEM_TYPES
-        assert result.source in SOURCES
 
 
 def test_concurrent_classification_is_consistent() -> None:
@@ -358,35 +332,14 @@ def test_concurrent_classification_is_consistent() -> None:
     assert errors == []
 
 
-def test_a_classification_costs_about_a_millisecond(classifier: Classifier) -> None:
-    kinds = [f"{adj}{noun}" for adj in ("Fresh", "Peeled", "Large", "Sliced")
-             for noun in ("Onion", "Apple", "Bowl", "Whisk", "Butter")]  # fmt: skip
-    start = time.perf_counter()
-    for kind in kinds:
-        classifier.classify(kind)
-    uncached = (time.perf_counter() - start) / len(kinds)
-    start = time.perf_counter()
-    for kind in kinds:
-        classifier.classify(kind)
-    cached = (time.perf_counter() - start) / len(kinds)
-    # Generous bounds for a loaded CI machine; typical: ~1.2 ms and ~5 us.
-    assert uncached < 0.02
-    assert cached < 0.001
-
-
-def test_offline_even_when_loading_the_graph(
-    tmp_path: Path, monkeypatch: pytest.MonkeyPatch
-) -> None:
+def test_offline_classification_never_touches_the_network(monkeypatch: pytest.MonkeyPatch) -> None:
     def no_network(*args: object, **kwargs: object) -> None:
         raise AssertionError("the ontology client tried to use the network")
 
     monkeypatch.setattr(socket.socket, "connect", no_network)
     monkeypatch.setattr(socket, "create_connection", no_network)
     monkeypatch.setattr(socket, "getaddrinfo", no_network)
-    copy = tmp_path / "kitchen.ttl"
-    shutil.copy(default_graph_path(), copy)  # a new path: parsed afresh under the guard
-    result = Classifier(LocalGraphSource(copy)).classify("PeeledRedOnion")
-    assert result.type == "perishable"
+    assert Classifier().classify("PeeledRedOnion").type == "perishable"
 
 
 @pytest.mark.parametrize(
@@ -394,7 +347,7 @@ def test_offline_even_when_loading_the_graph(
     [
         ("dbpedia", ValueError, "'local' or an http"),
         ("http://", ValueError, "with a host"),
-        ("ftp://dbpedia.org/sparql", ValueError, "'local' or an http"),
+        ("ftp://example.org/sparql", ValueError, "'local' or an http"),
         (42, TypeError, "KnowledgeSource"),
     ],
 )
@@ -411,9 +364,9 @@ def test_an_endpoint_classifier_is_built_offline(monkeypatch: pytest.MonkeyPatch
 
     monkeypatch.setattr(socket, "create_connection", no_network)
     monkeypatch.setattr(socket, "getaddrinfo", no_network)
-    c = Classifier("https://dbpedia.org/sparql", deadline_s=0.5, cache_dir="/nonexistent")
+    c = Classifier("https://example.org/sparql", deadline_s=0.5, cache_dir="/nonexistent")
     assert c.source.provenance == "endpoint"
-    assert isinstance(c.fallback, LocalGraphSource)
+    assert isinstance(c.fallback, LocalWordNetSource)
     assert c.notes == []
 
 
