@@ -118,7 +118,8 @@ RULES: Final[tuple[Rule, ...]] = tuple(
         # Kitchen linen, mats and mitts go to a drawer too.
         *_rules("utensil", "kitchen linen, put away in a drawer", "table_linen.n.01",
                 "towel.n.01", "napkin.n.01", "mat.n.01", "place_mat.n.01", "mitten.n.01",
-                "potholder.n.01", "sponge.n.01", "fabric.n.01"),
+                "potholder.n.01", "sponge.n.01"),
+        *_general("utensil", "cloth, put away in a drawer", "fabric.n.01"),
         # Not items: what the robot never carries.
         *_rules("not_an_item", "furniture, fixtures and structure stay where they are",
                 "furniture.n.01", "plumbing_fixture.n.01", "fixture.n.01",

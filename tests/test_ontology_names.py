@@ -1,16 +1,11 @@
-"""Name resolution: scene kinds to DBpedia resource names, with the rule recorded."""
+"""Name resolution: scene kinds to candidate names and WordNet lemmas, with the rule recorded."""
 
 from __future__ import annotations
 
 import pytest
 
-from ontology_client.names import Candidate, candidates, resolve, resolve_all
-from ontology_client.sources import LocalGraphSource
-
-
-@pytest.fixture(scope="module")
-def graph() -> LocalGraphSource:
-    return LocalGraphSource()
+from ontology_client.names import Candidate, candidates, lemmas
+from ontology_client.wordnet import noun_exceptions
 
 
 @pytest.mark.parametrize(
@@ -52,70 +47,32 @@ def test_candidates_are_ordered_most_specific_first(
 
 
 @pytest.mark.parametrize(
-    ("kind", "resource", "rule"),
+    ("kind", "lemma", "rule"),
     [
-        ("PeeledRedOnion", "Red_onion", "stripped 'peeled'"),
-        ("RedOnion", "Red_onion", "CamelCase"),
-        ("ChoppedOnion", "Onion", "stripped 'chopped'"),
-        ("SugarBag", "Sugar", "stripped 'bag'"),
-        ("MediumBowl", "Bowl", "stripped 'medium'"),
-        ("LargeBowl", "Bowl", "stripped 'large'"),
-        ("CookingKnife", "Chef's_knife", "CamelCase; redirect Cooking_knife -> Chef's_knife"),
-        ("GratedMozzarellaBag", "Mozzarella", "stripped 'grated', 'bag'"),
-        ("ButterBag", "Butter", "stripped 'bag'"),
-        ("FreshCilantro", "Coriander", "stripped 'fresh'; redirect Cilantro -> Coriander"),
-        ("VanillaExtractBag", "Vanilla_extract", "stripped 'bag'"),
-        ("AlmondExtractBag", "Almond_extract", "stripped 'bag'"),
-        ("FetaCheese", "Feta", "CamelCase; redirect Feta_cheese -> Feta"),
-        (
-            "CiderVinegar",
-            "Apple_cider_vinegar",
-            "CamelCase; redirect Cider_vinegar -> Apple_cider_vinegar",
-        ),
-        ("BakingTray", "Sheet_pan", "CamelCase; redirect Baking_tray -> Sheet_pan"),
-        ("frying_pan", "Frying_pan", "snake_case"),
-        ("Frying_pan", "Frying_pan", "as given"),
-        ("Chef's_knife", "Chef's_knife", "as given"),
-        ("Orange", "Orange_(fruit)", "as given; label 'Orange'"),
-        ("Eggs", "Egg_as_food", "as given; singular; label 'Egg'"),
-        ("FRYING_PAN", "Frying_pan", "as given; case-insensitive name"),
-        ("ChickenBreast", "Chicken_as_food", "stripped 'breast'; label 'Chicken'"),
-        ("SalmonFillet", "Salmon_as_food", "stripped 'fillet'; label 'Salmon'"),
-        ("ChocolateBar", "Chocolate", "stripped 'bar'"),
-        ("GarlicBulb", "Garlic", "stripped 'bulb'"),
-        ("UnopenedMilkCarton", "Milk", "stripped 'unopened', 'carton'"),
-        ("SmokedSalmon", "Smoked_salmon", "CamelCase"),  # the whole name first
-        ("SunflowerSeeds", "Sunflower_seed", "CamelCase; singular"),
-        ("BayLeaves", "Bay_leaf", "CamelCase; redirect Bay_leaves -> Bay_leaf"),
-        ("WheatFlourBag", "Flour", "stripped 'bag'; redirect Wheat_flour -> Flour"),
-        ("ElectricKettle", "Kettle", "CamelCase; redirect Electric_kettle -> Kettle"),
-        ("Skillet", "Frying_pan", "as given; redirect Skillet -> Frying_pan"),
-        ("SautePan", "Sauté_pan", "CamelCase; redirect Saute_pan -> Sauté_pan"),
-        ("CannedTomatoes", "Tomato", "stripped 'canned'; singular"),
-        ("Parmigiano-reggiano", "Parmigiano-Reggiano", "as given; case-insensitive name"),
-        (
-            "button mushroom",
-            "Agaricus_bisporus",
-            "words; redirect Button_mushroom -> Agaricus_bisporus",
-        ),
+        ("PeeledRedOnion", "red_onion", "stripped 'peeled'"),
+        ("frying_pan", "frying_pan", "snake_case"),
+        ("TableSpoon", "tablespoon", "CamelCase; joined"),
+        ("Strawberries", "strawberry", "as given; singular"),
+        ("knives", "knife", "snake_case; singular"),  # WordNet's exception list
+        ("Tomatoes", "tomato", "as given; singular"),
+        ("cherries", "cherry", "snake_case; singular"),
+        ("saucepan_with_lid", "saucepan", "cut at 'with'; snake_case"),
+        ("kettle_non_electric", "kettle", "cut at 'non'; snake_case"),
+        ("EggSeparator", "separator", "dropped 'egg'"),
+        ("baking_sheet", "baking_sheet", "snake_case"),
+        ("muffin_tin", "muffin_tin", "snake_case"),
     ],
 )
-def test_kinds_resolve_to_graph_resources(
-    graph: LocalGraphSource, kind: str, resource: str, rule: str
+def test_lemmas_include_compounds_heads_plurals_and_joined_words(
+    kind: str, lemma: str, rule: str
 ) -> None:
-    found = resolve(kind, graph)
-    assert found is not None
-    assert (found.resource, found.rule) == (resource, rule)
+    found = {c.name: c.rule for c in lemmas(kind, noun_exceptions())}
+    assert found.get(lemma) == rule, found
 
 
-def test_resolve_all_keeps_the_less_specific_fallbacks(graph: LocalGraphSource) -> None:
-    # The classifier falls back to these when a specific resource has no category.
-    hits = [r.resource for r in resolve_all("PeeledRedOnion", graph)]
-    assert hits == ["Red_onion", "Onion"]
-
-
-def test_unknown_kind_resolves_to_nothing(graph: LocalGraphSource) -> None:
-    assert resolve("Zorblax", graph) is None
+def test_lemmas_are_tried_most_specific_first() -> None:
+    order = [c.name for c in lemmas("GratedMozzarellaBag", noun_exceptions())]
+    assert order.index("grated_mozzarella_bag") < order.index("mozzarella")
 
 
 @pytest.mark.parametrize("kind", ["Onion> } DROP", "Bad{kind}", 'Quote"d'])
