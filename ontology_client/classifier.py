@@ -480,16 +480,17 @@ def _ask(
     table = rules.overrides()
     per_kind = {kind: lemmas(kind, exceptions) for kind in kinds}
     wanted = {c.name for cs in per_kind.values() for c in cs}
+    # An override that reads a word as a synset: that synset's lemma, asked alongside.
     aliases = {o.synset for w, o in table.items() if w in wanted and o.synset}
-    senses = source.senses(sorted(wanted))
-    ids = {s.id for ss in senses.values() for s in ss if s.shipped}
+    asked = wanted | {a.split(".")[0] for a in aliases}
+    senses = source.senses(sorted(asked))
+    ids = {
+        s.id
+        for lemma, ss in senses.items()
+        for s in ss
+        if s.shipped and (lemma in wanted or s.name in aliases)
+    }
     ancestry = source.ancestry(sorted(ids)) if ids else {}
-    alias_senses = source.senses(sorted({a.split(".")[0] for a in aliases})) if aliases else {}
-    alias_ids = {s.id for ss in alias_senses.values() for s in ss if s.name in aliases}
-    if alias_ids:
-        ancestry = {**ancestry, **source.ancestry(sorted(alias_ids))}
-        for ss in alias_senses.values():
-            ancestry.update({s.id: s for s in ss if s.id in alias_ids and s.id not in ancestry})
     provenance_for = getattr(source, "provenance_for", None)
     out: dict[str, _Knowledge] = {}
     for kind, cands in per_kind.items():

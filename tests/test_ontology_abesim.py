@@ -1,9 +1,7 @@
-"""AbeSim world dumps, typed as common sense says: every graspable entry's `type`,
-with its `fn` flags as the simulator properties, through `classify_items`.
-
-The paper's own dumps live in ../shared (skipped where that is absent); a small
-dump of this project's own (tests/fixtures/ontology/mini_dump.json) always runs.
-"""
+"""AbeSim's knowledge and world dumps, typed as common sense says: the vendored
+`objectknowledge.json` flags come before WordNet, and a dump's graspable
+entries (this project's own small dump) are typed through `classify_items`
+with their `fn` flags as the simulator properties."""
 
 from __future__ import annotations
 
@@ -12,29 +10,20 @@ from pathlib import Path
 from typing import Any
 
 import pytest
-from test_ontology_classifier import ABESIM_EXPECTED
 
 from ontology_client import Classifier, classify_fixture
+from ontology_client.abesim import KNOWLEDGE_PATH, flags_for, knowledge
 
 HERE = Path(__file__).resolve().parent
 MINI_DUMP = HERE / "fixtures" / "ontology" / "mini_dump.json"
-SHARED = HERE.parent.parent / "shared" / "reference" / "abesim"
-SHARED_DUMPS = ("broccoliSaladInitialState.json", "almondCookiesInitialState.json")
+ABESIM_KINDS = HERE.parent / "benchmarks" / "data" / "abesim_kinds.tsv"
 
-# Common sense, with the dump's flags: fresh produce, dairy, meat and opened
-# jars of mayonnaise go to the fridge; sugar, flour, oils, vinegars, spices and
-# extracts to the pantry; knives, whisks and mashers are utensils; bowls,
-# pots, pans, colanders, baking trays (and a cutting board, which AbeSim lets
-# hold the cut pieces) are vessels. AbeSim's BakingSheet is a liner for the
-# tray (canLine): a utensil.
+# Common sense, with the dump's flags.
 EXPECTED: dict[str, str] = {
-    **ABESIM_EXPECTED,  # the shared dumps' kinds, as the classifier tests expect them
-    # the project's own dump
-    "WheatFlourBag": "nonperishable", "Kettle": "vessel",
-}
-# What the graph alone says, without the flags (a baking sheet is then a sheet
-# pan, and a cutting board the tool it usually is).
-EXPECTED_WITHOUT_FLAGS = {**EXPECTED, "BakingSheet": "vessel", "CuttingBoard": "utensil"}
+    "PeeledRedOnion": "perishable", "MayonnaiseJar": "perishable", "SugarBag": "nonperishable",
+    "WheatFlourBag": "nonperishable", "CiderVinegar": "nonperishable", "CookingKnife": "utensil",
+    "Whisk": "utensil", "MediumBowl": "vessel", "Kettle": "vessel",
+}  # fmt: skip
 
 
 def graspable_items(path: Path) -> dict[str, tuple[str, dict[str, Any]]]:
@@ -50,71 +39,78 @@ def graspable_items(path: Path) -> dict[str, tuple[str, dict[str, Any]]]:
 
 @pytest.fixture(scope="module")
 def classifier() -> Classifier:
-    c = Classifier()
-    c.load()
-    return c
+    return Classifier()
 
 
-def check_dump(classifier: Classifier, path: Path) -> None:
-    items = graspable_items(path)
-    assert items, f"{path}: no graspable entries"
-    unknown = sorted({kind for kind, _ in items.values()} - EXPECTED.keys())
-    assert not unknown, f"add common-sense expectations for {unknown}"
+def test_the_vendored_knowledge_is_abesims_with_its_licence() -> None:
+    vendor = KNOWLEDGE_PATH.parent
+    assert (vendor / "LICENSE").read_text().startswith("BSD 2-Clause License")
+    assert "f169c038" in (vendor / "ORIGIN.md").read_text()
+    types = knowledge()
+    assert len(types) == 375
+    assert flags_for("CookingKnife")["canCut"] is True
+    assert flags_for("Fridge")["canRefrigerate"] is True
+    assert flags_for("Zorblax") == {}
+    # Tuning dictionaries are not capabilities: only literal `true` flags are kept.
+    assert all(v is True for flags in types.values() for v in flags.values())
+
+
+def test_the_benchmarks_abesim_list_is_in_the_repo() -> None:
+    kinds = [ln.split("\t")[0] for ln in ABESIM_KINDS.read_text().splitlines() if "\t" in ln]
+    assert len(kinds) == 155
+    assert {"Masher", "Tabasco", "EggSeparator", "PepperShaker", "Abe"} <= set(kinds)
+
+
+def test_the_projects_own_dump_is_typed_as_common_sense_says(classifier: Classifier) -> None:
+    items = graspable_items(MINI_DUMP)
     typed = classifier.classify_items(items)
     wrong = {
-        name: (items[name][0], c.type, c.source, c.evidence)
+        name: (items[name][0], c.type, c.evidence)
         for name, c in typed.items()
         if c.type != EXPECTED[items[name][0]]
     }
     assert wrong == {}
-    assert all(c.source in ("properties", "ontology") for c in typed.values()), typed
-    # The graph alone types every kind too: nothing falls to the default.
-    bare = classifier.classify_items({name: (kind, None) for name, (kind, _) in items.items()})
-    assert {n: c.source for n, c in bare.items() if c.source != "ontology"} == {}
-    assert {
-        n: c.type for n, c in bare.items() if c.type != EXPECTED_WITHOUT_FLAGS[items[n][0]]
-    } == {}
-
-
-@pytest.mark.parametrize("dump", SHARED_DUMPS)
-def test_the_papers_dumps_are_typed_as_common_sense_says(classifier: Classifier, dump: str) -> None:
-    path = SHARED / dump
-    if not path.is_file():
-        pytest.skip(f"{path} is absent (the shared reference data is not checked out here)")
-    check_dump(classifier, path)
-
-
-def test_the_projects_own_dump_is_typed_as_common_sense_says(classifier: Classifier) -> None:
-    check_dump(classifier, MINI_DUMP)
+    assert all(c.source in ("properties", "ontology") for c in typed.values())
 
 
 def test_own_dump_decisions_and_their_provenance(classifier: Classifier) -> None:
-    items = graspable_items(MINI_DUMP)
-    typed = classifier.classify_items(items)
-    shown = {name: (c.type, c.source, c.evidence) for name, c in typed.items()}
-    assert shown["cookingKnife"] == ("utensil", "properties", "canCut")
-    assert shown["mediumBowl1"] == ("vessel", "properties", "canContain")
-    assert shown["redOnion"] == ("perishable", "ontology", "dbc:Root_vegetables")
-    assert shown["mayonnaiseJar"] == ("perishable", "ontology", "dbc:Sauces")
-    assert shown["flourBag"] == ("nonperishable", "ontology", "dbc:Flour")
-    assert shown["ciderVinegarBottle"] == ("nonperishable", "ontology", "dbc:Vinegars")
-    # A graspable kettle is an appliance the robot can carry: not a device.
-    assert shown["kettle"] == (
-        "vessel",
-        "ontology",
-        "dbc:Cooking_vessels; a movable appliance, so not a device",
-    )
-    assert typed["flourBag"].rule == "stripped 'bag'; redirect Wheat_flour -> Flour"
+    typed = classifier.classify_items(graspable_items(MINI_DUMP))
+    shown = {name: (c.type, c.source) for name, c in typed.items()}
+    assert shown["cookingKnife"] == ("utensil", "properties")
+    assert typed["cookingKnife"].evidence == "canCut"
+    assert shown["mediumBowl1"] == ("vessel", "properties")
+    assert shown["redOnion"] == ("perishable", "ontology")
+    assert typed["redOnion"].resource == "wn:purple_onion.n.01"
+    assert typed["flourBag"].rule == "stripped 'bag'"
+    # A graspable kettle is WordNet's pot: a vessel the robot carries.
+    assert typed["kettle"].evidence.startswith("kettle.n.01 > pot.n.01 (holds things)")
 
 
 def test_own_dumps_immobile_appliance_is_a_device(classifier: Classifier) -> None:
     dump = json.loads(MINI_DUMP.read_text())
     toaster = dump["toaster"]
     assert toaster["immobile"] is True
-    # As a fixture its flags decide (it switches: a device) ...
     fixture = classify_fixture(toaster["type"], False, toaster["fn"].get("turnable") is True)
     assert (fixture.type, fixture.source) == ("device", "properties")
-    # ... and the graph agrees when asked what the kind is, or for an immobile item.
     assert classifier.classify("Toaster").type == "device"
     item = classifier.classify_items({"toaster": ("Toaster", {"immobile": True})})["toaster"]
-    assert (item.type, item.evidence) == ("device", "dbc:Home_appliances")
+    assert item.type == "device"
+
+
+@pytest.mark.parametrize(
+    ("kind", "expected"),
+    [
+        ("PepperShaker", "vessel"), ("AllspiceShaker", "vessel"), ("CuminShaker", "vessel"),
+        ("Tabasco", "nonperishable"), ("Marshmallow", "nonperishable"),
+        ("AlmondFlakes", "nonperishable"), ("EggSeparator", "utensil"), ("Sift", "utensil"),
+        ("KitchenCabinet", "notclopenablestorage"), ("KitchenCounter", "notclopenablestorage"),
+        ("KitchenSink", "not_an_item"), ("Table", "not_an_item"), ("Chair", "not_an_item"),
+        ("Floor", "not_an_item"), ("Wall", "not_an_item"), ("Abe", "not_an_item"),
+    ],
+)  # fmt: skip
+def test_the_kinds_that_fell_to_the_old_default_are_typed(
+    classifier: Classifier, kind: str, expected: str
+) -> None:
+    result = classifier.classify(kind)
+    assert result.type == expected, result.evidence
+    assert result.source != "default"
