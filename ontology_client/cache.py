@@ -30,7 +30,7 @@ from ontology_client.vocabulary import DEFAULT_CACHE_TTL_S
 
 #: The environment variable that overrides the default cache directory.
 CACHE_ENV: Final = "KITCHEN_ONTOLOGY_CACHE"
-#: How long an answer is reused: a week, about DBpedia's release cadence at its quickest.
+#: How long an answer is reused: a week (a server's WordNet data changes with a rebuild only).
 DEFAULT_TTL_S: Final = DEFAULT_CACHE_TTL_S
 #: Bumped when the stored format changes, so old files become misses.
 FORMAT_VERSION: Final = 1

@@ -75,7 +75,7 @@ class SparqlEndpointSource:
     """A remote SPARQL endpoint; thread-safe, cheap to construct, nothing sent until asked.
 
     `url` is the endpoint's query URL (`http://host:port/query`,
-    `https://dbpedia.org/sparql`). `deadline_s` bounds each HTTP call;
+    `https://example.org/sparql`). `deadline_s` bounds each HTTP call;
     `cache_dir` / `cache_ttl_s` configure the disk cache (`cache_ttl_s <= 0`
     turns it off).
     """

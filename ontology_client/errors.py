@@ -10,14 +10,14 @@ class OntologyError(Exception):
 class OntologyUnavailable(OntologyError):
     """The requested knowledge source cannot be used (not implemented, unreachable, broken).
 
-    The classifier falls back to the embedded graph when a remote source
+    The classifier falls back to the shipped WordNet when a remote source
     raises this (or anything else), and says so in evidence and notes; it
     never falls back silently.
     """
 
 
 class KnowledgeGraphError(OntologyError):
-    """The embedded knowledge graph could not be read (missing or malformed Turtle)."""
+    """The shipped WordNet index could not be read (missing or malformed)."""
 
 
 class EndpointError(OntologyUnavailable):

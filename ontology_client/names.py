@@ -22,7 +22,7 @@ from collections.abc import Iterable, Mapping
 from dataclasses import dataclass
 from typing import Final
 
-#: Words for how an item is prepared or kept; DBpedia names the thing without them.
+#: Words for how an item is prepared or kept; WordNet names the thing without them.
 STATE_WORDS: Final = frozenset(
     {
         "peeled", "unpeeled", "grated", "chopped", "sliced", "diced", "cubed", "minced",
@@ -128,7 +128,7 @@ def _split(kind: str) -> tuple[list[str], str]:
 
 
 def _join(words: Iterable[str]) -> str:
-    """DBpedia spelling: first letter upper-case, words joined by underscores."""
+    """Resource-name spelling: first letter upper-case, words joined by underscores."""
     name = "_".join(words)
     return name[:1].upper() + name[1:]
 
