@@ -257,10 +257,13 @@ def _classify(kinds: list[str], as_json: bool, ontology: str) -> int:
 
     classifier = Classifier(ontology)
     decided = classifier.classify_many(list(dict.fromkeys(kinds)))
-    rows = [{"kind": kind, "type": decided[kind].type, "source": decided[kind].source,
-             "evidence": decided[kind].evidence} for kind in kinds]
+    rows = [{**decided[kind].as_dict(), "kind": kind} for kind in kinds]
     for note in classifier.notes:
         print(f"note: {note}", file=sys.stderr)
+    unknown = [kind for kind in dict.fromkeys(kinds) if decided[kind].type == "unknown"]
+    if unknown:
+        print(f"note: could not classify {', '.join(unknown)}: a rule for the word in "
+              "ontology_client/data/overrides.toml types it", file=sys.stderr)
     if as_json:
         print(json.dumps(rows))
     else:

@@ -1,6 +1,6 @@
 """Classification of a whole scene, done once when the scene loads so that an
 abort never waits on knowledge. With an endpoint, the scene's kinds go out
-in one batch per query; failures fall back to the embedded graph and are
+in one batch per question; failures fall back to the shipped WordNet and are
 noted for the report."""
 
 from __future__ import annotations
