@@ -225,14 +225,15 @@ def test_classify_json_follows_the_contract() -> None:
     rows = json.loads(proc.stdout)
     assert [r["kind"] for r in rows] == ["Onion", "MediumBowl", "CookingKnife"]
     assert [r["type"] for r in rows] == ["perishable", "vessel", "utensil"]
-    assert all(set(r) == {"kind", "type", "source", "evidence"} for r in rows)
+    assert all(list(r)[:4] == ["kind", "type", "source", "evidence"] for r in rows)
+    assert rows[0]["resource"] == "wn:onion.n.03"  # the synset WordNet read the kind as
 
 
 def test_plan_command_prints_a_plan_and_writes_pddl(tmp_path: Path) -> None:
     proc = subprocess.run([PY, "-m", "executive", "plan", "default", "--pddl-out",
                            str(tmp_path)], cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert proc.returncode == 0, proc.stdout + proc.stderr
-    assert "onion is perishable (dbc:Root_vegetables) and belongs in the fridge" in proc.stdout
+    assert "onion is perishable (onion.n.03 > vegetable.n.01 " in proc.stdout
     assert re.search(r"\d+\. put-(left|right) onion fridge: ", proc.stdout), proc.stdout
     assert (tmp_path / "problem.pddl").read_text().startswith("(define")
 

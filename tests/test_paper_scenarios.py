@@ -58,7 +58,8 @@ def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
     assert any(name.startswith("put") and args == ["onion", "fridge"] for name, args in plan)
     assert ("open", ["fridge"]) in plan and ("close", ["fridge"]) in plan
     explained = "\n".join(report["plan_explanations"])
-    assert "onion is perishable (dbc:Root_vegetables) and belongs in the fridge" in explained
+    assert "onion is perishable (onion.n.03 > vegetable.n.01 " in explained
+    assert "belongs in the fridge" in explained
     assert "cooking_knife is a utensil" in explained and "drawer" in explained
     assert_plan_valid(report)
     final = report["final_state"]
