@@ -5,8 +5,10 @@
 Three lists in benchmarks/data/, each `kind TAB expected type`: AbeSim's own
 object kinds (`abesim_kinds.tsv`), other simulators' snake_case category
 names (`other_simulators.tsv`, written before the rules, though the rules
-were then corrected on its misses), and a held-out list of such names
-written after the rules were settled and never tuned on (`held_out.tsv`). Each kind is
+were then corrected on its misses), and two held-out lists of such names,
+each written before the rules it measures were last changed and measured
+once (`held_out.tsv`, whose misses then suggested two general fixes, and
+`held_out_2.tsv`, measured after them). Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).
@@ -29,6 +31,7 @@ LISTS = {
     "abesim": DATA / "abesim_kinds.tsv",
     "other_simulators": DATA / "other_simulators.tsv",
     "held_out": DATA / "held_out.tsv",
+    "held_out_2": DATA / "held_out_2.tsv",
 }
 
 # A fresh interpreter: import, read the index, classify a 40-item scene.

@@ -80,7 +80,7 @@ CONTAINER_PROPERTY: Final = "canContain"
 
 #: Fixture kinds that keep perishables cold, and kinds that take waste, as
 #: case-folded names with underscores removed (they are compared so).
-FRIDGE_KINDS: Final = frozenset({"fridge", "refrigerator", "icebox"})
+FRIDGE_KINDS: Final = frozenset({"fridge", "refrigerator", "icebox", "freezer", "deepfreeze"})
 TRASH_KINDS: Final = frozenset(
     {
         "trashcan", "trash", "trashbin", "garbagecan", "garbagebin", "garbage",

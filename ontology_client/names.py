@@ -50,7 +50,8 @@ PACKAGING_WORDS: Final = frozenset(
         "bar", "bars", "leaf", "leaves", "stalk", "stalks", "handful", "pinch", "container",
         "fillet", "fillets", "breast", "breasts", "thigh", "thighs", "drumstick", "drumsticks",
         "wing", "wings", "loin", "chop", "chops", "rasher", "rashers", "strip", "strips",
-        "florets", "floret", "kernels", "grains", "seeds",
+        "florets", "floret", "kernels", "grains", "seeds", "half", "halves", "quarter",
+        "quarters",
     }
 )  # fmt: skip
 #: Words for size; a medium bowl is a bowl.

@@ -88,6 +88,8 @@ RULES: Final[tuple[Rule, ...]] = tuple(
         # Waste and things made to be thrown away.
         *_rules("disposable", "waste, or made to be thrown away", "garbage.n.01",
                 "waste.n.01", "paper_towel.n.01", "bin_liner.n.01", "tissue.n.02"),
+        # What keeps food cold is a fridge, whatever WordNet files it under.
+        *_rules("fridge", "keeps food cold", "refrigerator.n.01"),
         # Appliances must end switched off (a device; see the classifier for movable ones).
         *_rules("device", "an appliance, switched off where it stands",
                 "home_appliance.n.01", "kitchen_appliance.n.01", "white_goods.n.01",
