@@ -17,8 +17,10 @@ types decides; a sense typed only by a catch-all class (any device, any
 food) is taken when no sense meets a specific one, so `plate` is the dish,
 not baseball's home plate (equipment), and `scale` the weighing instrument.
 
-`data/overrides.toml` holds the few words WordNet gets wrong for a kitchen
-(each with why); an override is consulted before WordNet for its word.
+`data/overrides.toml` holds what WordNet gets wrong for a kitchen, each with
+why: classes it files wrongly (a rule before the table's, so the class's
+hyponyms follow) and words it does not know or reads in the wrong sense (a
+type, or the synset to read the word as, consulted before WordNet).
 """
 
 from __future__ import annotations
@@ -136,8 +138,18 @@ RULES: Final[tuple[Rule, ...]] = tuple(
     ]
 )  # fmt: skip
 
-_RANK: Final = {rule.synset: i for i, rule in enumerate(RULES)}
-_BY_NAME: Final = {rule.synset: rule for rule in reversed(RULES)}
+
+@cache
+def rule_table() -> tuple[Rule, ...]:
+    """The override file's class rules (first: they correct WordNet), then RULES."""
+    return (*class_overrides(), *RULES)
+
+
+@cache
+def _ranks() -> Mapping[str, int]:
+    table = rule_table()
+    return {rule.synset: i for i, rule in reversed(list(enumerate(table)))}
+
 
 #: Lexicographer files by preference tier (lower first); others are never chosen.
 SENSE_TIERS: Final[Mapping[str, int]] = {
@@ -163,17 +175,18 @@ class Typing:
 
 def type_of(synset: Synset, ancestry: Mapping[str, Synset]) -> Typing | None:
     """The nearest rule above `synset` (breadth first), or None if no rule applies."""
+    ranks, table = _ranks(), rule_table()
     layer: list[tuple[str, tuple[str, ...]]] = [(synset.id, (synset.name,))]
     seen = {synset.id}
     while layer:
         hits = [
-            (_RANK[ancestry[sid].name], chain)
+            (ranks[ancestry[sid].name], chain)
             for sid, chain in layer
-            if sid in ancestry and ancestry[sid].name in _BY_NAME
+            if sid in ancestry and ancestry[sid].name in ranks
         ]
         if hits:
             rank, chain = min(hits)
-            return Typing(RULES[rank], chain)
+            return Typing(table[rank], chain)
         following: list[tuple[str, tuple[str, ...]]] = []
         for sid, chain in layer:
             node = ancestry.get(sid)
@@ -232,8 +245,26 @@ def overrides_path() -> Path:
 
 
 @cache
+def class_overrides(path: Path | None = None) -> tuple[Rule, ...]:
+    """The override file's `[synsets."x.n.01"]` rules: WordNet classes it files wrongly
+    for a kitchen (their hyponyms follow: a soup ladle is a ladle)."""
+    path = path or overrides_path()
+    document = tomllib.loads(path.read_text(encoding="utf-8"))
+    out: list[Rule] = []
+    for name, entry in document.get("synsets", {}).items():
+        kind, why = entry.get("type"), entry.get("why")
+        if not why or kind not in KIND_TYPES:
+            raise ValueError(
+                f'{path}: [synsets."{name}"] needs `why` and a `type` (one of '
+                f"{', '.join(KIND_TYPES)})"
+            )
+        out.append(Rule(name, kind, f"override: {why}"))
+    return tuple(out)
+
+
+@cache
 def overrides(path: Path | None = None) -> Mapping[str, Override]:
-    """The override file by word (WordNet lemma spelling: lower case, underscores)."""
+    """The override file's words (WordNet lemma spelling: lower case, underscores)."""
     path = path or overrides_path()
     document = tomllib.loads(path.read_text(encoding="utf-8"))
     out: dict[str, Override] = {}

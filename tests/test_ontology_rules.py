@@ -8,7 +8,7 @@ from pathlib import Path
 import pytest
 
 from ontology_client import Classifier
-from ontology_client.rules import RULES, SENSE_TIERS, overrides
+from ontology_client.rules import SENSE_TIERS, class_overrides, overrides, rule_table
 from ontology_client.vocabulary import KIND_TYPES
 from ontology_client.wordnet import LEXNAMES, shared_index
 
@@ -108,9 +108,16 @@ def test_compounds_and_plurals(
 def test_every_rule_names_a_shipped_synset() -> None:
     index = shared_index()
     names = {s.name for s in index.ancestry(_all_ids(index)).values()}
-    missing = [rule.synset for rule in RULES if rule.synset not in names]
+    missing = [rule.synset for rule in rule_table() if rule.synset not in names]
     assert missing == []
-    assert {rule.type for rule in RULES} <= set(KIND_TYPES)
+    assert {rule.type for rule in rule_table()} <= set(KIND_TYPES)
+    assert rule_table()[: len(class_overrides())] == class_overrides()  # corrections first
+
+
+def test_a_class_override_carries_its_hyponyms(classifier: Classifier) -> None:
+    soup_ladle = classifier.classify("soup_ladle")
+    assert soup_ladle.type == "utensil"
+    assert soup_ladle.evidence.startswith("soup_ladle.n.01 > ladle.n.01 (override: WordNet files")
 
 
 def test_sense_tiers_name_lexicographer_files() -> None:
@@ -133,6 +140,9 @@ def test_a_bad_override_file_is_refused_with_the_rule(tmp_path: Path) -> None:
     bad.write_text('[words.x]\ntype = "perishable"\n')  # no `why`
     with pytest.raises(ValueError, match=r"\[words.x\] needs `why`"):
         overrides(bad)
+    bad.write_text('[synsets."x.n.01"]\ntype = "food"\nwhy = "no such type"\n')
+    with pytest.raises(ValueError, match=r"needs `why` and a `type`"):
+        class_overrides(bad)
 
 
 def _all_ids(index: object) -> list[str]:
@@ -140,5 +150,5 @@ def _all_ids(index: object) -> list[str]:
     from ontology_client.wordnet import WordNetIndex
 
     assert isinstance(index, WordNetIndex)
-    words = {rule.synset.split(".")[0] for rule in RULES}
+    words = {rule.synset.split(".")[0] for rule in rule_table()}
     return [s.id for ss in index.senses(words).values() for s in ss if s.shipped]
