@@ -106,11 +106,6 @@ def type_ancestors(type_name: str, domain: Domain | None = None) -> list[str]:
     return chain
 
 
-def is_subtype(type_name: str, ancestor: str, domain: Domain | None = None) -> bool:
-    """True when `type_name` is `ancestor` or below it in the hierarchy."""
-    return ancestor in type_ancestors(type_name, domain)
-
-
 def goal_predicate(type_name: str, domain: Domain | None = None) -> str | None:
     """The safe-* predicate for objects of `type_name`, or None (counters, floor)."""
     for t in type_ancestors(type_name, domain):
