@@ -19,8 +19,12 @@ from ontology_client.wordnet import rdf_path
 @pytest.fixture(scope="module")
 def endpoint(tmp_path_factory: pytest.TempPathFactory) -> Iterator[str]:
     location = tmp_path_factory.mktemp("oxigraph-run") / "store"
-    subprocess.run([oxigraph_binary(), "load", "--location", str(location), "--file",
-                    str(rdf_path())], check=True, capture_output=True, timeout=60)
+    subprocess.run(
+        [oxigraph_binary(), "load", "--location", str(location), "--file", str(rdf_path())],
+        check=True,
+        capture_output=True,
+        timeout=60,
+    )
     server = Oxigraph(location).start()
     try:
         yield server.url
