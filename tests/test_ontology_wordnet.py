@@ -97,3 +97,35 @@ def test_the_ancestry_query_names_synsets_by_princeton_iris() -> None:
     assert "kx:hypernym* ?s" in text
     assert synset_id(f"{WN30}03724417-n") == "03724417"
     assert synset_id(f"{WN30}../x-n") is None
+
+
+def test_the_queries_give_the_index_answers_on_rdflib_too() -> None:
+    """The SPARQL is plain 1.1: rdflib, over the shipped triples of a few lemmas and
+    their ancestry, answers as the index does (oxigraph is checked in the endpoint tests)."""
+    import rdflib
+
+    index = shared_index()
+    found = index.senses(["masher", "saucepan", "pepper"])
+    ids = sorted({s.id for ss in found.values() for s in ss if s.shipped})
+    keep = {f"<{WN30}{i}-n>" for i in index.ancestry(ids)}
+    keep |= {f"<{WN30}{s.id}-n>" for ss in found.values() for s in ss}
+    lines = gzip.decompress(rdf_path().read_bytes()).decode().splitlines()
+    wanted_senses = {f'"{lemma}"' for lemma in found}
+    sense_nodes = {ln.split(" ", 1)[0] for ln in lines if ln.split(" ", 2)[2][:-2] in wanted_senses}
+    graph = rdflib.Graph()
+    graph.parse(
+        data="\n".join(ln for ln in lines if ln.split(" ", 1)[0] in keep | sense_nodes),
+        format="nt",
+    )
+    rows = graph.query(senses_query(sorted(found)))
+    by_lemma: dict[str, list[tuple[int, str, bool]]] = {}
+    for lemma, rank, synset, _name, _lexname, shipped in rows:  # type: ignore[misc]
+        by_lemma.setdefault(str(lemma), []).append(
+            (int(rank), synset_id(str(synset)) or "", bool(shipped.toPython()))
+        )
+    for lemma, senses in found.items():
+        assert sorted(by_lemma[lemma]) == [
+            (i + 1, s.id, s.shipped) for i, s in enumerate(senses)
+        ], lemma
+    above = {synset_id(str(row[0])) for row in graph.query(ancestry_query(ids))}  # type: ignore[index]
+    assert above == set(index.ancestry(ids))
