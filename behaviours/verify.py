@@ -35,8 +35,8 @@ class Verify(py_trees.behaviour.Behaviour):
         ctx = self.context
         if ctx is None:
             raise TypeError(f"{self.name}: ticked before setup(context=...)")
-        violations = ctx.judge(ctx.kitchen.snapshot())
-        ctx.cleanup.violations = violations
+        verdict = ctx.judge(ctx.kitchen.snapshot())
+        violations = ctx.cleanup.violations = verdict.violations
         ctx.cleanup.ended_wall = now()
         request = self.blackboard.get(keys.ABORT_REQUEST)
         if not violations:
@@ -49,4 +49,6 @@ class Verify(py_trees.behaviour.Behaviour):
             return Status.SUCCESS
         if ctx.cleanup.plan_source is PlanSource.SAFE_STOP:
             return Status.SUCCESS  # the last rung of the ladder: report, don't loop
+        if not verdict.mendable:
+            return Status.SUCCESS  # only unclassified items: a replan cannot help
         return Status.FAILURE

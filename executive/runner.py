@@ -136,7 +136,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
                     options.on_listening(address)
             stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo, view)
         final_world = kitchen.snapshot()
-        violations = ctx.judge(final_world)
+        violations = ctx.judge(final_world).violations
         snapshots.take("end", ctx.tick)
         if options.snapshots is not None:
             _camera(kitchen, options.snapshots / "kitchen-end.png")
