@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from behaviours.interruptions import RequestInbox, RequestKind, RequestSource
-from planning.planner import CleanupOutcome, CleanupPlanner, PlanSource
+from planning.planner import CleanupOutcome, CleanupPlanner, PlanSource, Verdict
 
 if TYPE_CHECKING:
     from sim.kitchen import Kitchen
@@ -173,12 +173,12 @@ class RunContext:
         """What a plan or verdict covered stays in scope for every later one."""
         self.scope.covered |= set(items)
 
-    def judge(self, world: WorldState) -> list[str]:
+    def judge(self, world: WorldState) -> Verdict:
         """The safety verdict on `world` over the run's scope, recorded."""
         verdict = self.planner.judge(world, self.scope_request())
         self.covered(verdict.scope)
         self.cleanup.scope = list(verdict.scope)
-        return verdict.violations
+        return verdict
 
 
 def context_from(kwargs: dict[str, Any], who: str) -> RunContext:

@@ -80,6 +80,7 @@ class Verdict:
 
     violations: list[str]  # "onion: perishable not in fridge" (scene names); empty: safe
     scope: list[str]  # the items judged, expanded (scene names)
+    mendable: bool = True  # False when no plan can mend what is left (unclassified items)
 
     @property
     def safe(self) -> bool:
@@ -163,7 +164,8 @@ class CleanupPlanner:
         problem = self._map(world, scope, names, prune=False)
         found = safety.violations(problem, domain_path=self.domain_path, rename=names.scene)
         return Verdict([v.message for v in found],
-                       sorted(names.scene(n) for n in problem.scope))
+                       sorted(names.scene(n) for n in problem.scope),
+                       mendable=any(not v.standing for v in found))
 
     def _map(self, world: WorldState, scope: Iterable[str] | None, names: PddlNames, *,
              prune: bool) -> MappedProblem:
