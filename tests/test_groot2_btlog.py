@@ -208,3 +208,21 @@ def test_a_run_shows_in_groot2_with_its_cleanup_and_leaves_a_btlog(tmp_path: Pat
     assert final[root_uid] == 2  # the whole tree ended in success: aborted, cleaned, verified
     cleaned = next(n for n in tree_nodes(xml) if n.get("name") == "execute cleanup")
     assert len(cleaned) > 0 and final[int(cleaned.get("_uid"))] == 2
+
+
+def test_a_groot2_port_in_use_is_bad_input_and_nothing_hangs() -> None:
+    import socket
+    import subprocess
+
+    from proc_helpers import PY, ROOT
+
+    port = free_port(pairs=2)
+    with socket.socket() as taken:
+        taken.bind(("127.0.0.1", port + 1))
+        taken.listen()
+        result = subprocess.run([PY, "-m", "executive", "run", "recipes/onion_salad.yaml",
+                                 "--quiet", "--groot2", str(port)], cwd=ROOT,
+                                capture_output=True, text=True, timeout=120)
+    assert result.returncode == 2, result.stdout + result.stderr
+    assert f"--groot2 {port}: cannot listen" in result.stderr
+    assert "Traceback" not in result.stderr
