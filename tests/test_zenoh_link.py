@@ -317,3 +317,16 @@ def test_a_broken_zenoh_config_file_is_bad_input(tmp_path: Path) -> None:
                             cwd=ROOT, capture_output=True, text=True, timeout=120)
     assert result.returncode == 2 and "not a Zenoh config" in result.stderr, result.stderr
     assert "Traceback" not in result.stderr
+
+
+def test_a_second_robot_with_the_same_name_is_refused(router: str, tmp_path: Path) -> None:
+    first = start_run(router, "abe", tmp_path / "first.json")
+    try:
+        result = subprocess.run([PY, "-m", "executive", "run", RECIPE, "--quiet", "--zenoh",
+                                 "--zenoh-endpoint", router, "--robot", "Abe"], cwd=ROOT,
+                                capture_output=True, text=True, timeout=120)
+        assert result.returncode == 2, result.stdout + result.stderr
+        assert "a robot named 'abe' is already on the Zenoh network" in result.stderr
+        assert _fleet_status(router)["abe"]["state"] == "running"
+    finally:
+        first.kill()

@@ -13,6 +13,7 @@ from __future__ import annotations
 import contextlib
 import json
 import threading
+import time
 from pathlib import Path
 from typing import Any
 
@@ -26,6 +27,8 @@ from executive.requests.commands import StatusProvider, answer
 from executive.requests.zenoh_keys import COMMANDS, RobotKeys, ZenohOptions
 
 QUERY_RING = 32
+NAME_CHECK_S = 1.0  # bound on each ask whether the robot's name is taken
+NAME_CHECK_PAUSES_S = (0.0, 0.1, 0.15)
 STATUS_POLL_S = 0.05  # how often the status is compared with the last one published
 LOOPBACK_ANY_PORT = "tcp/127.0.0.1:0"
 
@@ -101,6 +104,18 @@ class ZenohLink:
     # -- lifecycle ---------------------------------------------------------
     def start(self) -> bool:
         self.session = open_executive_session(self.options)
+        try:
+            self._declare()
+        except BaseException:
+            self.stop()  # the runner stops only sources that started
+            raise
+        return True
+
+    def _declare(self) -> None:
+        assert self.session is not None
+        if self._name_taken():
+            raise InputError([f"command line:1: --robot: a robot named {self.robot!r} is "
+                              f"already on the Zenoh network at {self.options.endpoint}"])
         for cmd in COMMANDS:
             queryable = self.session.declare_queryable(self.keys.command(cmd),
                                                        RingChannel(QUERY_RING), complete=True)
@@ -119,7 +134,17 @@ class ZenohLink:
                                      self.command)
             self.ros2.start()
         self._declared.append(self.session.liveliness().declare_token(self.keys.alive))
-        return True
+
+    def _name_taken(self) -> bool:
+        """Whether another run holds this robot's liveliness token. A session
+        just opened may not know the network's tokens yet: ask a few times."""
+        assert self.session is not None
+        for pause in NAME_CHECK_PAUSES_S:
+            time.sleep(pause)
+            if any(r.ok is not None for r in self.session.liveliness().get(
+                    self.keys.alive, timeout=NAME_CHECK_S)):
+                return True
+        return False
 
     def stop(self) -> None:
         self._stop.set()
