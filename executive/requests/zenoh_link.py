@@ -6,6 +6,8 @@ Like the other sources it only puts requests on the abort queue. Each
 queryable feeds a ring of QUERY_RING queries kept on Zenoh's side: under a
 flood the oldest queries are dropped there (their senders time out) without
 costing the tick loop anything, and one thread per command answers the rest.
+A run refuses a robot name whose liveliness token is already alive, so that
+`abort --robot abe` never reaches two robots.
 """
 
 from __future__ import annotations
