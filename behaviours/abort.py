@@ -13,18 +13,28 @@ import py_trees
 from py_trees.common import Access, Status
 
 from behaviours import keys
-from behaviours.context import AbortRecord, RunContext, StepStatus, context_from, now
+from behaviours.context import (
+    AbortRecord,
+    PauseRecord,
+    RunContext,
+    StepStatus,
+    context_from,
+    now,
+)
 from behaviours.interruptions import RequestKind, RequestSource, StopRequest
+from behaviours.lifecycle import LifecycleState
 
 
 class ScriptedAbort(py_trees.behaviour.Behaviour):
-    """Fires a recipe's `abort:` trigger once, then stays quiet. Always SUCCESS."""
+    """Fires a recipe's `abort:` (or `pause:`) trigger once, then stays quiet; a
+    pause with `for_s` resumes that many simulated seconds later. Always SUCCESS."""
 
     def __init__(self, trigger: Any, queue: Any) -> None:
         super().__init__(name=f"script: {trigger.describe()}")
         self.trigger = trigger
         self.queue = queue
         self.fired = False
+        self.resume_at: float | None = None
         self.context: RunContext | None = None
 
     def setup(self, **kwargs: Any) -> None:
@@ -47,10 +57,20 @@ class ScriptedAbort(py_trees.behaviour.Behaviour):
     def update(self) -> Status:
         """Every tick: puts the request on the queue the tick the trigger is due."""
         ctx = self.context
-        if ctx is not None and not self.fired and self._due(ctx):
+        if ctx is None:
+            return Status.SUCCESS
+        if not self.fired and self._due(ctx):
             self.fired = True
-            self.queue.put(StopRequest(RequestKind(self.trigger.kind), RequestSource.SCRIPT))
+            kind = RequestKind(self.trigger.kind)
+            self.queue.put(StopRequest(kind, RequestSource.SCRIPT))
             self.feedback_message = "fired"
+            for_s = getattr(self.trigger, "for_s", None)
+            if kind is RequestKind.PAUSE and for_s is not None:
+                self.resume_at = ctx.kitchen.sim_time + for_s
+        elif self.resume_at is not None and ctx.kitchen.sim_time >= self.resume_at:
+            self.resume_at = None
+            self.queue.put(StopRequest(RequestKind.RESUME, RequestSource.SCRIPT))
+            self.feedback_message = "fired, resumed"
         return Status.SUCCESS
 
 
@@ -81,7 +101,16 @@ class DrainAbortRequests(py_trees.behaviour.Behaviour):
         if ctx is None:
             return Status.SUCCESS
         requests = ctx.requests
+        self._pause_timeout(ctx)
         for request in ctx.inbox.drain():
+            if request.kind in (RequestKind.PAUSE, RequestKind.RESUME):
+                self._pause(ctx, RequestKind(request.kind), RequestSource(request.source))
+                continue
+            if requests.paused:  # an abort or drop ends the pause: it acts from here
+                requests.pauses[-1].resumed_tick = ctx.tick
+                requests.pauses[-1].resumed_by = RequestSource(request.source)
+            ctx.enter(LifecycleState.REQUESTED, RequestKind(request.kind))
+            ctx.enter(LifecycleState.STOPPING)  # commanded this tick, by the decorators below
             record = AbortRecord(kind=RequestKind(request.kind),
                                  source=RequestSource(request.source),
                                  requested_tick=ctx.tick, requested_wall=request.wall_time,
@@ -101,6 +130,44 @@ class DrainAbortRequests(py_trees.behaviour.Behaviour):
             if requests.nested:
                 self.feedback_message += f", then {len(requests.nested)} more"
         return Status.SUCCESS
+
+    @staticmethod
+    def _pause(ctx: RunContext, kind: RequestKind, source: RequestSource) -> None:
+        """A pause stops the robot where it is (the skills hold still while paused); a
+        resume lets them go on. Neither means anything once the run is stopping for good."""
+        requests = ctx.requests
+        finishing = requests.landed is not None and not requests.paused
+        if kind is RequestKind.PAUSE:
+            if requests.paused or finishing or requests.dropped:
+                ctx.say(f"pause from {source} ignored: "
+                        + ("already paused" if requests.paused else "the run is ending"))
+                return
+            requests.pauses.append(PauseRecord(source, ctx.tick, ctx.kitchen.sim_time))
+            ctx.lifecycle.resume_to = (ctx.lifecycle.state if not ctx.lifecycle.stopping
+                                       else LifecycleState.RUNNING)
+            ctx.enter(LifecycleState.REQUESTED, kind)
+            ctx.enter(LifecycleState.STOPPING, kind)
+            ctx.say(f"pause requested by {source}: holding still")
+            ctx.note("paused")
+            return
+        if not requests.paused:
+            ctx.say(f"resume from {source} ignored: not paused")
+            return
+        requests.pauses[-1].resumed_tick = ctx.tick
+        requests.pauses[-1].resumed_by = source
+        ctx.enter(LifecycleState.RESUMING, RequestKind.PAUSE)
+        ctx.say(f"resume requested by {source}: going on from where it stopped")
+
+    @staticmethod
+    def _pause_timeout(ctx: RunContext) -> None:
+        requests = ctx.requests
+        limit = requests.pause_timeout_s
+        if limit is None or not requests.paused or requests.pause_timed_out:
+            return
+        if ctx.kitchen.sim_time - requests.pauses[-1].requested_sim > limit:
+            ctx.say(f"paused for longer than {limit:g} s: aborting")
+            ctx.inbox.put(StopRequest(RequestKind.ABORT, RequestSource.PAUSE_TIMEOUT))
+            requests.pause_timed_out = True  # once
 
     @staticmethod
     def _nested(ctx: RunContext, record: AbortRecord, previous: AbortRecord | None) -> None:
@@ -125,6 +192,63 @@ class DrainAbortRequests(py_trees.behaviour.Behaviour):
                     "current state, keeping the scope so far")
         requests.generation += 1
         ctx.note("nested abort")
+
+
+class WatchStops(py_trees.behaviour.Behaviour):
+    """Confirms a commanded stop from the world: `stopped` once the simulation shows
+    the robot at rest for a few ticks, then `paused` for a pause; and a resume goes
+    back to where the pause came from. Always SUCCESS."""
+
+    def __init__(self) -> None:
+        super().__init__(name="stop watch")
+        self.context: RunContext | None = None
+
+    def setup(self, **kwargs: Any) -> None:
+        """Once, before the first tick: takes the run context (TypeError without one)."""
+        self.context = context_from(kwargs, self.name)
+
+    def update(self) -> Status:
+        """Every tick: reads the robot's speed over the last tick while a stop is due."""
+        ctx = self.context
+        if ctx is None:
+            return Status.SUCCESS
+        life = ctx.lifecycle
+        if life.stopping and life.at_rest(ctx.kitchen.robot_speed):
+            if "request_to_stopped" not in ctx.timings_ms and life.stopping_since is not None:
+                ctx.timings_ms["request_to_stopped"] = (now() - life.stopping_since) * 1000
+            ctx.enter(LifecycleState.STOPPED)
+            if life.request is RequestKind.PAUSE and ctx.requests.paused:
+                ctx.enter(LifecycleState.PAUSED)
+        elif life.state is LifecycleState.RESUMING:
+            ctx.enter(life.resume_to)
+        self.feedback_message = str(life.state)
+        return Status.SUCCESS
+
+
+class WaitUntilStopped(py_trees.behaviour.Behaviour):
+    """The cleanup's first step: RUNNING until the robot is confirmed at rest, so the
+    look that plans the cleanup sees the world as it will stay."""
+
+    def __init__(self) -> None:
+        super().__init__(name="wait until stopped")
+        self.context: RunContext | None = None
+
+    def setup(self, **kwargs: Any) -> None:
+        """Once, before the first tick: takes the run context (TypeError without one)."""
+        self.context = context_from(kwargs, self.name)
+
+    def update(self) -> Status:
+        """Every tick of a cleanup attempt's start: SUCCESS once stopped."""
+        ctx = self.context
+        if ctx is None:
+            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        if ctx.lifecycle.state is LifecycleState.RUNNING:  # the task failed: stop first
+            ctx.enter(LifecycleState.STOPPING)
+        if ctx.lifecycle.stopping:
+            self.feedback_message = f"stopping ({ctx.lifecycle.rest_ticks} ticks at rest)"
+            return Status.RUNNING
+        self.feedback_message = "stopped"
+        return Status.SUCCESS
 
 
 class AbortHandler(py_trees.decorators.Decorator):

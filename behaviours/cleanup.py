@@ -13,7 +13,7 @@ from collections.abc import Sequence
 import py_trees
 
 from behaviours.skill import SkillBehaviour
-from behaviours.steps import fetch_phases, touch
+from behaviours.steps import fetch_phases, place_phase, touch
 
 
 def _navigate(target: str, phase: str = "navigate") -> SkillBehaviour:
@@ -46,8 +46,7 @@ def action_subtree(name: str, args: Sequence[str]) -> py_trees.behaviour.Behavio
         item, to = args[0], args[-1]
         children = [
             _navigate(to),
-            SkillBehaviour(f"place {item} at {to}", "place",
-                           lambda ctx, i=item, t=to: ctx.kitchen.place(i, t)),
+            place_phase(f"place {item} at {to}", item, to, None),
         ]
     elif name in ("open", "close") and len(args) == 1:
         fixture = args[0]

@@ -16,6 +16,7 @@ from dataclasses import dataclass, field
 from typing import TYPE_CHECKING, Any
 
 from behaviours.interruptions import RequestInbox, RequestKind, RequestSource
+from behaviours.lifecycle import Lifecycle, LifecycleState
 from planning.planner import CleanupOutcome, CleanupPlanner, PlanSource, Verdict
 
 if TYPE_CHECKING:
@@ -37,6 +38,8 @@ class StepRecord:
     started_tick: int
     ended_tick: int | None = None
     status: StepStatus = StepStatus.RUNNING
+    failure: str | None = None  # why it failed, in words
+    failed_phase: str | None = None  # the phase whose skill failed (grasp, carry, open...)
 
 
 @dataclass
@@ -55,8 +58,18 @@ class AbortRecord:
 
 
 @dataclass
+class PauseRecord:
+    source: RequestSource
+    requested_tick: int
+    requested_sim: float
+    resumed_tick: int | None = None
+    resumed_by: RequestSource | None = None
+
+
+@dataclass
 class Interruptions:
-    """The request that stopped the task and those that came during its cleanup."""
+    """The request that stopped the task, those that came during its cleanup, and
+    the pauses."""
 
     landed: AbortRecord | None = None
     nested: list[AbortRecord] = field(default_factory=list)
@@ -64,6 +77,14 @@ class Interruptions:
     escalated: bool = False
     dropped: bool = False  # a drop came during the cleanup: stop it where it is
     generation: int = 0  # bumped by each nested request: the cleanup restarts
+    pauses: list[PauseRecord] = field(default_factory=list)
+    pause_timeout_s: float | None = None  # a longer pause becomes an abort
+    pause_timed_out: bool = False
+    stopped_at_once: bool = False  # `q`, a second Ctrl-C, SIGTERM: no cleanup at all
+
+    @property
+    def paused(self) -> bool:
+        return bool(self.pauses) and self.pauses[-1].resumed_tick is None
 
     @property
     def latest(self) -> AbortRecord | None:
@@ -131,6 +152,10 @@ class CleanupRecord:
         self.plan_explanations = list(outcome.explanation)
 
 
+_CLEANUP_STATES = (LifecycleState.PLANNING, LifecycleState.CLEANING, LifecycleState.VERIFIED,
+                   LifecycleState.UNSAFE, LifecycleState.DROPPED)
+
+
 @dataclass
 class RunContext:
     kitchen: Kitchen
@@ -142,6 +167,7 @@ class RunContext:
     tick: int = 0
     steps: dict[int, StepRecord] = field(default_factory=dict)
     requests: Interruptions = field(default_factory=Interruptions)
+    lifecycle: Lifecycle = field(default_factory=Lifecycle)
     cleanup: CleanupRecord = field(default_factory=CleanupRecord)
     events: list[tuple[int, str]] = field(default_factory=list)
     timings_ms: dict[str, float] = field(default_factory=dict)
@@ -157,6 +183,17 @@ class RunContext:
         self.events.append((self.tick, event))
         if self.on_event is not None:
             self.on_event(self.tick, event)
+
+    def enter(self, state: LifecycleState, request: RequestKind | None = None) -> None:
+        """Move the interruption's lifecycle on; the report's events show each move.
+        While paused, the cleanup's own moves wait for the resume."""
+        if self.requests.paused and state in _CLEANUP_STATES and request is None:
+            self.lifecycle.resume_to = state
+            return
+        moved = self.lifecycle.enter(state, self.tick, request)
+        if moved is not None:
+            label = f"{moved.request}: {state}" if moved.request is not None else str(state)
+            self.events.append((self.tick, label))
 
     def say(self, message: str) -> None:
         self.log.append(f"[tick {self.tick}] {message}")

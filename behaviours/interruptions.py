@@ -16,6 +16,8 @@ from typing import Protocol
 class RequestKind(enum.StrEnum):
     ABORT = "abort"  # stop the task and clean up
     DROP = "drop"  # stop where the robot is: no cleanup
+    PAUSE = "pause"  # stop where the robot is, keep everything, wait for a resume
+    RESUME = "resume"  # go on from where the pause stopped
 
 
 class RequestSource(enum.StrEnum):
@@ -23,6 +25,7 @@ class RequestSource(enum.StrEnum):
     SOCKET = "socket"
     SIGNAL = "signal"
     SCRIPT = "script"
+    PAUSE_TIMEOUT = "pause-timeout"  # a pause that lasted longer than --pause-timeout
 
 
 @dataclass(frozen=True)

@@ -21,6 +21,7 @@ from behaviours import keys
 from behaviours.cleanup import action_subtree
 from behaviours.context import RunContext, context_from, now
 from behaviours.interruptions import RequestKind
+from behaviours.lifecycle import LifecycleState
 from planning.planner import CleanupOutcome, PlanSource
 from world.state import WorldState
 
@@ -58,6 +59,7 @@ class Replan(py_trees.behaviour.Behaviour):
         if request is not None and request.kind is RequestKind.DROP:
             self.feedback_message = "drop: no cleanup"
             return
+        ctx.enter(LifecycleState.PLANNING)
         t0 = now()
         self.world = ctx.kitchen.snapshot()
         ctx.timings_ms["snapshot"] = (now() - t0) * 1000
@@ -145,4 +147,6 @@ class Replan(py_trees.behaviour.Behaviour):
                 node.setup(context=ctx)
         self.feedback_message = f"{len(actions)} action{'' if len(actions) == 1 else 's'} inserted"
         ctx.note("cleanup inserted")
+        if ctx.cleanup.plan_source is not PlanSource.NONE:
+            ctx.enter(LifecycleState.CLEANING)
         return Status.SUCCESS

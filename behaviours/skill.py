@@ -28,16 +28,19 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
     """One phase of a step (or of a cleanup action) as a multi-tick skill."""
 
     def __init__(self, name: str, phase: str, start: SkillStarter, step: int | None = None,
-                 on_success: Callable[[RunContext], None] | None = None) -> None:
+                 on_success: Callable[[RunContext], None] | None = None,
+                 resume: SkillStarter | None = None) -> None:
         super().__init__(name=name)
         if not callable(start):
             raise TypeError("start must be a callable taking the run context")
         self.phase = phase
         self.step_index = step
         self._start = start
+        self._resume = resume or start  # after a pause: decide again from the world as it is
         self._on_success = on_success
         self.context: RunContext | None = None
         self.skill: Skill | None = None
+        self.held = False  # stopped by a pause: a fresh skill starts on the resume
         self.blackboard = self.attach_blackboard_client(name=f"{name} ({phase})",
                                                         namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.PHASE, access=py_trees.common.Access.WRITE)
@@ -53,16 +56,32 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         return self.context
 
     def initialise(self) -> None:
-        """When the phase begins: decides from the world as it is now and starts the skill."""
+        """When the phase begins: decides from the world as it is now and starts the
+        skill (not while paused: then on the resume)."""
         ctx = self._ctx()
         self.blackboard.set(keys.PHASE, self.phase)
         ctx.phase_log.append((ctx.tick, self.step_index, self.phase))
-        self.skill = self._start(ctx)
-        self.feedback_message = self.skill.phase if self.skill else "nothing to do"
+        self.held = ctx.requests.paused
+        self.skill = None if self.held else self._start(ctx)
+        self.feedback_message = ("paused" if self.held else
+                                 self.skill.phase if self.skill else "nothing to do")
 
     def update(self) -> Status:
-        """Every tick: one step of the skill; its end is the phase's end. Never blocks."""
+        """Every tick: one step of the skill; its end is the phase's end. Never blocks.
+        A pause stops the skill where it stands (RUNNING, nothing moves); the resume
+        decides again from where things are and re-approaches from there."""
         ctx = self._ctx()
+        if ctx.requests.paused:
+            if not self.held:
+                self.held = True
+                if self.skill is not None:
+                    self.skill.cancel()
+                    self.skill = None
+            self.feedback_message = "paused"
+            return Status.RUNNING
+        if self.held:
+            self.held = False
+            self.skill = self._resume(ctx)
         if self.skill is None:
             return self._succeed()
         landed = ctx.requests.landed
@@ -78,6 +97,10 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
             return self._succeed()
         self.feedback_message = f"failed: {self.skill.failure}"
         ctx.say(f"{self.name}: {self.skill.name} failed: {self.skill.failure}")
+        record = ctx.steps.get(self.step_index) if self.step_index is not None else None
+        if record is not None:
+            record.failure = f"{self.skill.name}: {self.skill.failure}"
+            record.failed_phase = self.phase
         return Status.FAILURE
 
     def _succeed(self) -> Status:

@@ -32,6 +32,9 @@ def enclosing_fixture(world: WorldState, name: str) -> str | None:
     return name
 
 
+_FULLY_OPEN = 0.95  # door fraction a resumed `open` phase finishes to
+
+
 class StepSequence(py_trees.composites.Sequence):
     """A recipe step: records when it begins and ends, for scope and triggers."""
 
@@ -75,10 +78,12 @@ class StepSequence(py_trees.composites.Sequence):
 
 
 class _DoorMemory:
-    """Which fixture a step opened, so that it closes that one and only that one."""
+    """Which fixture a step opened, so that it closes that one and only that one
+    (and, after a pause, finishes opening or closing the one it was moving)."""
 
     def __init__(self) -> None:
         self.opened: list[str] = []
+        self.closing: str | None = None
 
 
 def _navigate(target: str) -> SkillStarter:
@@ -92,7 +97,12 @@ def _open_around(target: str, memory: _DoorMemory) -> SkillStarter:
             return None
         fixture = enclosing_fixture(world, target)
         state = world.fixtures.get(fixture) if fixture else None
-        if state is None or not state.opens or state.open:
+        if state is None or not state.opens:
+            return None
+        if fixture in memory.opened:  # resumed: open it the rest of the way
+            return None if (state.door_fraction or 0.0) >= _FULLY_OPEN else ctx.kitchen.open(
+                fixture)
+        if state.open:
             return None
         memory.opened.append(fixture)  # type: ignore[arg-type]
         return ctx.kitchen.open(fixture)
@@ -102,12 +112,15 @@ def _open_around(target: str, memory: _DoorMemory) -> SkillStarter:
 
 def _close_opened(memory: _DoorMemory) -> SkillStarter:
     def start(ctx: RunContext) -> Skill | None:
-        if not memory.opened:
+        if memory.closing is None and memory.opened:
+            memory.closing = memory.opened.pop()
+        fixture = memory.closing
+        if fixture is None:
             return None
-        fixture = memory.opened.pop()
         world = ctx.kitchen.snapshot()
         state = world.fixtures.get(fixture)
         if state is None or not state.open:
+            memory.closing = None
             return None
         return ctx.kitchen.close(fixture)
 
@@ -128,8 +141,23 @@ def touch(item: str) -> Callable[[RunContext], None]:
     return lambda ctx: ctx.scope.touched.add(item)
 
 
-def _place(item: str, to: str) -> SkillStarter:
-    return lambda ctx: ctx.kitchen.place(item, to)
+def place_phase(name: str, item: str, to: str, step: int | None) -> SkillBehaviour:
+    """Place a held item at `to`; resumed after a pause, nothing to do when the item
+    was already let go there."""
+    return SkillBehaviour(name, "place", lambda ctx: ctx.kitchen.place(item, to), step,
+                          resume=_place_unless_there(item, to))
+
+
+def _place_unless_there(item: str, to: str) -> SkillStarter:
+    def start(ctx: RunContext) -> Skill | None:
+        world = ctx.kitchen.snapshot()
+        state = world.items.get(item)
+        if state is not None and state.held_by is None and to in (state.at,
+                                                                  world.fixture_of(item)):
+            return None
+        return ctx.kitchen.place(item, to)
+
+    return start
 
 
 def fetch_phases(index: int | None, item: str, to: str, hand: str | None = None,
@@ -144,7 +172,7 @@ def fetch_phases(index: int | None, item: str, to: str, hand: str | None = None,
         SkillBehaviour("close", "close", _close_opened(src_doors), index),
         SkillBehaviour(f"carry to {to}", "carry", _navigate(to), index),
         SkillBehaviour("open", "open", _open_around(to, dst_doors), index),
-        SkillBehaviour(f"place {item} at {to}", "place", _place(item, to), index),
+        place_phase(f"place {item} at {to}", item, to, index),
         SkillBehaviour("close", "close", _close_opened(dst_doors), index),
     ]
 
@@ -170,7 +198,7 @@ def build_step(step: Any) -> py_trees.behaviour.Behaviour:
         children = [
             SkillBehaviour(f"carry to {f['to']}", "carry", _navigate(f["to"]), i),
             SkillBehaviour("open", "open", _open_around(f["to"], doors), i),
-            SkillBehaviour(f"place {obj} at {f['to']}", "place", _place(obj, f["to"]), i),
+            place_phase(f"place {obj} at {f['to']}", obj, f["to"], i),
             SkillBehaviour("close", "close", _close_opened(doors), i),
         ]
     elif verb in ("open", "close", "turn_on", "turn_off"):

@@ -11,6 +11,7 @@ from py_trees.common import Access, Status
 from behaviours import keys
 from behaviours.context import RunContext, context_from, now
 from behaviours.interruptions import RequestKind
+from behaviours.lifecycle import LifecycleState
 from planning.planner import PlanSource
 
 
@@ -39,13 +40,17 @@ class Verify(py_trees.behaviour.Behaviour):
         violations = ctx.cleanup.violations = verdict.violations
         ctx.cleanup.ended_wall = now()
         request = self.blackboard.get(keys.ABORT_REQUEST)
+        dropped = ctx.requests.dropped or (request is not None
+                                           and request.kind is RequestKind.DROP)
+        ctx.enter(LifecycleState.DROPPED if dropped else LifecycleState.VERIFIED
+                  if not violations else LifecycleState.UNSAFE)
         if not violations:
             self.feedback_message = "safe"
             ctx.say("verified safe")
             return Status.SUCCESS
         self.feedback_message = "; ".join(violations)
         ctx.say(f"not safe: {self.feedback_message}")
-        if ctx.requests.dropped or (request is not None and request.kind is RequestKind.DROP):
+        if dropped:
             return Status.SUCCESS
         if ctx.cleanup.plan_source is PlanSource.SAFE_STOP:
             return Status.SUCCESS  # the last rung of the ladder: report, don't loop

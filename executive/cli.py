@@ -63,6 +63,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--max-ticks", type=int, default=20_000)
     run.add_argument("--speed", type=float, metavar="X",
                      help="pace a headless run at X times real time (default: as fast as it goes)")
+    run.add_argument("--pause-timeout", type=float, metavar="S",
+                     help="a pause longer than S seconds (simulated) becomes an abort")
 
     abort = sub.add_parser("abort", help="send abort/drop/status to a running executive")
     abort.add_argument("--to", default=f"127.0.0.1:{DEFAULT_PORT}", metavar="HOST:PORT")
@@ -84,6 +86,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="abort at every K-th tick (default 1: every tick)")
     sweep.add_argument("--no-drops", action="store_true", help="skip the drop at each phase")
     sweep.add_argument("--no-phases", action="store_true", help="skip the phase entries")
+    sweep.add_argument("--pause", action="store_true",
+                       help="also pause at each phase entry, resume a second later, and "
+                            "check the recipe ends as if never paused")
     sweep.add_argument("--distinct-phases", action="store_true",
                        help="each phase name once per recipe (the sampled CI sweep)")
     sweep.add_argument("--jobs", type=int, default=1, metavar="N",
@@ -175,6 +180,8 @@ def _run(args: argparse.Namespace) -> int:
         raise InputError(["command line:1: --speed must be positive"])
     if args.planner_timeout <= 0:
         raise InputError(["command line:1: --planner-timeout must be positive"])
+    if args.pause_timeout is not None and args.pause_timeout <= 0:
+        raise InputError(["command line:1: --pause-timeout must be positive"])
     if args.ontology != "local" and not args.ontology.startswith(("http://", "https://")):
         raise InputError([f"command line:1: --ontology wants local or an http(s) URL, "
                           f"found {args.ontology!r}"])
@@ -195,7 +202,7 @@ def _run(args: argparse.Namespace) -> int:
     options = RunOptions(
         gui=args.gui, listen=listen, report=args.report, snapshots=args.snapshots,
         planner_timeout=args.planner_timeout, ontology=args.ontology, cleanup=args.cleanup,
-        max_ticks=args.max_ticks, speed=args.speed,
+        max_ticks=args.max_ticks, speed=args.speed, pause_timeout=args.pause_timeout,
         token=args.token or os.environ.get(TOKEN_ENV) or None,
         improve_s=args.improve if args.improve > 0 else 0.0,
         echo=(lambda line: print(line, flush=True)))
@@ -231,6 +238,7 @@ def _sweep(args: argparse.Namespace) -> int:
     recipes = [load_recipe(p) for p in paths]
     result = sweep(recipes, args.every, phases=not args.no_phases, drops=not args.no_drops,
                    distinct_phases=args.distinct_phases, jobs=max(1, args.jobs),
+                   pauses=args.pause,
                    progress=None if args.quiet else (lambda line: print(line, flush=True)))
     print(f"{'recipe':<20} {'runs':>5} {'passed':>7}  verdicts")
     for name in dict.fromkeys(c.recipe for c in result.cases):

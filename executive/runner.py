@@ -23,10 +23,11 @@ from py_trees.common import Status
 from behaviours import keys
 from behaviours.context import CleanupScope, RunContext, StepStatus
 from behaviours.interruptions import RequestKind
+from behaviours.lifecycle import LifecycleState
 from executive.errors import EXIT_OK, EXIT_UNSAFE
 from executive.inputs.knowledge import classify_scene
 from executive.inputs.recipe import Recipe
-from executive.outcome import Outcome
+from executive.outcome import Outcome, reasons
 from executive.requests.abort_sources import AbortQueue, KeyboardSource, SignalSource, SocketSource
 from executive.tree import build_tree
 from executive.views.report import build_report
@@ -61,6 +62,7 @@ class RunOptions:
     view: RunView | None = None  # None: PlainView(echo)
     improve_s: float | None = 0.5  # cost-aware plan improvement after the first plan
     planner_configs: Any = None  # the planner's fallback ladder; tests force faults here
+    pause_timeout: float | None = None  # a pause longer than this (sim seconds) aborts
 
 
 @dataclass
@@ -123,6 +125,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         scope = CleanupScope(options.cleanup,
                              {s.index: s.named_items(recipe.scene) for s in recipe.steps})
         ctx = RunContext(kitchen=kitchen, inbox=inbox, planner=planner, scope=scope)
+        ctx.requests.pause_timeout_s = options.pause_timeout
+        ctx.enter(LifecycleState.RUNNING)
         ctx.timings_ms["ontology"] = knowledge.elapsed_ms
         for node in root.iterate():
             node.setup(context=ctx)
@@ -141,8 +145,11 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         if options.snapshots is not None:
             _camera(kitchen, options.snapshots / "kitchen-end.png")
         outcome = _outcome(ctx, root, stopped)
+        if outcome is Outcome.COMPLETED:
+            ctx.enter(LifecycleState.COMPLETED)
         report = build_report(recipe, ctx, knowledge.records, final_world, violations, outcome,
-                              str(DOMAIN_PATH.relative_to(DOMAIN_PATH.parent.parent)))
+                              str(DOMAIN_PATH.relative_to(DOMAIN_PATH.parent.parent)),
+                              reasons(ctx, outcome, stopped, violations))
         report["tree_snapshots"] = [label for label, _ in snapshots.taken]
         report["knowledge_notes"] = knowledge.notes
     finally:
@@ -280,12 +287,16 @@ def _status_provider(ctx: RunContext, root: py_trees.behaviour.Behaviour
 
     def status() -> dict[str, Any]:
         phase = reader.get(keys.PHASE) if reader.exists(keys.PHASE) else None
-        state = "running" if root.status in (Status.RUNNING, Status.INVALID) else "finishing"
         landed = ctx.requests.landed
         abort = None if landed is None else {"kind": landed.kind.value,
                                              "source": landed.source.value}
-        return {"tick": ctx.tick, "step": ctx.current_step(), "phase": phase, "state": state,
-                "abort": abort}
+        hands = {h: ctx.kitchen.hands[h].item for h in ("left", "right")}
+        last = reasons(ctx, None, None, ctx.cleanup.violations)
+        return {"tick": ctx.tick, "step": ctx.current_step(), "phase": phase,
+                "state": ctx.lifecycle.state.value,
+                "request": None if ctx.lifecycle.request is None else ctx.lifecycle.request.value,
+                "held": hands, "abort": abort, "paused": ctx.requests.paused,
+                "reason": last[-1].as_dict() if last else None}
 
     return status
 

@@ -4,12 +4,13 @@ and drawn without a simulation.
     kitchen executive                (Sequence, no memory: ticks all three)
     ├── script: abort ...            (only with a scripted trigger)
     ├── abort requests               drains the queue onto the blackboard
+    ├── stop watch                   confirms a stop once the robot is at rest
     └── task, or clean up            (Selector, no memory)
         ├── abort handler            preempts the recipe when an abort lands
         │   └── recipe NAME          (Sequence with memory: one child per step)
         └── cleanup                  restarts on a nested abort, stops on a drop
             └── retry                (replan from what is seen, bounded)
-                └── replan, execute, verify
+                └── wait until stopped, replan, execute, verify
 """
 
 from __future__ import annotations
@@ -23,6 +24,8 @@ from behaviours.abort import (
     DrainAbortRequests,
     RestartOnNestedAbort,
     ScriptedAbort,
+    WaitUntilStopped,
+    WatchStops,
 )
 from behaviours.replan import Replan
 from behaviours.steps import build_step
@@ -38,11 +41,11 @@ def build_tree(recipe: Recipe, inbox: Any, max_cleanup_attempts: int = 3
     execute = py_trees.composites.Sequence(name="execute cleanup", memory=True, children=[])
     attempt = py_trees.composites.Sequence(
         name="replan, execute, verify", memory=True,
-        children=[Replan(execute), execute, Verify()])
+        children=[WaitUntilStopped(), Replan(execute), execute, Verify()])
     cleanup = RestartOnNestedAbort(py_trees.decorators.Retry(
         name="cleanup", child=attempt, num_failures=max_cleanup_attempts))
     choose = py_trees.composites.Selector(
         name="task, or clean up", memory=False, children=[AbortHandler(task), cleanup])
     top: list[py_trees.behaviour.Behaviour] = [ScriptedAbort(t, inbox) for t in recipe.triggers]
-    top += [DrainAbortRequests(), choose]
+    top += [DrainAbortRequests(), WatchStops(), choose]
     return py_trees.composites.Sequence(name="kitchen executive", memory=False, children=top)

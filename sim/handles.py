@@ -74,6 +74,7 @@ class KitchenHandles(Protocol):
     ticks: int
     tick_seconds: float
     faults: Faults
+    robot_speed: float  # m/s of the fastest of base and hands over the last tick
 
     @property
     def client(self) -> Any: ...

@@ -121,6 +121,8 @@ class Kitchen:
             h.body = builder.hand(self.hand_pose(h), HAND_COLORS[name])
             self.hands[name] = h
         self._hand_drawn = {n: self.hand_pose(h) for n, h in self.hands.items()}
+        self._robot_seen = self._robot_points()
+        self.robot_speed = 0.0  # m/s of the fastest of base and hands over the last tick
         for _ in range(int(0.15 * PHYSICS_HZ)):  # let resting contacts settle
             c.stepSimulation()
         for it in self.items.values():
@@ -251,6 +253,10 @@ class Kitchen:
                 reset(body, _lerp(a.pos, b.pos, f), _slerp_yaw(a.orn, b.orn, f))
             step()
         self.sim_time += self.tick_seconds
+        seen = self._robot_points()
+        self.robot_speed = max(math.dist(a, b) for a, b in zip(seen, self._robot_seen,
+                                                                strict=True)) / self.tick_seconds
+        self._robot_seen = seen
         if self.faults.slips or self.faults.jammed:
             self._apply_faults()
         self.ticks += 1
@@ -277,6 +283,16 @@ class Kitchen:
         return status
 
     # ---------------------------------------------------------------- robot state
+
+    def _robot_points(self) -> list[tuple[float, ...]]:
+        """Where physics has the base and each hand (a point ahead of the base too, so a
+        turn on the spot counts as motion)."""
+        c = self._p
+        pos, orn = c.getBasePositionAndOrientation(self.robot)
+        yaw = quat_yaw(orn)
+        ahead = (pos[0] + 0.3 * math.cos(yaw), pos[1] + 0.3 * math.sin(yaw), pos[2])
+        return [tuple(pos), ahead, *(tuple(c.getBasePositionAndOrientation(h.body)[0])
+                                     for h in self.hands.values())]
 
     @property
     def base(self) -> tuple[float, float, float]:

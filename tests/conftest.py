@@ -25,6 +25,12 @@ def assert_valid_report(report: dict[str, Any]) -> None:
         for e in validator.iter_errors(report)
     ]
     assert not errors, errors
+    # every end carries a code of the enum, the deciding one first
+    from executive.outcome import ReasonCode
+
+    codes = [r["code"] for r in report["reasons"]]
+    assert report["reason"]["code"] == codes[0] and set(codes) <= set(ReasonCode)
+    assert (codes[0] == "completed") == (report["outcome"] == "completed")
 
 
 @pytest.fixture

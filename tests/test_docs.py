@@ -158,3 +158,13 @@ def test_contract_json_examples_parse_and_the_report_example_is_valid() -> None:
             for e in validator.iter_errors(report)
         ]
         assert not errors, errors
+
+
+def test_the_schema_lists_exactly_the_reason_codes_of_the_code() -> None:
+    from executive.outcome import ReasonCode
+
+    schema = json.loads((ROOT / "docs" / "schema" / "run-report.schema.json").read_text())
+    assert schema["$defs"]["reason"]["properties"]["code"]["enum"] == [c.value for c in ReasonCode]
+    contract = (ROOT / "docs" / "CONTRACT.md").read_text(encoding="utf-8")
+    missing = [c.value for c in ReasonCode if f"`{c.value}`" not in contract]
+    assert not missing, f"docs/CONTRACT.md does not list the reason codes {missing}"

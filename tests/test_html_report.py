@@ -11,6 +11,7 @@ from __future__ import annotations
 import base64
 import copy
 import dataclasses
+import html
 import json
 import re
 import shutil
@@ -189,7 +190,7 @@ def test_page_shows_verdict_timeline_classification_problem_plan_timings(
         row = re.search(rf"<tr><td><code>{re.escape(name)}</code></td>(.*?)</tr>", page)
         assert row, f"{name} has no classification row"
         assert c["type"] in row.group(1) and c["source"] in row.group(1)
-        assert c.get("evidence", "") in row.group(1)
+        assert html.escape(c.get("evidence", "")) in row.group(1)
     assert "<details><summary>the PDDL problem" in page
     assert "(define (problem" in page  # parentheses need no escaping; < and & would be
     for name, args in report["plan"]:
@@ -384,3 +385,14 @@ def test_pictures_are_valid_sensible_and_change_from_abort_to_end(
         assert _distinct_colours(image.astype(np.uint8)) > 20, f"kitchen-{name} looks blank"
     changed = np.abs(cameras["abort"] - cameras["end"]).max(axis=2) > 30
     assert changed.mean() > 0.002, "the robot moved between the abort and the end"
+
+
+def test_page_shows_the_lifecycle_and_the_reason() -> None:
+    report = {"recipe": "r", "outcome": "aborted", "safe": True, "violations": [],
+              "reason": {"code": "abort_requested", "message": "aborted by socket at tick 9"},
+              "reasons": [{"code": "abort_requested", "message": "aborted by socket at tick 9"}],
+              "lifecycle": [{"tick": 9, "state": "stopping", "request": "abort", "ms": 1.0},
+                            {"tick": 12, "state": "stopped", "request": "abort", "ms": 5.0}]}
+    page = render_html(report)
+    assert "<code>abort_requested</code>: aborted by socket at tick 9" in page
+    assert page.index("<b>stopping</b>") < page.index("<b>stopped</b>")

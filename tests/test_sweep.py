@@ -54,3 +54,26 @@ def _report(**overrides) -> dict:
 ])
 def test_sweep_verdicts(report: dict, code: int, kind: str, verdict: str) -> None:
     assert judge(report, code, kind)[0] == verdict
+
+
+def test_the_pause_sweep_resumes_every_phase_of_a_recipe_as_if_never_paused() -> None:
+    fetch = load_recipe(ROOT / "recipes" / "paper_fetch_bowl.yaml")
+    result = sweep([fetch], every=10**6, drops=False, distinct_phases=True, pauses=True)
+    pauses = [c for c in result.cases if c.trigger.kind == "pause"]
+    assert {c.trigger.phase for c in pauses} == {"approach", "open", "grasp", "close", "carry",
+                                                 "place"}
+    assert not result.failures, [(c.trigger.describe(), c.verdict, c.detail)
+                                 for c in result.failures]
+    assert {c.verdict for c in pauses} == {"resumed-same"}
+
+
+@pytest.mark.parametrize(("report", "verdict"), [
+    (_report(outcome="completed"), "resumed-same"),
+    (_report(outcome="aborted"), "pause-not-completed"),
+    (_report(outcome="completed", final_state={"robot": {"left": None, "right": None},
+                                               "items": {"onion": {"at": "kitchen_counter"}},
+                                               "fixtures": {}}), "pause-differs"),
+])
+def test_pause_verdicts(report: dict, verdict: str) -> None:
+    expected = ({"onion": "fridge"}, {"left": None, "right": None})
+    assert judge(report, 0, "pause", expected)[0] == verdict

@@ -6,7 +6,7 @@ problem is reported at once as `path:line: message` (exit 2).
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -70,14 +70,17 @@ class Step:
 class AbortTrigger:
     """A scripted abort: exactly one of the condition fields is set."""
 
-    kind: str = "abort"  # "abort" or "drop"
+    kind: str = "abort"  # "abort", "drop" or "pause"
     after_step: int | None = None
     in_step: int | None = None
     phase: str | None = None
     at_tick: int | None = None
     at_seconds: float | None = None
+    for_s: float | None = None  # a pause: resume this many simulated seconds later
 
     def describe(self) -> str:
+        if self.for_s is not None:
+            return f"{replace(self, for_s=None).describe()} for {self.for_s:g} s"
         if self.after_step is not None:
             return f"{self.kind} after step {self.after_step}"
         if self.in_step is not None:
@@ -98,10 +101,11 @@ class Recipe:
     # Further scripted requests after the first (`abort:` given as a list), e.g. a
     # second abort during the cleanup, or a drop.
     more_aborts: tuple[AbortTrigger, ...] = ()
+    pauses: tuple[AbortTrigger, ...] = ()  # scripted pauses (`pause:`), each resumed after for_s
 
     @property
     def triggers(self) -> tuple[AbortTrigger, ...]:
-        return ((self.abort,) if self.abort is not None else ()) + self.more_aborts
+        return ((self.abort,) if self.abort is not None else ()) + self.more_aborts + self.pauses
 
 
 def load_recipe(path: Path, scene_override: Scene | None = None) -> Recipe:
@@ -123,9 +127,10 @@ def parse_recipe(data: Any, path: str, base_dir: Path, scene_override: Scene | N
         problems.add(own_line(data, 1), f"a recipe must be a mapping, found {describe(data)}")
         problems.raise_if_any()
     base = own_line(data, 1)
-    for key in sorted(set(data) - {"name", "scene", "steps", "abort", "description"}, key=str):
+    for key in sorted(set(data) - {"name", "scene", "steps", "abort", "pause", "description"},
+                      key=str):
         problems.add(line_of(data, key, base), f"unknown recipe field {key!r} "
-                     "(expected name, scene, steps, abort, description)")
+                     "(expected name, scene, steps, abort, pause, description)")
     name = data.get("name", Path(path).stem)
     if not isinstance(name, str) or not name:
         problems.add(line_of(data, "name", base),
@@ -142,22 +147,26 @@ def parse_recipe(data: Any, path: str, base_dir: Path, scene_override: Scene | N
 
     steps = _parse_steps(data, problems, base, scene)
     triggers: list[AbortTrigger] = []
-    if "abort" in data:
-        raw = data["abort"]
-        line = line_of(data, "abort", base)
+    pauses: list[AbortTrigger] = []
+    for what in ("abort", "pause"):
+        if what not in data:
+            continue
+        raw = data[what]
+        line = line_of(data, what, base)
         entries = raw if isinstance(raw, list) else [raw]
         if isinstance(raw, list) and not raw:
-            problems.add(line, "abort: an empty list; give a trigger or leave abort out")
+            problems.add(line, f"{what}: an empty list; give a trigger or leave {what} out")
         for i, entry in enumerate(entries):
             where = raw.line_of(i) if isinstance(raw, LineList) else line
-            trigger = _parse_trigger(entry, problems, where, steps, default_kind="abort")
+            trigger = _parse_trigger(entry, problems, where, steps, default_kind="abort",
+                                     what=what)
             if trigger is not None:
-                triggers.append(trigger)
+                (triggers if what == "abort" else pauses).append(trigger)
     problems.raise_if_any()
     assert scene is not None
     return Recipe(name=name, scene=scene, steps=tuple(steps),
                   abort=triggers[0] if triggers else None, source=path,
-                  more_aborts=tuple(triggers[1:]))
+                  more_aborts=tuple(triggers[1:]), pauses=tuple(pauses))
 
 
 def _parse_steps(data: dict, problems: Problems, base: int, scene: Scene | None) -> list[Step]:
@@ -294,25 +303,43 @@ def parse_trigger(value: Any, path: str, line: int, steps: list[Step] | tuple[St
 
 
 def _parse_trigger(value: Any, problems: Problems, line: int, steps: list[Step],
-                   default_kind: str) -> AbortTrigger | None:
+                   default_kind: str, what: str = "abort") -> AbortTrigger | None:
+    """One trigger of `abort:` (kind abort or drop) or of `pause:` (kind pause, and
+    `for_s`, how long until the script resumes)."""
     line = own_line(value, line)
     if not isinstance(value, dict):
-        problems.add(line, f"abort must be a mapping such as {{after_step: 1}}, "
+        problems.add(line, f"{what} must be a mapping such as {{after_step: 1}}, "
                      f"found {describe(value)}")
         return None
-    allowed = {*TRIGGER_KEYS, "phase", "kind"}
+    allowed = {*TRIGGER_KEYS, "phase", "kind"} if what == "abort" else {*TRIGGER_KEYS, "phase",
+                                                                        "for_s"}
     for key in sorted(set(value) - allowed, key=str):
-        problems.add(line_of(value, key, line), f"abort: unknown field {key!r} "
-                     f"(expected one of {', '.join(TRIGGER_KEYS)}, phase, kind)")
+        problems.add(line_of(value, key, line), f"{what}: unknown field {key!r} "
+                     f"(expected one of {', '.join(TRIGGER_KEYS)}, "
+                     + ("phase, kind)" if what == "abort" else "phase, for_s)"))
     given = [k for k in TRIGGER_KEYS if k in value]
     if len(given) != 1:
-        problems.add(line, f"abort: give exactly one of {', '.join(TRIGGER_KEYS)}, "
+        problems.add(line, f"{what}: give exactly one of {', '.join(TRIGGER_KEYS)}, "
                      f"found {', '.join(given) or 'none'}")
         return None
+    kind = "pause" if what == "pause" else value.get("kind", default_kind)
+    for_s = value.get("for_s")
+    if for_s is not None and (not _number(for_s) or for_s < 0):
+        problems.add(line_of(value, "for_s", line),
+                     f"pause: for_s must be a number of seconds >= 0, found {describe(for_s)}")
+        return None
+    trigger = _parse_condition(value, problems, line, steps, kind, what)
+    if trigger is None or for_s is None:
+        return trigger
+    return replace(trigger, for_s=float(for_s))
+
+
+def _parse_condition(value: dict, problems: Problems, line: int, steps: list[Step],
+                     kind: Any, what: str) -> AbortTrigger | None:
+    given = [k for k in TRIGGER_KEYS if k in value]
     key = given[0]
-    kind = value.get("kind", default_kind)
-    if kind not in ("abort", "drop"):
-        problems.add(line_of(value, "kind", line), f"abort: kind must be abort or drop, "
+    if kind not in (("pause",) if what == "pause" else ("abort", "drop")):
+        problems.add(line_of(value, "kind", line), f"{what}: kind must be abort or drop, "
                      f"found {describe(kind)}")
         return None
     raw = value[key]
@@ -320,7 +347,7 @@ def _parse_trigger(value: Any, problems: Problems, line: int, steps: list[Step],
     n_steps = len(steps)
     if key in ("after_step", "in_step") and (
             isinstance(raw, bool) or not isinstance(raw, int) or not 1 <= raw <= max(n_steps, 1)):
-        problems.add(where, f"abort: {key} must be a step number from 1 to {n_steps}, "
+        problems.add(where, f"{what}: {key} must be a step number from 1 to {n_steps}, "
                      f"found {describe(raw)}")
         return None
     if key == "in_step":
@@ -328,26 +355,26 @@ def _parse_trigger(value: Any, problems: Problems, line: int, steps: list[Step],
         step = next((s for s in steps if s.index == raw), None)
         phases = PHASES_BY_VERB[step.verb] if step else ()
         if not isinstance(phase, str):
-            problems.add(line, f"abort: in_step needs a phase (step {raw} has "
+            problems.add(line, f"{what}: in_step needs a phase (step {raw} has "
                          f"{', '.join(dict.fromkeys(phases)) or 'no known phases'})")
             return None
         if step is not None and phase not in phases:
-            problems.add(line_of(value, "phase", line), f"abort: step {raw} ({step.verb}) has no "
+            problems.add(line_of(value, "phase", line), f"{what}: step {raw} ({step.verb}) has no "
                          f"phase {phase!r} (its phases: {', '.join(dict.fromkeys(phases))})")
             return None
         return AbortTrigger(kind=kind, in_step=raw, phase=phase)
     if "phase" in value:
-        problems.add(line_of(value, "phase", line), "abort: phase goes with in_step only")
+        problems.add(line_of(value, "phase", line), f"{what}: phase goes with in_step only")
         return None
     if key == "at_tick":
         if isinstance(raw, bool) or not isinstance(raw, int) or raw < 0:
-            problems.add(where, f"abort: at_tick must be a whole number >= 0, "
+            problems.add(where, f"{what}: at_tick must be a whole number >= 0, "
                          f"found {describe(raw)}")
             return None
         return AbortTrigger(kind=kind, at_tick=raw)
     if key == "at_seconds":
         if not _number(raw) or raw < 0:
-            problems.add(where, f"abort: at_seconds must be a number >= 0, found {describe(raw)}")
+            problems.add(where, f"{what}: at_seconds must be a number >= 0, found {describe(raw)}")
             return None
         return AbortTrigger(kind=kind, at_seconds=float(raw))
     return AbortTrigger(kind=kind, after_step=raw)

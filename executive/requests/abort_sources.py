@@ -51,7 +51,8 @@ class AbortQueue:
 
 
 class KeyboardSource:
-    """`a` aborts, `d` drops, `q` quits; only when stdin is a terminal.
+    """`a` aborts, `d` drops, `p` pauses, `r` resumes, `q` quits; only when stdin is a
+    terminal.
 
     The terminal goes to cbreak mode (keys arrive without Enter, no echo) and
     is restored on stop, whatever happens to the run.
@@ -102,6 +103,10 @@ class KeyboardSource:
                     self.inbox.put(StopRequest(RequestKind.ABORT, RequestSource.KEYBOARD))
                 elif key == "d":
                     self.inbox.put(StopRequest(RequestKind.DROP, RequestSource.KEYBOARD))
+                elif key == "p":
+                    self.inbox.put(StopRequest(RequestKind.PAUSE, RequestSource.KEYBOARD))
+                elif key == "r":
+                    self.inbox.put(StopRequest(RequestKind.RESUME, RequestSource.KEYBOARD))
                 elif key == "q":
                     self.inbox.hard_stop.set()
 

@@ -6,7 +6,9 @@ verified safe (exit 0), or, only where no cleanup can exist, with exact
 violations (exit 1); it fails on an exception, a hang (tick limit), an item
 left on the floor, or, after an abort, a robot still holding something.
 A drop is expected to leave things as they are: it passes when it ends
-with a report and the exit code that report implies.
+with a report and the exit code that report implies. A pause (with `pauses`)
+is resumed a second later and passes when the recipe then ends as the
+undisturbed run did: completed, every item where it was, the same hands.
 """
 
 from __future__ import annotations
@@ -32,7 +34,7 @@ class SweepCase:
 
     @property
     def passed(self) -> bool:
-        return self.verdict in ("safe", "violations", "drop-reported")
+        return self.verdict in ("safe", "violations", "drop-reported", "resumed-same")
 
 
 @dataclass
@@ -54,14 +56,26 @@ def _options(max_ticks: int) -> RunOptions:
                       improve_s=0.0)
 
 
+PAUSE_FOR_S = 1.0  # how long each sweep pause holds before its scripted resume
+
+
+def end_state(report: dict) -> tuple[dict, dict]:
+    """Where every item ended and what each hand holds: what a resumed run must match."""
+    final = report["final_state"]
+    return ({n: s["at"] for n, s in final["items"].items()},
+            {h: final["robot"][h] for h in ("left", "right")})
+
+
 def plan_cases(recipe: Recipe, every: int, max_ticks: int = 8000,
                phases: bool = True, drops: bool = True,
-               distinct_phases: bool = False) -> list[AbortTrigger]:
+               distinct_phases: bool = False, pauses: bool = False
+               ) -> tuple[list[AbortTrigger], tuple[dict, dict]]:
     """Triggers to try: every k-th tick of an undisturbed run, and each phase entry
     (of every step; with `distinct_phases`, the first entry of each phase name only,
-    the sampled sweep CI runs)."""
-    reference = run_recipe(dataclasses.replace(recipe, abort=None, more_aborts=()),
-                           _options(max_ticks))
+    the sampled sweep CI runs); with `pauses`, a pause at each phase entry. Also the
+    undisturbed run's end state."""
+    reference = run_recipe(dataclasses.replace(recipe, abort=None, more_aborts=(),
+                                               pauses=()), _options(max_ticks))
     total = reference.report["ticks"]
     triggers = [AbortTrigger(at_tick=t) for t in range(1, total + 1, max(1, every))]
     if phases:
@@ -74,15 +88,27 @@ def plan_cases(recipe: Recipe, every: int, max_ticks: int = 8000,
             triggers.append(AbortTrigger(in_step=step, phase=phase))
             if drops:
                 triggers.append(AbortTrigger(kind="drop", in_step=step, phase=phase))
-    return triggers
+            if pauses:
+                triggers.append(AbortTrigger(kind="pause", in_step=step, phase=phase,
+                                             for_s=PAUSE_FOR_S))
+    return triggers, end_state(reference.report)
 
 
-def judge(report: dict, code: int, kind: str) -> tuple[str, str]:
+def judge(report: dict, code: int, kind: str,
+          expected: tuple[dict, dict] | None = None) -> tuple[str, str]:
     final = report["final_state"]
     on_floor = [n for n, s in final["items"].items() if s["at"] is None and not s.get("held_by")]
     held = [h for h in (final["robot"]["left"], final["robot"]["right"]) if h]
     if report["outcome"] == "failed" and "tick limit" in " ".join(report["log"][-3:]):
         return "hang", f"tick limit after {report['ticks']} ticks"
+    if kind == "pause":
+        if report["outcome"] != "completed":
+            return "pause-not-completed", f"outcome {report['outcome']}"
+        got = end_state(report)
+        if expected is not None and got != expected:
+            moved = sorted(n for n, at in got[0].items() if expected[0].get(n) != at)
+            return "pause-differs", f"items {moved}, hands {got[1]} vs {expected[1]}"
+        return "resumed-same", ""
     if on_floor:
         return "item-on-floor", ", ".join(on_floor)
     if kind == "drop":
@@ -100,14 +126,18 @@ def judge(report: dict, code: int, kind: str) -> tuple[str, str]:
     return "bad-exit", f"exit {code}, safe {report['safe']}"
 
 
-def run_case(recipe: Recipe, trigger: AbortTrigger, max_ticks: int = 8000) -> SweepCase:
+def run_case(recipe: Recipe, trigger: AbortTrigger, max_ticks: int = 8000,
+             expected: tuple[dict, dict] | None = None) -> SweepCase:
     """One run of the sweep, in a fresh simulation; never raises."""
     case = SweepCase(recipe.name, trigger)
     t0 = time.perf_counter()
     try:
-        run = run_recipe(dataclasses.replace(recipe, abort=trigger, more_aborts=()),
-                         _options(max_ticks))
-        case.verdict, case.detail = judge(run.report, run.exit_code, trigger.kind)
+        if trigger.kind == "pause":
+            scripted = dataclasses.replace(recipe, abort=None, more_aborts=(), pauses=(trigger,))
+        else:
+            scripted = dataclasses.replace(recipe, abort=trigger, more_aborts=(), pauses=())
+        run = run_recipe(scripted, _options(max_ticks))
+        case.verdict, case.detail = judge(run.report, run.exit_code, trigger.kind, expected)
     except Exception as err:  # counting exceptions is the point
         case.verdict = "exception"
         case.detail = "".join(traceback.format_exception_only(err)).strip()
@@ -115,20 +145,24 @@ def run_case(recipe: Recipe, trigger: AbortTrigger, max_ticks: int = 8000) -> Sw
     return case
 
 
-def _run_case_job(job: tuple[Recipe, AbortTrigger, int]) -> SweepCase:
+Job = tuple[Recipe, AbortTrigger, int, tuple[dict, dict]]
+
+
+def _run_case_job(job: Job) -> SweepCase:
     return run_case(*job)
 
 
 def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: bool = True,
           max_ticks: int = 8000, progress: Callable[[str], None] | None = None,
-          distinct_phases: bool = False, jobs: int = 1) -> SweepResult:
+          distinct_phases: bool = False, jobs: int = 1, pauses: bool = False) -> SweepResult:
     """Run the cases; with `jobs` > 1 in that many worker processes (each run owns
     its own simulation and planner, so they are independent)."""
     result = SweepResult()
-    work: list[tuple[Recipe, AbortTrigger, int]] = []
+    work: list[Job] = []
     for recipe in recipes:
-        triggers = plan_cases(recipe, every, max_ticks, phases, drops, distinct_phases)
-        work += [(recipe, trigger, max_ticks) for trigger in triggers]
+        triggers, expected = plan_cases(recipe, every, max_ticks, phases, drops,
+                                        distinct_phases, pauses)
+        work += [(recipe, trigger, max_ticks, expected) for trigger in triggers]
 
     def report(case: SweepCase) -> None:
         result.cases.append(case)

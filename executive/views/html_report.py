@@ -283,10 +283,29 @@ def _verdict(report: dict[str, Any]) -> str:
     detail = ("the final world satisfies every safety rule"
               if safe else f"{len(violations)} violation{'s' if len(violations) != 1 else ''}")
     items = "".join(f"<li>{_e(v)}</li>" for v in violations)
+    reason = report.get("reason") if isinstance(report.get("reason"), dict) else {}
+    why = (f"<div>reason <code>{_e(reason.get('code'))}</code>: {_e(reason.get('message'))}"
+           "</div>" if reason else "")
     return (f'<section class="verdict {"safe" if safe else "unsafe"}" id="verdict">'
             f'<div class="big">{head}</div>'
             f"<div>outcome <b>{_e(outcome)}</b>, exit code {_e(report.get('exit_code', '?'))}: "
-            f"{_e(detail)}</div>{f'<ul>{items}</ul>' if items else ''}</section>")
+            f"{_e(detail)}</div>{why}{f'<ul>{items}</ul>' if items else ''}</section>")
+
+
+def _lifecycle(report: dict[str, Any]) -> str:
+    """The interruption's states, in order, with their ticks and times."""
+    moves = [m for m in report.get("lifecycle") or [] if isinstance(m, dict)]
+    if not moves:
+        return "<p class='muted'>no lifecycle recorded</p>"
+    rows = "".join(
+        f"<tr><td class='num'>{_e(m.get('tick'))}</td><td>{_e(m.get('request') or '-')}</td>"
+        f"<td><b>{_e(m.get('state'))}</b></td><td class='num'>{_num(m.get('ms')):.1f}</td></tr>"
+        for m in moves)
+    reasons = "".join(f"<li><code>{_e(r.get('code'))}</code> {_e(r.get('message'))}</li>"
+                      for r in report.get("reasons") or [] if isinstance(r, dict))
+    return ("<table><tr><th>tick</th><th>request</th><th>state</th><th>ms since start</th>"
+            f"</tr>{rows}</table>" + (f"<p><b>reasons</b></p><ul>{reasons}</ul>"
+                                      if reasons else ""))
 
 
 def _facts(report: dict[str, Any]) -> str:
@@ -490,6 +509,7 @@ def render_html(report: dict[str, Any], pictures: Path | None = None) -> str:
         f"<div class='timeline'>{timeline_svg(report)}</div>",
         _legend(report),
         "<h2 id='steps'>Steps</h2>", _steps_table(report),
+        "<h2 id='lifecycle'>Lifecycle of the interruption</h2>", _lifecycle(report),
         "<h2 id='before-after'>Before and after</h2>", _camera_section(pictures),
         "<h2 id='classification'>How each object was typed</h2>",
         "<p class='muted'>simulator properties first, then the ontology, then a conservative "

@@ -61,8 +61,8 @@ STATUS_WORD = {
     Status.FAILURE: "failure",
     Status.INVALID: "-",
 }
-KEY_HINTS = (("a", "abort + clean up"), ("d", "drop (no cleanup)"), ("q", "quit now"),
-             ("Ctrl-C", "abort; twice: stop"))
+KEY_HINTS = (("a", "abort + clean up"), ("d", "drop (no cleanup)"), ("p", "pause"),
+             ("r", "resume"), ("q", "quit now"), ("Ctrl-C", "abort, 2x stop"))
 
 
 @dataclass(frozen=True)
@@ -92,6 +92,7 @@ class Frame:
     step: str = "-"
     phase: str = "-"
     action: str = ""
+    state: str = "running"  # the interruption lifecycle (behaviours.lifecycle)
     abort: str = ""
     replan: str = ""
     snapshot: str = ""
@@ -257,7 +258,8 @@ class LiveView:
                 action = inner.name
         self._frame = Frame(
             tick=ctx.tick, sim_time=ctx.tick * ctx.kitchen.tick_seconds, ticks_per_s=self._rate,
-            step=step_text, phase=phase_text, action=action, abort=self._abort_text(ctx),
+            step=step_text, phase=phase_text, action=action, state=self._state_text(ctx),
+            abort=self._abort_text(ctx),
             replan=self._replan_text(ctx, now), snapshot=self._snapshot, tree=tree,
             log=tuple(self._tail), finished=finished, keys=self.keys)
         self.frames += 1
@@ -274,6 +276,11 @@ class LiveView:
         if current is None and landed is not None:
             step_text = "cleanup" if landed.kind != "drop" else "dropped"
         return step_text, phase_text
+
+    @staticmethod
+    def _state_text(ctx: Any) -> str:
+        life = ctx.lifecycle
+        return f"{life.request}: {life.state}" if life.request is not None else str(life.state)
 
     @staticmethod
     def _abort_text(ctx: Any) -> str:
@@ -384,7 +391,8 @@ def render_frame(frame: Frame, height: int = 50, log_lines: int = 6,
         ("tick", f"{frame.tick}  (sim {frame.sim_time:.1f} s, {frame.ticks_per_s:.0f} ticks/s)",
          ""),
         ("step", frame.step, ""),
-        ("phase", frame.phase + (f"  in {frame.action}" if frame.action else ""), "")]
+        ("phase", frame.phase + (f"  in {frame.action}" if frame.action else ""), ""),
+        ("state", frame.state, "yellow" if frame.state != "running" else "")]
     if frame.abort:
         rows.append(("abort", frame.abort, "red"))
     if frame.replan:
@@ -437,7 +445,7 @@ def _key_parts(keys: bool = True) -> Iterable[tuple[str, str] | str]:
         yield (key, "bold reverse")
         yield f" {meaning}"
     if not keys:
-        yield ("  (a/d/q need stdin to be a terminal)", "dim")
+        yield ("  (a/d/p/r/q need stdin to be a terminal)", "dim")
 
 
 def _label(row: NodeRow, folded: int = 0, hidden: int = 0) -> Text:

@@ -10,7 +10,7 @@ from typing import Any
 
 from behaviours.context import RunContext
 from executive.inputs.recipe import Recipe
-from executive.outcome import Outcome
+from executive.outcome import Outcome, Reason
 from world.state import WorldState
 
 
@@ -30,8 +30,8 @@ def final_state(world: WorldState, types: dict[str, str]) -> dict[str, Any]:
 
 
 def build_report(recipe: Recipe, ctx: RunContext, classification: dict[str, dict[str, str]],
-                 world: WorldState, violations: list[str], outcome: Outcome, domain: str
-                 ) -> dict[str, Any]:
+                 world: WorldState, violations: list[str], outcome: Outcome, domain: str,
+                 reasons: list[Reason]) -> dict[str, Any]:
     abort = None
     a = ctx.requests.landed
     record = ctx.cleanup
@@ -52,6 +52,8 @@ def build_report(recipe: Recipe, ctx: RunContext, classification: dict[str, dict
     return {
         "recipe": recipe.name,
         "outcome": outcome.value,
+        "reason": reasons[0].as_dict(),
+        "reasons": [r.as_dict() for r in reasons],
         "safe": not violations,
         "violations": violations,
         "abort": abort,
@@ -77,6 +79,14 @@ def build_report(recipe: Recipe, ctx: RunContext, classification: dict[str, dict
                    "started_tick": s.started_tick, "ended_tick": s.ended_tick}
                   for s in sorted(ctx.steps.values(), key=lambda s: s.index)],
         "events": [[tick, event] for tick, event in ctx.events],
+        "lifecycle": [{"tick": t.tick, "state": t.state.value,
+                       "request": None if t.request is None else t.request.value,
+                       "ms": round((t.wall - ctx.lifecycle.history[0].wall) * 1000, 2)}
+                      for t in ctx.lifecycle.history],
+        "pauses": [{"source": p.source.value, "requested_tick": p.requested_tick,
+                    "resumed_tick": p.resumed_tick,
+                    "resumed_by": None if p.resumed_by is None else p.resumed_by.value}
+                   for p in ctx.requests.pauses],
         "phases": [[tick, step, phase] for tick, step, phase in ctx.phase_log],
         "ticks": ctx.tick,
         "sim_time": round(world.sim_time, 3),
