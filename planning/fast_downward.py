@@ -140,23 +140,14 @@ def plan(
 ) -> PlanResult:
     """Plan with Fast Downward, killing it (and its children) after `timeout_s` seconds.
 
-    `alias` names one of the driver's configurations; `search` (the search
-    component's arguments, e.g. `["--search", "astar(blind())"]`) replaces it.
-    `translate_options` go to the translator. `driver` runs another
-    `fast-downward.py` (SymK's, or a test's stand-in) instead of the bundled one
-    (default: $KITCHEN_FD_DRIVER, else the bundled one).
-    With an anytime search, `improve_s` bounds how long the search may go on
-    improving after its first plan: the best plan by then is the result, and a
-    deadline that passes with a plan in hand also gives that plan.
-
-    `tmp_parent` is where the per-call temporary directory goes (default: the
-    system's); it is removed before returning.
-
-    `use_worker` (default `USE_WORKER`) runs the call on the warm worker
-    (planning.worker: same translator and search, same result, without the
-    driver's ~0.1 s of start-up) when it can: the bundled driver, a search
-    alias (not a portfolio) and the worker free; otherwise, or with False, the
-    driver subprocess runs. `result.via` says which.
+    `alias` names a driver configuration (`search` replaces it with the search
+    component's own arguments); `driver` runs another `fast-downward.py`
+    (default: $KITCHEN_FD_DRIVER, else the bundled one); `improve_s` stops an
+    anytime search that long after its first plan, whose best plan is then the
+    result. The call goes to the warm worker (planning.worker: the same answer
+    without the driver's start-up) when it can take it, unless `use_worker` is
+    False; `result.via` says which ran. The temporary directory goes under
+    `tmp_parent` and is removed before returning.
     """
     if timeout_s <= 0:
         raise ValueError(f"timeout_s must be positive, got {timeout_s}")
