@@ -24,8 +24,8 @@ from sim.kitchen import Kitchen
 
 HERE = Path(__file__).resolve().parent
 MINI = HERE / "fixtures" / "abesim" / "mini_dump.json"
-SHARED = HERE.parent.parent / "shared" / "reference" / "abesim"
-SHARED_DUMPS = ["broccoliSaladInitialState.json", "almondCookiesInitialState.json"]
+BUNDLED = HERE.parent / "scenes"  # AbeSim's dumps, bundled under their own names
+BUNDLED_DUMPS = ["broccoliSaladInitialState.json", "almondCookiesInitialState.json"]
 
 
 @pytest.mark.parametrize(("camel", "snake"), [
@@ -75,11 +75,9 @@ def test_mini_dump_plans_a_cleanup() -> None:
     assert any(a.args[0] == "red_onion" for a in result.actions)
 
 
-@pytest.mark.parametrize("dump", SHARED_DUMPS)
-def test_shared_abesim_dumps_load_and_plan(dump: str) -> None:
-    path = SHARED / dump
-    if not path.is_file():
-        pytest.skip(f"{path} is absent (../shared is not beside this checkout)")
+@pytest.mark.parametrize("dump", BUNDLED_DUMPS)
+def test_bundled_abesim_dumps_load_and_plan(dump: str) -> None:
+    path = BUNDLED / dump
     raw = json.loads(path.read_text())
     graspable = {snake_case(k) for k, v in raw.items() if (v.get("fn") or {}).get("graspable")}
     assert {i.name for i in load_dump(path).items} == graspable

@@ -1,7 +1,7 @@
 """AbeSim world dumps, typed as common sense says: every graspable entry's `type`,
 with its `fn` flags as the simulator properties, through `classify_items`.
 
-The paper's own dumps live in ../shared (skipped where that is absent); a small
+The paper's own dumps are bundled under scenes/ with AbeSim's file names; a small
 dump of this project's own (tests/fixtures/ontology/mini_dump.json) always runs.
 """
 
@@ -18,8 +18,8 @@ from ontology_client import Classifier, classify_fixture
 
 HERE = Path(__file__).resolve().parent
 MINI_DUMP = HERE / "fixtures" / "ontology" / "mini_dump.json"
-SHARED = HERE.parent.parent / "shared" / "reference" / "abesim"
-SHARED_DUMPS = ("broccoliSaladInitialState.json", "almondCookiesInitialState.json")
+BUNDLED = HERE.parent / "scenes"  # AbeSim's dumps, bundled under their own names
+BUNDLED_DUMPS = ("broccoliSaladInitialState.json", "almondCookiesInitialState.json")
 
 # Common sense, with the dump's flags: fresh produce, dairy, meat and opened
 # jars of mayonnaise go to the fridge; sugar, flour, oils, vinegars, spices and
@@ -76,11 +76,9 @@ def check_dump(classifier: Classifier, path: Path) -> None:
     } == {}
 
 
-@pytest.mark.parametrize("dump", SHARED_DUMPS)
+@pytest.mark.parametrize("dump", BUNDLED_DUMPS)
 def test_the_papers_dumps_are_typed_as_common_sense_says(classifier: Classifier, dump: str) -> None:
-    path = SHARED / dump
-    if not path.is_file():
-        pytest.skip(f"{path} is absent (the shared reference data is not checked out here)")
+    path = BUNDLED / dump
     check_dump(classifier, path)
 
 
