@@ -13,6 +13,7 @@ anything over.
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 from dataclasses import dataclass
 from typing import Any
 
@@ -204,14 +205,35 @@ class BodyBuilder:
         )
         return col, vis
 
-    def item(self, geom: ItemGeometry, pose: Pose) -> int:
-        """A free rigid body whose origin is the centre of its bounding box."""
+    def _model_look(self, geom: ItemGeometry, visuals: Sequence[Any]) -> int:
+        """One visual shape of a model's meshes (cached per model)."""
+        key = ("model", geom.model)
+        cached = self._item_shapes.get(key)
+        if cached is not None:
+            return cached[1]
+        n = len(visuals)
+        vis = int(self._p.createVisualShapeArray(
+            [p.GEOM_MESH] * n, fileNames=[v.mesh for v in visuals],
+            meshScales=[list(v.scale) for v in visuals],
+            visualFramePositions=[list(v.pos) for v in visuals],
+            visualFrameOrientations=[list(v.orn) for v in visuals]))
+        self._item_shapes[key] = (-1, vis)
+        return vis
+
+    def item(self, geom: ItemGeometry, pose: Pose, visuals: Sequence[Any] = ()) -> int:
+        """A free rigid body whose origin is the centre of its bounding box.
+
+        With `visuals` (an AbeSim model's meshes) it looks like the model and
+        collides as the primitive of its box.
+        """
         col, vis = self._item_shape(geom)
+        if visuals:
+            vis = self._model_look(geom, visuals)
         body = int(self._p.createMultiBody(
             baseMass=geom.mass, baseCollisionShapeIndex=col, baseVisualShapeIndex=vis,
             basePosition=list(pose.pos), baseOrientation=list(pose.orn),
         ))
-        if geom.shape == "vessel":
+        if geom.shape == "vessel" or visuals:
             self._color(body, -1, geom.color)
         rolling = 0.003 if geom.shape == "sphere" else 0.0
         # Sleeping items cost almost nothing per step (6x faster ticks); they
@@ -221,6 +243,25 @@ class BodyBuilder:
                                activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING)
         self._p.setCollisionFilterGroupMask(body, -1, ITEM_GROUP, ITEM_MASK)
         return body
+
+    def place_model(self, body: int, pose: Pose) -> None:
+        """Move a loaded model's origin to `pose` (a fixture or a prop)."""
+        self._p.resetBasePositionAndOrientation(body, list(pose.pos), list(pose.orn))
+
+    def hold_model_joints(self, body: int, keep: dict[int, float] | None = None) -> None:
+        """Every movable joint of a model held by a motor where it is (or at `keep`)."""
+        for j in range(self._p.getNumJoints(body)):
+            info = self._p.getJointInfo(body, j)
+            if info[2] not in (p.JOINT_REVOLUTE, p.JOINT_PRISMATIC):
+                continue
+            value = (keep or {}).get(j, 0.0)
+            self._p.resetJointState(body, j, value, 0.0)
+            if self._p.getDynamicsInfo(body, j)[0] <= 0.0:
+                # a massless link never moves under a motor: give it a little
+                self._p.changeDynamics(body, j, mass=0.05,
+                                       localInertiaDiagonal=[2e-4, 2e-4, 2e-4])
+            self._p.changeDynamics(body, j, jointDamping=0.5)
+            self.hold_joint(body, j, value, DOOR_FORCE)
 
     # ------------------------------------------------------------ robot
 
@@ -244,6 +285,33 @@ class BodyBuilder:
                                         rgbaColor=list(color))
         return int(self._p.createMultiBody(0, -1, vis, basePosition=list(pose.pos),
                                            baseOrientation=list(pose.orn)))
+
+
+def body_aabb(client: Any, body: int) -> tuple[Vec3, Vec3]:
+    """The AABB around every link of a body (pybullet's getAABB covers one link)."""
+    lo, hi = client.getAABB(body)
+    links = client.getNumJoints(body)
+    if links == 0:
+        return vec(lo), vec(hi)
+    los, his = [lo], [hi]
+    for link in range(links):
+        a, b = client.getAABB(body, link)
+        los.append(a)
+        his.append(b)
+    return ((min(v[0] for v in los), min(v[1] for v in los), min(v[2] for v in los)),
+            (max(v[0] for v in his), max(v[1] for v in his), max(v[2] for v in his)))
+
+
+def set_collisions(client: Any, body: int, group: int, mask: int) -> None:
+    """One collision filter for every link of a body."""
+    for link in range(-1, client.getNumJoints(body)):
+        client.setCollisionFilterGroupMask(body, link, group, mask)
+
+
+def centre_pose(client: Any, body: int, offset: Vec3) -> Pose:
+    """The world pose of a frame `offset` from a body's origin (an item's box centre)."""
+    pose = body_pose(client, body)
+    return pose if offset == (0.0, 0.0, 0.0) else pose.compose(Pose(offset))
 
 
 def link_frame(client: Any, body: int, link: int) -> Pose:

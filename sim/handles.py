@@ -12,6 +12,7 @@ from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
 
+from sim.bodies import body_pose, centre_pose
 from sim.faults import Faults
 from sim.geometry import Pose, Vec3
 from sim.layout import FixtureGeometry, ItemGeometry
@@ -45,6 +46,14 @@ class ItemBody:
     spec: ItemSpec
     geom: ItemGeometry
     body: int
+
+    def pose(self, client: Any) -> Pose:
+        """The item frame's world pose: its bounding box's centre."""
+        return body_pose(client, self.body)
+
+    def model_pose(self, client: Any) -> Pose:
+        """Where AbeSim would say the item is: its URDF frame's pose."""
+        return centre_pose(client, self.body, tuple(-v for v in self.geom.offset))  # type: ignore[arg-type]
 
 
 @dataclass

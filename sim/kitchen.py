@@ -24,7 +24,15 @@ import pybullet as p
 from pybullet_utils.bullet_client import BulletClient
 
 from sim import perception
-from sim.bodies import DOOR_FORCE, ITEM_GROUP, ITEM_MASK, KNOB_FORCE, BodyBuilder, body_pose
+from sim.bodies import (
+    DOOR_FORCE,
+    ITEM_GROUP,
+    ITEM_MASK,
+    KNOB_FORCE,
+    BodyBuilder,
+    body_pose,
+    set_collisions,
+)
 from sim.camera import camera_image as _camera_image
 from sim.camera import write_png
 from sim.faults import Faults
@@ -32,24 +40,34 @@ from sim.geometry import Pose, Vec3, quat_yaw, wrap_angle, yaw_quat
 from sim.handles import HAND_COLORS, HAND_REST, HANDS, PHYSICS_HZ, FixtureBody, Hand, ItemBody
 from sim.layout import (
     ROOM,
+    FixtureGeometry,
+    ItemGeometry,
     fixture_geometry,
     item_geometry,
     resolve_fixture_poses,
 )
+from sim.models import type_knowledge
 from sim.quiet import quiet_native_output
 from sim.skill import Skill, SkillStatus
 from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, TurnKnob, Wait
-from world.scene import ItemSpec, Scene
+from sim.urdf_geometry import Visual, load_model, measure_fixture, measure_item
+from world.scene import FixtureSpec, ItemSpec, PropSpec, Scene
 from world.state import WorldState
 
 __all__ = ["HANDS", "Kitchen", "write_png"]
 
+# The kitchen draws its own floor; AbeSim's ceiling would hide the room from the camera.
+SKIPPED_PROPS = frozenset({"Floor", "Ceiling"})
+
 class Kitchen:
     """A pybullet kitchen built from `scene`; see the module docstring."""
 
-    def __init__(self, scene: Scene, gui: bool = False, tick_seconds: float = 0.05) -> None:
+    def __init__(self, scene: Scene, gui: bool = False, tick_seconds: float = 0.05,
+                 settle_s: float = 0.15) -> None:
         if tick_seconds <= 0:
             raise ValueError("tick_seconds must be positive")
+        self._settle_s = settle_s
+        self._item_models: dict[str, tuple[ItemGeometry, tuple[Visual, ...]]] = {}
         self.scene = scene
         self.gui = gui
         self.tick_seconds = tick_seconds
@@ -90,13 +108,21 @@ class Kitchen:
         dup = {n for n in names if names.count(n) > 1}
         if dup:
             raise ValueError(f"duplicate names in scene: {sorted(dup)}")
-        geoms = {f.name: fixture_geometry(f) for f in self.scene.fixtures}
+        models: dict[str, tuple[int, int | None, int | None]] = {}
+        geoms = {f.name: self._fixture_geometry(f, models) for f in self.scene.fixtures}
         poses = resolve_fixture_poses(self.scene.fixtures, geoms)
         self.fixtures: dict[str, FixtureBody] = {}
         for spec in self.scene.fixtures:
-            geom, pose = geoms[spec.name], poses[spec.name]
-            built = builder.fixture(geom, pose)
-            fb = FixtureBody(spec, geom, pose, built.body, built.door_joint, built.knob_joint,
+            geom, flat = geoms[spec.name], poses[spec.name]
+            pose = Pose((flat.pos[0], flat.pos[1], spec.z), flat.orn)
+            if spec.name in models:
+                body, door_joint, knob_joint = models[spec.name]
+                builder.place_model(body, pose)
+                builder.hold_model_joints(body)
+            else:
+                built = builder.fixture(geom, pose)
+                body, door_joint, knob_joint = built.body, built.door_joint, built.knob_joint
+            fb = FixtureBody(spec, geom, pose, body, door_joint, knob_joint,
                              geom.standing_pose(pose))
             self.fixtures[spec.name] = fb
             if fb.door_joint is not None and spec.open:
@@ -108,6 +134,9 @@ class Kitchen:
         self.items: dict[str, ItemBody] = {}
         for item_spec in self._placement_order():
             self._add_item(item_spec)
+        self.props: dict[str, int] = {}
+        for prop in (*self.scene.props, *self.scene.other_robots()):
+            self._add_prop(prop)
         start = self.scene.robot.at
         if start not in self.fixtures:
             raise ValueError(f"robot starts at unknown fixture {start!r}")
@@ -121,7 +150,7 @@ class Kitchen:
             h.body = builder.hand(self.hand_pose(h), HAND_COLORS[name])
             self.hands[name] = h
         self._hand_drawn = {n: self.hand_pose(h) for n, h in self.hands.items()}
-        for _ in range(int(0.15 * PHYSICS_HZ)):  # let resting contacts settle
+        for _ in range(int(self._settle_s * PHYSICS_HZ)):  # let resting contacts settle
             c.stepSimulation()
         for it in self.items.values():
             c.resetBaseVelocity(it.body, [0, 0, 0], [0, 0, 0])
@@ -138,7 +167,7 @@ class Kitchen:
         by_name = {i.name for i in remaining}
         order: list[ItemSpec] = []
         while remaining:
-            ready = [i for i in remaining if i.at in known]
+            ready = [i for i in remaining if i.pose is not None or i.at in known]
             if not ready:
                 bad = remaining[0]
                 if bad.at not in by_name:
@@ -150,16 +179,60 @@ class Kitchen:
                 remaining.remove(i)
         return order
 
+    def _fixture_geometry(self, spec: FixtureSpec,
+                          models: dict[str, tuple[int, int | None, int | None]]
+                          ) -> FixtureGeometry:
+        """AbeSim's model measured where the scene uses models and the kind has one;
+        else the shape drawn from the kind's name."""
+        known = type_knowledge(spec.kind) if self.scene.models else None
+        if known is None or known.urdf is None:
+            return fixture_geometry(spec)
+        body = load_model(self._p, str(known.urdf), fixed=True)
+        geom, door_joint, knob_joint = measure_fixture(self._p, body, known, spec.opens,
+                                                       spec.switchable)
+        models[spec.name] = (body, door_joint, knob_joint)
+        return geom
+
     def _add_item(self, spec: ItemSpec) -> None:
-        geom = item_geometry(spec.kind)
-        if spec.at in self.items and not self.items[spec.at].geom.vessel:
-            raise ValueError(f"{spec.name!r} is at {spec.at!r}, which is not a vessel")
-        placement = perception.find_placement(self, spec.at, geom, (0.0, math.pi / 2),
+        known = type_knowledge(spec.kind) if self.scene.models else None
+        visuals: tuple[Visual, ...] = ()
+        if known is not None and known.urdf is not None:
+            cached = self._item_models.get(spec.kind)
+            if cached is None:
+                model = load_model(self._p, str(known.urdf), fixed=False)
+                cached = measure_item(self._p, model, known)
+                self._p.removeBody(model)
+                self._item_models[spec.kind] = cached
+            geom, visuals = cached
+        else:
+            geom = item_geometry(spec.kind)
+        if spec.pose is not None:
+            pos, orn = spec.pose
+            placement = Pose(pos, orn).compose(Pose(geom.offset))
+        else:
+            if spec.at in self.items and not self.items[spec.at].geom.vessel:
+                raise ValueError(f"{spec.name!r} is at {spec.at!r}, which is not a vessel")
+            found = perception.find_placement(self, spec.at, geom, (0.0, math.pi / 2),
                                               start=True)
-        if placement is None:
-            raise ValueError(f"no room for {spec.name!r} in {spec.at!r}")
-        body = self._builder.item(geom, placement)
+            if found is None:
+                raise ValueError(f"no room for {spec.name!r} in {spec.at!r}")
+            placement = found
+        body = self._builder.item(geom, placement, visuals)
         self.items[spec.name] = ItemBody(spec, geom, body)
+
+    def _add_prop(self, prop: PropSpec) -> None:
+        """Scenery and other robots: fixed obstacles where the scene puts them."""
+        known = type_knowledge(prop.kind)
+        if known is None or known.urdf is None or prop.kind in SKIPPED_PROPS:
+            return
+        body = load_model(self._p, str(known.urdf), fixed=True)
+        self._builder.place_model(body, Pose(prop.position, prop.orientation))
+        names = {self._p.getJointInfo(body, j)[1].decode(): j
+                 for j in range(self._p.getNumJoints(body))}
+        for joint, value in prop.joints.items():
+            if joint in names:
+                self._p.resetJointState(body, names[joint], value, 0.0)
+        self.props[prop.name] = body
 
     def _reset_joint(self, fb: FixtureBody, which: str, value: float) -> None:
         joint = fb.door_joint if which == "door" else fb.knob_joint
@@ -386,7 +459,7 @@ class Kitchen:
                 h.carried.append(inner)
         for name in h.carried:
             body = self.items[name].body
-            c.setCollisionFilterGroupMask(body, -1, 0, 0)
+            set_collisions(c, body, 0, 0)
             # a sleeping body ignores its constraint when the hand moves
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP)
@@ -427,7 +500,7 @@ class Kitchen:
             c.removeConstraint(cid)
         for name in h.carried:
             body = self.items[name].body
-            c.setCollisionFilterGroupMask(body, -1, ITEM_GROUP, ITEM_MASK)
+            set_collisions(c, body, ITEM_GROUP, ITEM_MASK)
             c.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0])
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING)
         self.wake(h.carried)

@@ -123,22 +123,42 @@ class FixtureGeometry:
     knob: KnobGeometry | None
     color: RGBA
     surface: bool = False  # items rest on top rather than inside
+    # A measured model's containment regions (what counts as inside: a shelf's
+    # space, the oven's cavity and its hob); empty: `interior` alone.
+    regions: tuple[Box, ...] = ()
+    bounds: Box | None = None  # a model's bounding box in its frame (None: centred on x/y)
+    model: str | None = None  # the URDF it was built from
+
+    def holds(self, local: Vec3, margin: float = 0.0) -> bool:
+        """Whether a point in the container frame counts as inside or on it."""
+        if self.regions:
+            return any(r.contains(local, margin) for r in self.regions)
+        return self.interior.contains(local, margin)
+
+    def _extent(self) -> tuple[float, float, float, float]:
+        """x0, x1, y0 (back), y1 (front) of the fixture in its frame."""
+        if self.bounds is not None:
+            lo, hi = self.bounds.lo, self.bounds.hi
+            return lo[0], hi[0], lo[1], hi[1]
+        w, d, _ = self.size
+        return -w / 2, w / 2, -d / 2, d / 2
 
     def standing_pose(self, pose: Pose) -> tuple[float, float, float]:
         """(x, y, yaw) of the robot base in front of the fixture, facing it."""
-        x, y, _ = pose.apply((0.0, self.size[1] / 2 + STANDOFF, 0.0))
+        x0, x1, _, front = self._extent()
+        x, y, _ = pose.apply(((x0 + x1) / 2, front + STANDOFF, 0.0))
         return x, y, quat_yaw(pose.orn) - math.pi / 2
 
     def footprint(
         self, pose: Pose, standing_zone: bool = True
     ) -> tuple[float, float, float, float]:
         """World x/y bounds of the fixture (and the floor the robot needs in front)."""
-        w, d, _ = self.size
-        front = d / 2 + (STANDOFF + 0.45 if standing_zone else 0.0)
+        x0, x1, back, front_face = self._extent()
+        front = front_face + (STANDOFF + 0.45 if standing_zone else 0.0)
         corners = [
-            pose.apply((sx * (w / 2 + 0.1), sy, 0.0))
-            for sx in (-1.0, 1.0)
-            for sy in (-d / 2, front)
+            pose.apply((sx, sy, 0.0))
+            for sx in (x0 - 0.1, x1 + 0.1)
+            for sy in (back, front)
         ]
         xs = [c[0] for c in corners]
         ys = [c[1] for c in corners]
@@ -428,6 +448,10 @@ class ItemGeometry:
     wall: float = 0.0  # vessel wall thickness
     bottom: float = 0.0  # vessel bottom thickness
     extra: dict[str, float] = field(default_factory=dict)
+    # An AbeSim model: its bounding box's centre in the URDF's frame (the item's
+    # own frame is that centre), and the URDF it was measured from.
+    offset: Vec3 = (0.0, 0.0, 0.0)
+    model: str | None = None
 
     @property
     def vessel(self) -> bool:
@@ -440,7 +464,7 @@ class ItemGeometry:
     @property
     def interior(self) -> Box:
         """What counts as inside the vessel, in its frame (up to a little above the rim)."""
-        r = self.half[0] - self.wall
+        r = min(self.half[0], self.half[1]) - self.wall
         zb = -self.half[2] + self.bottom
         top = self.half[2] + 0.06
         return Box((r, r, (top - zb) / 2), (0.0, 0.0, (top + zb) / 2))
@@ -448,7 +472,7 @@ class ItemGeometry:
     @property
     def level(self) -> Level:
         """Where things can be set down inside the vessel: its inscribed square."""
-        s = (self.half[0] - self.wall) / math.sqrt(2.0)
+        s = (min(self.half[0], self.half[1]) - self.wall) / math.sqrt(2.0)
         return Level(-s, s, -s, s, -self.half[2] + self.bottom, 2 * self.half[2] + 0.1)
 
 

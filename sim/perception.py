@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from sim.bodies import body_pose, link_frame, vec
+from sim.bodies import body_aabb, body_pose, link_frame
 from sim.geometry import (
     Pose,
     Quat,
@@ -48,7 +48,7 @@ def container_frame(k: KitchenHandles, name: str) -> Pose | None:
         return fb.pose
     it = k.items.get(name)
     if it is not None and it.geom.vessel:
-        return body_pose(k.client, it.body)
+        return it.pose(k.client)
     return None
 
 
@@ -103,7 +103,7 @@ def _locate(
     if best is not None:
         return best
     for fname, fb in k.fixtures.items():
-        if fb.geom.interior.contains(frames[fname].inverse_apply(pos), margin=0.01):
+        if fb.geom.holds(frames[fname].inverse_apply(pos), margin=0.01):
             return fname
     return None
 
@@ -112,11 +112,8 @@ def snapshot(k: KitchenHandles) -> WorldState:
     """The WorldState read back from physics (see the module docstring)."""
     c = k.client
     held = grasps(k)
-    poses = {n: body_pose(c, it.body) for n, it in k.items.items()}
-    aabbs: dict[str, AABB] = {}
-    for n, it in k.items.items():
-        lo, hi = c.getAABB(it.body)
-        aabbs[n] = (vec(lo), vec(hi))
+    poses = {n: it.pose(c) for n, it in k.items.items()}
+    aabbs: dict[str, AABB] = {n: body_aabb(c, it.body) for n, it in k.items.items()}
     frames: dict[str, Pose] = {}
     for n in k.fixtures:
         frame = container_frame(k, n)
@@ -178,7 +175,7 @@ def obstacles(k: KitchenHandles, frame: Pose, exclude: set[str]) -> list[tuple[V
     for n, it in k.items.items():
         if n in exclude:
             continue
-        pose = body_pose(c, it.body)
+        pose = it.pose(c)
         center = frame.inverse_apply(pose.pos)
         half = local_half(it.geom, quat_mul(inv, pose.orn))
         boxes.append((

@@ -476,7 +476,7 @@ class Grasp(SkillBase):
         self.hand = self._free_hand(state, self.wanted_hand)
         if self.hand is None:
             return self._fail(self.failure or "no free hand")
-        pose = body_pose(k.client, k.items[item].body)
+        pose = k.items[item].pose(k.client)
         top = ist.aabb[1][2]
         grip = (pose.pos[0], pose.pos[1], top + 0.02)
         yaw = k.base[2]
@@ -564,7 +564,7 @@ class Place(SkillBase):
         assert self.hand is not None
         c = k.client
         hand_pose = body_pose(c, k.hands[self.hand].body)
-        rel = hand_pose.inverse().compose(body_pose(c, k.items[self.item].body))
+        rel = hand_pose.inverse().compose(k.items[self.item].pose(c))
         frame_yaw = self._frame_yaw()
         hand_yaw = quat_yaw(hand_pose.orn)
         yaws = sorted((wrap_angle(frame_yaw + j * math.pi / 2) for j in range(4)),

@@ -65,11 +65,15 @@ def load_dump(path: Path) -> Scene:
         raise InputError([f"{shown}:1: cannot read world dump: {err.strerror or err}"]) from err
     except UnicodeDecodeError as err:
         raise InputError([f"{shown}:1: world dump is not UTF-8 text"]) from err
+    return load_dump_text(text, shown, path.stem)
+
+
+def load_dump_text(text: str, shown: str, name: str) -> Scene:
     try:
         data = json.loads(text)
     except json.JSONDecodeError as err:
         raise InputError([f"{shown}:{err.lineno}: not valid JSON: {err.msg}"]) from err
-    return parse_dump(data, shown, _entry_lines(text), name=path.stem)
+    return parse_dump(data, shown, _entry_lines(text), name=name)
 
 
 def parse_dump(data: Any, path: str, lines: dict[str, int] | None = None,

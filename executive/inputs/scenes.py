@@ -1,6 +1,8 @@
 """Where a scene comes from: a bundled name, a file in any accepted format
-(YAML scene, AbeSim world dump), or a mapping inlined in a recipe. The one
-place that picks the format, so every command accepts the same scenes."""
+(YAML scene, AbeSim scene file, AbeSim world dump), or a mapping inlined in
+a recipe. The one place that picks the format, so every command accepts the
+same scenes: `.json` holding a list is an AbeSim scene file, holding an
+object a world dump; anything else is read as YAML."""
 
 from __future__ import annotations
 
@@ -9,24 +11,43 @@ from typing import Any
 
 from executive.bundled import SCENES_DIR
 from executive.errors import InputError
-from executive.inputs.abesim_dump import load_dump, looks_like_dump
+from executive.inputs.abesim_dump import load_dump_text
+from executive.inputs.abesim_scene import load_scene_text
 from executive.inputs.validation import describe
 from executive.inputs.yaml_lines import LineDict, YamlSyntaxError, load_yaml
 from executive.inputs.yaml_scene import parse_scene
 from world.scene import Scene
 
+SCENE_SUFFIXES = (".yaml", ".json")
+
+
+def bundled_scene_names() -> list[str]:
+    return sorted(p.stem for p in SCENES_DIR.iterdir() if p.suffix in SCENE_SUFFIXES)
+
 
 def bundled_scene_path(name: str) -> Path | None:
-    candidate = SCENES_DIR / f"{name}.yaml"
-    return candidate if candidate.is_file() else None
+    for suffix in SCENE_SUFFIXES:
+        candidate = SCENES_DIR / f"{name}{suffix}"
+        if candidate.is_file():
+            return candidate
+    return None
 
 
 def load_scene_file(path: Path) -> Scene:
-    """Read and validate a scene file (YAML, or an AbeSim world dump in JSON);
-    raise InputError listing every problem."""
-    if looks_like_dump(path):
-        return load_dump(path)
+    """Read and validate a scene file (YAML, an AbeSim scene file or world dump in
+    JSON); raise InputError listing every problem."""
     shown = str(path)
+    if path.suffix.lower() == ".json":
+        try:
+            text = path.read_text(encoding="utf-8")
+        except OSError as err:
+            raise InputError([f"{shown}:1: cannot read scene file: {err.strerror or err}"]
+                             ) from err
+        except UnicodeDecodeError as err:
+            raise InputError([f"{shown}:1: scene file is not UTF-8 text"]) from err
+        if text.lstrip().startswith("["):
+            return load_scene_text(text, shown, path.stem)
+        return load_dump_text(text, shown, path.stem)
     try:
         data = load_yaml(path)
     except OSError as err:
@@ -51,7 +72,7 @@ def resolve_scene(ref: Any, base_dir: Path, path: str, line: int) -> Scene:
     if not candidate.is_absolute():
         candidate = base_dir / candidate
     if not candidate.is_file():
-        names = ", ".join(sorted(p.stem for p in SCENES_DIR.glob("*.yaml")))
+        names = ", ".join(bundled_scene_names())
         raise InputError([f"{path}:{line}: scene {ref!r} is neither a bundled scene "
                           f"({names}) nor a file"])
     return load_scene_file(candidate)

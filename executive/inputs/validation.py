@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import difflib
+from collections.abc import Iterable
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -48,3 +50,20 @@ def describe(value: Any) -> str:
     if isinstance(value, str):
         return f"the text {value!r}"
     return type(value).__name__
+
+
+def did_you_mean(name: str, candidates: Iterable[str], n: int = 3) -> str:
+    """' (did you mean 'a' or 'b'?)' with the closest candidates, or ''.
+
+    Case is ignored when comparing, so `cookingknife` finds `cookingKnife`.
+    """
+    pool = sorted(set(candidates))
+    by_lower: dict[str, str] = {}
+    for c in pool:
+        by_lower.setdefault(c.lower(), c)
+    close = difflib.get_close_matches(name.lower(), list(by_lower), n=n, cutoff=0.6)
+    if not close:
+        return ""
+    shown = [repr(by_lower[c]) for c in close]
+    return " (did you mean " + (shown[0] if len(shown) == 1 else
+                                ", ".join(shown[:-1]) + " or " + shown[-1]) + "?)"
