@@ -9,6 +9,7 @@ through the abort queue or a future the Replan behaviour polls.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import json
 import statistics
 import time
@@ -36,6 +37,7 @@ from planning import worker as planning_worker
 from planning.domain import DOMAIN_PATH
 from planning.evaluator import evaluator
 from sim.kitchen import Kitchen, write_png
+from world.scene import with_robot
 
 
 @dataclass
@@ -59,6 +61,7 @@ class RunOptions:
     view: RunView | None = None  # None: PlainView(echo)
     improve_s: float | None = 0.5  # cost-aware plan improvement after the first plan
     planner_configs: Any = None  # the planner's fallback ladder; tests force faults here
+    robot: str | None = None  # which of the scene's robots is ours (None: the first)
 
 
 @dataclass
@@ -96,6 +99,8 @@ class _Sources:
 
 def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     options = options or RunOptions()
+    if options.robot is not None:  # ValueError for a robot the scene does not place
+        recipe = dataclasses.replace(recipe, scene=with_robot(recipe.scene, options.robot))
     view: RunView = options.view or PlainView(options.echo)
     echo = view.line
     py_trees.blackboard.Blackboard.clear()

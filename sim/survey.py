@@ -39,7 +39,7 @@ def _lower(kitchen: Kitchen) -> None:
     c = kitchen.client
     bodies = sorted((body_aabb(c, it.body)[0][2], it.body) for it in kitchen.items.values())
     for _, body in bodies:
-        lo, hi = body_aabb(c, body)
+        lo = body_aabb(c, body)[0]
         pos, orn = c.getBasePositionAndOrientation(body)
         c.setCollisionFilterGroupMask(body, -1, 0, 0)
         hit = c.rayTest([pos[0], pos[1], pos[2]], [pos[0], pos[1], -1.0])[0]
