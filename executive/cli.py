@@ -59,6 +59,8 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--ontology", default="local", metavar="local|URL")
     run.add_argument("--cleanup", choices=("relevant", "all"), default="relevant")
     run.add_argument("--scene", type=Path, metavar="PATH")
+    run.add_argument("--robot", metavar="NAME",
+                     help="which of the scene's robots is ours (default: the first, e.g. abe)")
     run.add_argument("--quiet", action="store_true", help="no tree snapshots on stdout")
     run.add_argument("--max-ticks", type=int, default=20_000)
     run.add_argument("--speed", type=float, metavar="X",
@@ -164,6 +166,7 @@ def _run(args: argparse.Namespace) -> int:
     from executive.inputs.scenes import load_scene_file
     from executive.requests.abort_sources import parse_host_port
     from executive.runner import RunOptions, run_recipe
+    from world.scene import with_robot
 
     listen = None
     if args.listen is not None:
@@ -180,6 +183,11 @@ def _run(args: argparse.Namespace) -> int:
                           f"found {args.ontology!r}"])
     scene = load_scene_file(args.scene) if args.scene is not None else None
     recipe = load_recipe(args.recipe, scene_override=scene)
+    if args.robot is not None:
+        try:
+            with_robot(recipe.scene, args.robot)
+        except ValueError as err:
+            raise InputError([f"command line:1: --robot: {err}"]) from err
     flags = _trigger_from_flags(args)
     if flags is not None or args.abort_kind is not None:
         base = flags if flags is not None else (
@@ -197,7 +205,7 @@ def _run(args: argparse.Namespace) -> int:
         planner_timeout=args.planner_timeout, ontology=args.ontology, cleanup=args.cleanup,
         max_ticks=args.max_ticks, speed=args.speed,
         token=args.token or os.environ.get(TOKEN_ENV) or None,
-        improve_s=args.improve if args.improve > 0 else 0.0,
+        improve_s=args.improve if args.improve > 0 else 0.0, robot=args.robot,
         echo=(lambda line: print(line, flush=True)))
     if args.quiet:
         options.echo = _quiet_echo

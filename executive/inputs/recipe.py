@@ -13,7 +13,7 @@ from typing import Any
 from behaviours.phases import PHASES_BY_VERB
 from executive.errors import InputError
 from executive.inputs.scenes import resolve_scene
-from executive.inputs.validation import Problems, describe, line_of, own_line
+from executive.inputs.validation import Problems, describe, did_you_mean, line_of, own_line
 from executive.inputs.yaml_lines import LineDict, LineList, YamlSyntaxError, load_yaml
 from world.scene import Scene
 
@@ -141,6 +141,10 @@ def parse_recipe(data: Any, path: str, base_dir: Path, scene_override: Scene | N
             problems.messages.extend(err.problems)
 
     steps = _parse_steps(data, problems, base, scene)
+    # The abort's step range is the recipe's, not that of the steps that validated:
+    # a misspelt name in step 1 must not also make `in_step: 2` out of range.
+    raw_steps = data.get("steps")
+    n_steps = len(raw_steps) if isinstance(raw_steps, list) else len(steps)
     triggers: list[AbortTrigger] = []
     if "abort" in data:
         raw = data["abort"]
@@ -150,7 +154,8 @@ def parse_recipe(data: Any, path: str, base_dir: Path, scene_override: Scene | N
             problems.add(line, "abort: an empty list; give a trigger or leave abort out")
         for i, entry in enumerate(entries):
             where = raw.line_of(i) if isinstance(raw, LineList) else line
-            trigger = _parse_trigger(entry, problems, where, steps, default_kind="abort")
+            trigger = _parse_trigger(entry, problems, where, steps, default_kind="abort",
+                                     n_steps=n_steps)
             if trigger is not None:
                 triggers.append(trigger)
     problems.raise_if_any()
@@ -243,6 +248,7 @@ def _check_step_against_scene(step: Step, fields: LineDict | dict, scene: Scene,
     if step.verb in ("open", "close"):
         if obj not in fixtures or not fixtures[obj].opens:
             openable = ", ".join(n for n, f in fixtures.items() if f.opens) or "none"
+            openable += did_you_mean(str(obj), [n for n, f in fixtures.items() if f.opens])
             bad("object", f"{obj!r} is not an openable fixture of scene {scene.name!r} "
                 f"(openable: {openable})")
     elif step.verb in ("turn_on", "turn_off"):
@@ -251,18 +257,20 @@ def _check_step_against_scene(step: Step, fields: LineDict | dict, scene: Scene,
             bad("object", f"{obj!r} is not a switchable fixture of scene {scene.name!r} "
                 f"(switchable: {switchable})")
     elif step.verb != "wait" and obj not in items:
-        where = "a fixture, not a movable item" if obj in fixtures else "not in the scene"
+        where = ("a fixture, not a movable item" if obj in fixtures
+                 else "not in the scene" + did_you_mean(str(obj), items))
         bad("object", f"object {obj!r} is {where} (scene {scene.name!r})")
     for key in ("to", "from"):
         target = step.fields.get(key)
         if target is not None and target not in fixtures and target not in items:
             bad(key, f"{key!r} names {target!r}, which is not a fixture or item of scene "
-                f"{scene.name!r}")
+                f"{scene.name!r}" + did_you_mean(target, [*fixtures, *items]))
         elif target is not None and target == obj:
             bad(key, f"{key!r} cannot be the object itself")
     tool = step.fields.get("with")
     if tool is not None and tool not in items:
-        bad("with", f"tool {tool!r} is not an item of scene {scene.name!r}")
+        bad("with", f"tool {tool!r} is not an item of scene {scene.name!r}"
+            + did_you_mean(tool, items))
     hand = step.fields.get("hand")
     if hand is not None and hand not in ("left", "right"):
         bad("hand", f"hand must be left or right, found {describe(hand)}")
@@ -294,7 +302,7 @@ def parse_trigger(value: Any, path: str, line: int, steps: list[Step] | tuple[St
 
 
 def _parse_trigger(value: Any, problems: Problems, line: int, steps: list[Step],
-                   default_kind: str) -> AbortTrigger | None:
+                   default_kind: str, n_steps: int | None = None) -> AbortTrigger | None:
     line = own_line(value, line)
     if not isinstance(value, dict):
         problems.add(line, f"abort must be a mapping such as {{after_step: 1}}, "
@@ -317,7 +325,8 @@ def _parse_trigger(value: Any, problems: Problems, line: int, steps: list[Step],
         return None
     raw = value[key]
     where = line_of(value, key, line)
-    n_steps = len(steps)
+    if n_steps is None:
+        n_steps = len(steps)
     if key in ("after_step", "in_step") and (
             isinstance(raw, bool) or not isinstance(raw, int) or not 1 <= raw <= max(n_steps, 1)):
         problems.add(where, f"abort: {key} must be a step number from 1 to {n_steps}, "
