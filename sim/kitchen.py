@@ -50,7 +50,7 @@ from sim.models import type_knowledge
 from sim.quiet import quiet_native_output
 from sim.skill import Skill, SkillStatus
 from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, TurnKnob, Wait
-from sim.urdf_geometry import Visual, load_model, measure_fixture, measure_item
+from sim.urdf_geometry import Visual, joint_index, load_model, measure_fixture, measure_item
 from world.scene import FixtureSpec, ItemSpec, PropSpec, Scene
 from world.state import WorldState
 
@@ -187,10 +187,13 @@ class Kitchen:
         known = type_knowledge(spec.kind) if self.scene.models else None
         if known is None or known.urdf is None:
             return fixture_geometry(spec)
+        probe = load_model(self._p, str(known.urdf), fixed=True, merge=False)
+        geom, door_name, knob_name = measure_fixture(self._p, probe, known, spec.opens,
+                                                     spec.switchable)
+        self._p.removeBody(probe)
         body = load_model(self._p, str(known.urdf), fixed=True)
-        geom, door_joint, knob_joint = measure_fixture(self._p, body, known, spec.opens,
-                                                       spec.switchable)
-        models[spec.name] = (body, door_joint, knob_joint)
+        models[spec.name] = (body, joint_index(self._p, body, door_name),
+                             joint_index(self._p, body, knob_name))
         return geom
 
     def _add_item(self, spec: ItemSpec) -> None:

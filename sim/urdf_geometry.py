@@ -39,19 +39,20 @@ MARGIN = 0.03  # footprints keep this far from a shelf's edges
 GRIP_OUT = 0.03  # a hand takes a handle this far in front of its link frame
 
 
-def load_model(client: Any, path: str, fixed: bool) -> int:
+def load_model(client: Any, path: str, fixed: bool, merge: bool = True) -> int:
     """Load a URDF at the measuring spot, unrotated; the caller moves it into place.
 
-    A movable model's fixed-joint links are merged into one rigid body: a
-    multibody of welded links sags through shelves, and a single body is what
-    grasp constraints, sleeping and collision filters expect.
+    With `merge`, links welded by fixed joints become one body: a multibody
+    of welded links sags through shelves and costs solver rows per weld (a
+    kitchen of AbeSim's fixtures without items ticked 2.8x faster merged).
+    Measuring needs the links by name, so it loads unmerged.
     """
     flags = p.URDF_USE_MATERIAL_COLORS_FROM_MTL | p.URDF_ENABLE_CACHED_GRAPHICS_SHAPES
-    if not fixed:
+    if merge:
         flags |= p.URDF_MERGE_FIXED_LINKS
     with quiet_native_output():  # the merge prints a line per link
         return int(client.loadURDF(path, list(MEASURE_AT), [0, 0, 0, 1], useFixedBase=fixed,
-                               flags=flags))
+                                   flags=flags))
 
 
 def link_names(client: Any, body: int) -> dict[str, int]:
@@ -134,9 +135,19 @@ def _knob(client: Any, body: int, names: dict[str, int], turning: dict[str, Any]
     return None
 
 
+def joint_index(client: Any, body: int, joint_name: str | None) -> int | None:
+    if joint_name is None:
+        return None
+    for j in range(client.getNumJoints(body)):
+        if client.getJointInfo(body, j)[1].decode() == joint_name:
+            return j
+    return None
+
+
 def measure_fixture(client: Any, body: int, known: TypeKnowledge, opens: bool,
-                    switchable: bool) -> tuple[FixtureGeometry, int | None, int | None]:
-    """A fixture's geometry from its loaded model, with its door and knob joints.
+                    switchable: bool) -> tuple[FixtureGeometry, str | None, str | None]:
+    """A fixture's geometry from its model loaded unmerged, with the names of its
+    door and knob joints.
 
     The door is the one in front of the first containment link (the fridge's,
     not the freezer's); `opens`/`switchable` say whether the scene uses them.
@@ -187,7 +198,9 @@ def measure_fixture(client: Any, body: int, known: TypeKnowledge, opens: bool,
         carcass=(), interior=interior, levels=tuple(levels), door=door, knob=knob,
         color=(0.8, 0.8, 0.8, 1.0), surface=family == "counter", regions=tuple(regions),
         bounds=bounds, model=str(known.urdf))
-    return geom, door_joint, knob_joint
+    name_of = {j: client.getJointInfo(body, j)[1].decode() for j in (door_joint, knob_joint)
+               if j is not None}
+    return geom, name_of.get(door_joint), name_of.get(knob_joint)  # type: ignore[arg-type]
 
 
 @dataclass(frozen=True)
