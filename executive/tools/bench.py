@@ -153,14 +153,31 @@ def bench_scaling(sizes: list[int], timeout_s: float, use_worker: bool | None = 
     return rows
 
 
-def bench_sim(ticks: int) -> dict[str, Any]:
+SIM_SCENES = (  # today's YAML kitchen, and AbeSim's scene files (defaultScene is the largest)
+    ("default.yaml", ("fridge", "kitchen_counter", "kitchen_cabinet", "drawer")),
+    ("defaultScene.json", ("fridge", "kitchenCounter", "kitchenCabinet", "oven")),
+    ("saladScene.json", ("fridge", "kitchenCounter", "kitchenCabinet", "oven")),
+)
+
+
+def _sim_run(scene_file: str, targets: tuple[str, ...], ticks: int) -> dict[str, Any]:
+    """Scene load (file read and validated, then the kitchen built), then `ticks`
+    ticks of the robot driving between fixtures, headless."""
     from executive.inputs.scenes import load_scene_file
     from sim.kitchen import Kitchen
     from sim.skill import SkillStatus
 
-    scene = load_scene_file(REPO_ROOT / "scenes" / "default.yaml")
+    path = REPO_ROOT / "scenes" / scene_file
+    parse_ms: list[float] = []
+    build_ms: list[float] = []
+    for _ in range(3):
+        t0 = time.perf_counter()
+        scene = load_scene_file(path)
+        t1 = time.perf_counter()
+        Kitchen(scene).close()
+        parse_ms.append((t1 - t0) * 1000)
+        build_ms.append((time.perf_counter() - t1) * 1000)
     with Kitchen(scene) as kitchen:
-        targets = ("fridge", "kitchen_counter", "kitchen_cabinet", "drawer")
         i = 0
         skill = kitchen.navigate(targets[i])
         t0 = time.perf_counter()
@@ -171,9 +188,18 @@ def bench_sim(ticks: int) -> dict[str, Any]:
             kitchen.tick()
         wall = time.perf_counter() - t0
         tick_s = kitchen.tick_seconds
-    return {"ticks": ticks, "wall_s": wall, "ticks_per_s": ticks / wall,
-            "real_time_factor": ticks * tick_s / wall, "tick_seconds": tick_s,
-            "skills_run": i + 1}
+        bodies = kitchen.client.getNumBodies()
+    return {"scene": scene_file, "bodies": bodies, "parse_ms": statistics.median(parse_ms),
+            "build_ms": statistics.median(build_ms), "ticks": ticks, "wall_s": wall,
+            "ticks_per_s": ticks / wall, "real_time_factor": ticks * tick_s / wall,
+            "tick_seconds": tick_s, "skills_run": i + 1}
+
+
+def bench_sim(ticks: int) -> dict[str, Any]:
+    """Simulation speed and scene load: the first row's keys at the top level
+    (today's kitchen), every scene's row under `scenes`."""
+    rows = [_sim_run(name, targets, ticks) for name, targets in SIM_SCENES]
+    return {**rows[0], "scenes": rows}
 
 
 def _fmt(v: float | None, spec: str = ".0f") -> str:
@@ -216,10 +242,12 @@ def print_tables(out: dict[str, Any]) -> None:
                   f"{r['status']:<8} {r['valid']!s:>5} {r['via']}")
         print()
     if out.get("sim"):
-        s = out["sim"]
-        print(f"sim (DIRECT): {s['ticks']} ticks in {s['wall_s']:.2f} s: "
-              f"{s['ticks_per_s']:.0f} ticks/s, real-time factor {s['real_time_factor']:.1f}x "
-              f"(tick {s['tick_seconds']} s)")
+        print(f"{'sim (DIRECT) scene':<20} {'bodies':>6} {'parse ms':>8} {'build ms':>8} "
+              f"{'ticks/s':>8} {'x real time':>11}")
+        for s in out["sim"]["scenes"]:
+            print(f"{s['scene']:<20} {s['bodies']:>6} {s['parse_ms']:>8.0f} "
+                  f"{s['build_ms']:>8.0f} {s['ticks_per_s']:>8.0f} "
+                  f"{s['real_time_factor']:>10.1f}x")
 
 
 def main(argv: list[str] | None = None) -> int:
