@@ -41,3 +41,31 @@ def show_snapshots(capsys: pytest.CaptureFixture[str], result: RunResult, title:
             print(f"-- {label} --\n{text}")
         print(f"==== {title}: outcome {result.report['outcome']}, safe {result.report['safe']}, "
               f"plan {result.report['plan']} ====")
+
+
+def plan_scene_cleanup(scene: Any) -> Any:
+    """Build `scene`, look, judge it unsafe, plan a cleanup of every item through
+    the planning face, and check the plan: solved, VAL-valid on its problem, and
+    safe once applied. Returns the CleanupOutcome (scene names)."""
+    from executive.inputs.knowledge import classify_scene
+    from ontology_client import Classifier
+    from planning import safety
+    from planning.domain import DOMAIN_PATH
+    from planning.planner import CleanupPlanner, PlannerSettings
+    from planning.val import validate
+    from sim.kitchen import Kitchen
+
+    knowledge = classify_scene(scene, Classifier())
+    with Kitchen(scene) as kitchen:
+        world = kitchen.snapshot()
+    for item in scene.items:  # the sim laid every item where the scene says
+        assert world.items[item.name].at == item.at, item.name
+    planner = CleanupPlanner(knowledge.types, settings=PlannerSettings(
+        timeout_s=60.0, improve_s=0.0, prune=False))
+    assert not planner.judge(world, None).safe, "the scene starts unsafe"
+    outcome = planner.plan(world, None)
+    assert outcome.solved, outcome.notes
+    plan = outcome.plan
+    assert validate(DOMAIN_PATH, plan.problem.text, plan.actions).ok
+    assert not safety.violations(plan.problem, safety.apply_plan(plan.problem, plan.actions))
+    return outcome

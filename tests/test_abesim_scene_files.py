@@ -11,9 +11,12 @@ from dataclasses import replace
 from pathlib import Path
 
 import pytest
+from conftest import assert_plan_valid, assert_valid_report
+from scenario_helpers import plan_scene_cleanup, run_quietly
 
 from executive.errors import InputError
 from executive.inputs.abesim_scene import parse_scene_file
+from executive.inputs.recipe import parse_recipe
 from executive.inputs.scenes import load_scene_file, resolve_scene
 from sim.kitchen import Kitchen
 from sim.models import VENDOR, knowledge, model_path
@@ -184,3 +187,38 @@ def test_an_unknown_robot_exits_2(tmp_path: Path, capsys: pytest.CaptureFixture[
     assert capsys.readouterr().err.strip() == (
         "command line:1: --robot: scene 'defaultScene' has no robot 'eve' "
         "(its robots: abe, bea)")
+
+
+@pytest.mark.parametrize("name", SCENE_FILES)
+def test_each_bundled_scene_file_plans_a_cleanup(name: str) -> None:
+    outcome = plan_scene_cleanup(load_scene_file(SCENES / name))
+    assert outcome.actions and all(
+        a.args[0][0].islower() for a in outcome.actions)  # AbeSim's names, as written
+    assert any(any(c.isupper() for c in arg) for a in outcome.actions for arg in a.args)
+
+
+@pytest.mark.parametrize(("scene", "steps"), [
+    # the new user: AbeSim's dump, and AbeSim's names as the dump writes them
+    ("broccoliSaladInitialState.json",
+     [{"fetch": {"object": "broccoli", "to": "kitchenCounter"}},
+      {"cut": {"object": "broccoli", "with": "cookingKnife"}}]),
+    ("saladScene.json",
+     [{"fetch": {"object": "redOnion", "to": "kitchenCounter"}},
+      {"cut": {"object": "redOnion", "with": "cookingKnife"}}]),
+])
+def test_a_recipe_over_an_abesim_file_runs_and_ends_safe(tmp_path: Path, scene: str,
+                                                         steps: list) -> None:
+    data = {"name": "abesim-cut", "scene": str(SCENES / scene), "steps": steps,
+            "abort": {"in_step": 2, "phase": "carry"}}
+    recipe = parse_recipe(data, "recipe.yaml", tmp_path)
+    result = run_quietly(recipe)
+    report = result.report
+    assert_valid_report(report)
+    assert_plan_valid(report)
+    assert report["safe"] is True and result.exit_code == 0, report.get("violations")
+    cut = steps[1]["cut"]
+    assert {cut["object"], cut["with"]} <= set(report["scope"])
+    final = report["final_state"]["items"]
+    assert final[cut["object"]]["at"] == "fridge"  # perishable
+    assert final[cut["with"]]["held_by"] is None
+    assert any(cut["with"] in args for _, args in report["plan"])  # the plan names it so

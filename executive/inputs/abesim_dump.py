@@ -3,9 +3,9 @@
 A dump has one entry per object: `type`, `at`, `fn` capability flags,
 `immobile`, position and orientation. Fixtures are the immobile entries that
 can contain things or open; items are the graspable ones; walls, floor,
-furniture that contains nothing and the robots are left out. Names are
-AbeSim's camelCase turned into the scene's snake_case (`mediumBowl3` ->
-`medium_bowl3`), as the paper's names map one to one.
+furniture that contains nothing and the robots are left out. Names stay as
+AbeSim writes them (`mediumBowl3`, `kitchenCounter`), in recipes, plans and
+reports alike.
 """
 
 from __future__ import annotations
@@ -23,14 +23,6 @@ from world.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
 
 ROBOT_TYPES = {"Abe", "Bea"}
 NOT_FIXTURES = {"Floor", "Ceiling", "NorthWall", "EastWall", "SouthWall", "WestWall"}
-
-
-def snake_case(name: str) -> str:
-    """`mediumBowl3` -> `medium_bowl3`, `kitchenCounter` -> `kitchen_counter`."""
-    text = re.sub(r"([a-z0-9])([A-Z])", r"\1_\2", name)
-    text = re.sub(r"([A-Z]+)([A-Z][a-z])", r"\1_\2", text)
-    text = re.sub(r"[^A-Za-z0-9]+", "_", text).strip("_").lower()
-    return text if text and text[0].isalpha() else f"x_{text}"
 
 
 def looks_like_dump(path: Path) -> bool:
@@ -108,20 +100,13 @@ def parse_dump(data: Any, path: str, lines: dict[str, int] | None = None,
             opens = bool(flags.get("clopenable"))
             if not (flags.get("canContain") or opens):
                 continue  # furniture that holds nothing (tables, chairs, the sink)
-            new = snake_case(key)
-            new_names[key] = new
+            new_names[key] = key
             fixtures.append(FixtureSpec(
-                name=new, kind=kind, opens=opens, switchable=bool(flags.get("turnable")),
+                name=key, kind=kind, opens=opens, switchable=bool(flags.get("turnable")),
                 pose=(float(pos[0]), float(pos[1]), _yaw(entry.get("orientation")))))
         elif flags.get("graspable"):
-            new_names[key] = snake_case(key)
+            new_names[key] = key
             items.append((key, entry))
-    seen: dict[str, str] = {}
-    for old, new in new_names.items():
-        if new in seen:
-            problems.add(lines.get(old, 1), f"entries {seen[new]!r} and {old!r} both become "
-                         f"{new!r}")
-        seen[new] = old
     fixture_names = {f.name for f in fixtures}
     item_specs: list[ItemSpec] = []
     for key, entry in items:
