@@ -13,7 +13,7 @@ from typing import Any
 from behaviours.phases import PHASES_BY_VERB
 from executive.errors import InputError
 from executive.inputs.scenes import resolve_scene
-from executive.inputs.validation import Problems, describe, line_of, own_line
+from executive.inputs.validation import Problems, describe, did_you_mean, line_of, own_line
 from executive.inputs.yaml_lines import LineDict, LineList, YamlSyntaxError, load_yaml
 from world.scene import Scene
 
@@ -146,6 +146,10 @@ def parse_recipe(data: Any, path: str, base_dir: Path, scene_override: Scene | N
             problems.messages.extend(err.problems)
 
     steps = _parse_steps(data, problems, base, scene)
+    # The abort's step range is the recipe's, not that of the steps that validated:
+    # a misspelt name in step 1 must not also make `in_step: 2` out of range.
+    raw_steps = data.get("steps")
+    n_steps = len(raw_steps) if isinstance(raw_steps, list) else len(steps)
     triggers: list[AbortTrigger] = []
     pauses: list[AbortTrigger] = []
     for what in ("abort", "pause"):
@@ -159,7 +163,7 @@ def parse_recipe(data: Any, path: str, base_dir: Path, scene_override: Scene | N
         for i, entry in enumerate(entries):
             where = raw.line_of(i) if isinstance(raw, LineList) else line
             trigger = _parse_trigger(entry, problems, where, steps, default_kind="abort",
-                                     what=what)
+                                     what=what, n_steps=n_steps)
             if trigger is not None:
                 (triggers if what == "abort" else pauses).append(trigger)
     problems.raise_if_any()
@@ -252,6 +256,7 @@ def _check_step_against_scene(step: Step, fields: LineDict | dict, scene: Scene,
     if step.verb in ("open", "close"):
         if obj not in fixtures or not fixtures[obj].opens:
             openable = ", ".join(n for n, f in fixtures.items() if f.opens) or "none"
+            openable += did_you_mean(str(obj), [n for n, f in fixtures.items() if f.opens])
             bad("object", f"{obj!r} is not an openable fixture of scene {scene.name!r} "
                 f"(openable: {openable})")
     elif step.verb in ("turn_on", "turn_off"):
@@ -260,18 +265,20 @@ def _check_step_against_scene(step: Step, fields: LineDict | dict, scene: Scene,
             bad("object", f"{obj!r} is not a switchable fixture of scene {scene.name!r} "
                 f"(switchable: {switchable})")
     elif step.verb != "wait" and obj not in items:
-        where = "a fixture, not a movable item" if obj in fixtures else "not in the scene"
+        where = ("a fixture, not a movable item" if obj in fixtures
+                 else "not in the scene" + did_you_mean(str(obj), items))
         bad("object", f"object {obj!r} is {where} (scene {scene.name!r})")
     for key in ("to", "from"):
         target = step.fields.get(key)
         if target is not None and target not in fixtures and target not in items:
             bad(key, f"{key!r} names {target!r}, which is not a fixture or item of scene "
-                f"{scene.name!r}")
+                f"{scene.name!r}" + did_you_mean(target, [*fixtures, *items]))
         elif target is not None and target == obj:
             bad(key, f"{key!r} cannot be the object itself")
     tool = step.fields.get("with")
     if tool is not None and tool not in items:
-        bad("with", f"tool {tool!r} is not an item of scene {scene.name!r}")
+        bad("with", f"tool {tool!r} is not an item of scene {scene.name!r}"
+            + did_you_mean(tool, items))
     hand = step.fields.get("hand")
     if hand is not None and hand not in ("left", "right"):
         bad("hand", f"hand must be left or right, found {describe(hand)}")
@@ -303,9 +310,11 @@ def parse_trigger(value: Any, path: str, line: int, steps: list[Step] | tuple[St
 
 
 def _parse_trigger(value: Any, problems: Problems, line: int, steps: list[Step],
-                   default_kind: str, what: str = "abort") -> AbortTrigger | None:
+                   default_kind: str, what: str = "abort", n_steps: int | None = None
+                   ) -> AbortTrigger | None:
     """One trigger of `abort:` (kind abort or drop) or of `pause:` (kind pause, and
-    `for_s`, how long until the script resumes)."""
+    `for_s`, how long until the script resumes). `n_steps`: how many steps the
+    recipe has (default: those that validated)."""
     line = own_line(value, line)
     if not isinstance(value, dict):
         problems.add(line, f"{what} must be a mapping such as {{after_step: 1}}, "
@@ -328,14 +337,15 @@ def _parse_trigger(value: Any, problems: Problems, line: int, steps: list[Step],
         problems.add(line_of(value, "for_s", line),
                      f"pause: for_s must be a number of seconds >= 0, found {describe(for_s)}")
         return None
-    trigger = _parse_condition(value, problems, line, steps, kind, what)
+    trigger = _parse_condition(value, problems, line, steps, kind, what,
+                               len(steps) if n_steps is None else n_steps)
     if trigger is None or for_s is None:
         return trigger
     return replace(trigger, for_s=float(for_s))
 
 
 def _parse_condition(value: dict, problems: Problems, line: int, steps: list[Step],
-                     kind: Any, what: str) -> AbortTrigger | None:
+                     kind: Any, what: str, n_steps: int) -> AbortTrigger | None:
     given = [k for k in TRIGGER_KEYS if k in value]
     key = given[0]
     if kind not in (("pause",) if what == "pause" else ("abort", "drop")):
@@ -344,7 +354,6 @@ def _parse_condition(value: dict, problems: Problems, line: int, steps: list[Ste
         return None
     raw = value[key]
     where = line_of(value, key, line)
-    n_steps = len(steps)
     if key in ("after_step", "in_step") and (
             isinstance(raw, bool) or not isinstance(raw, int) or not 1 <= raw <= max(n_steps, 1)):
         problems.add(where, f"{what}: {key} must be a step number from 1 to {n_steps}, "
