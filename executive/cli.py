@@ -16,6 +16,7 @@ from pathlib import Path
 from executive.errors import EXIT_BAD_INPUT, EXIT_OK, InputError
 from executive.inputs.validation import quote
 from executive.requests.abort_sources import TOKEN_ENV
+from executive.requests.commands import COMMANDS as CLIENT_COMMANDS
 from executive.requests.zenoh_keys import DEFAULT_ENDPOINT, ZenohOptions, robot_key
 from executive.tools.client import DEFAULT_PORT, main_abort
 from ontology_client.errors import OntologyError
@@ -65,31 +66,37 @@ def _parser() -> argparse.ArgumentParser:
     run.add_argument("--ontology", default="local", metavar="local|URL")
     run.add_argument("--cleanup", choices=("relevant", "all"), default="relevant")
     run.add_argument("--scene", type=Path, metavar="PATH")
+    run.add_argument("--robot", metavar="NAME",
+                     help="which of the scene's robots is ours (default: the first, e.g. abe), "
+                     "and its name on Zenoh (default: the scene's robot name, else 'robot')")
     run.add_argument("--quiet", action="store_true", help="no tree snapshots on stdout")
     run.add_argument("--max-ticks", type=int, default=20_000)
     run.add_argument("--speed", type=float, metavar="X",
                      help="pace a headless run at X times real time (default: as fast as it goes)")
-    _remote_flags(run)
+    _zenoh_flags(run)
     run.add_argument("--ros2-names", action="store_true",
-                     help="with --zenoh: also declare abort, drop and status as ROS 2 "
+                     help="with --zenoh: also declare the commands as ROS 2 "
                      "std_srvs/srv/Trigger services the way rmw_zenoh lays them out "
                      "(domain: $ROS_DOMAIN_ID, default 0)")
     run.add_argument("--groot2", type=int, nargs="?", const=1667, metavar="PORT",
                      help="publish the tree for Groot2 (REP on PORT, default 1667; PUB on PORT+1)")
     run.add_argument("--btlog", type=Path, metavar="PATH.btlog",
                      help="write the run as BT.CPP's .btlog file, which Groot2 replays")
+    run.add_argument("--pause-timeout", type=float, metavar="S",
+                     help="a pause longer than S seconds (simulated) becomes an abort")
 
-    for name in ("abort", "drop", "status"):
+    for name in CLIENT_COMMANDS:
         client = sub.add_parser(name, help=f"send {name} to a running executive "
                                 "(over its socket, or --zenoh to one robot or --all)")
         client.add_argument("--to", default=f"127.0.0.1:{DEFAULT_PORT}", metavar="HOST:PORT")
         if name == "abort":
-            client.add_argument("--kind", choices=("abort", "drop", "status"), default="abort")
+            client.add_argument("--kind", choices=CLIENT_COMMANDS, default="abort")
         else:
             client.set_defaults(kind=name)
         client.add_argument("--token", metavar="SECRET",
                             help="the run's token (default: $KITCHEN_EXECUTIVE_TOKEN)")
-        _remote_flags(client)
+        _zenoh_flags(client)
+        client.add_argument("--robot", metavar="NAME", help="with --zenoh: this robot")
         client.add_argument("--all", action="store_true", help="with --zenoh: every robot")
         client.add_argument("--timeout", type=float, default=2.0, metavar="S",
                             help="with --zenoh: wait at most S seconds for the replies")
@@ -113,6 +120,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="abort at every K-th tick (default 1: every tick)")
     sweep.add_argument("--no-drops", action="store_true", help="skip the drop at each phase")
     sweep.add_argument("--no-phases", action="store_true", help="skip the phase entries")
+    sweep.add_argument("--pause", action="store_true",
+                       help="also pause at each phase entry, resume a second later, and "
+                            "check the recipe ends as if never paused")
     sweep.add_argument("--distinct-phases", action="store_true",
                        help="each phase name once per recipe (the sampled CI sweep)")
     sweep.add_argument("--jobs", type=int, default=1, metavar="N",
@@ -173,14 +183,12 @@ def main(argv: list[str] | None = None) -> int:
         return EXIT_BAD_INPUT
 
 
-def _remote_flags(parser: argparse.ArgumentParser) -> None:
+def _zenoh_flags(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--zenoh", nargs="?", const=True, type=Path, metavar="CONFIG",
                         help="over Zenoh, on loopback (optional CONFIG: a Zenoh JSON5 file "
                         "for endpoints and user/password authentication)")
     parser.add_argument("--zenoh-endpoint", default=DEFAULT_ENDPOINT, metavar="ENDPOINT",
                         help=f"where the fleet meets (default {DEFAULT_ENDPOINT})")
-    parser.add_argument("--robot", metavar="NAME",
-                        help="the robot's name (run: default the scene's, or 'robot')")
 
 
 def _zenoh_options(flag: Path | bool, endpoint: str, ros2: bool = False) -> ZenohOptions:
@@ -251,6 +259,7 @@ def _run(args: argparse.Namespace) -> int:
     from executive.inputs.scenes import load_scene_file
     from executive.requests.abort_sources import parse_host_port
     from executive.runner import RunOptions, run_recipe
+    from world.scene import with_robot
 
     listen = None
     if args.listen is not None:
@@ -272,11 +281,20 @@ def _run(args: argparse.Namespace) -> int:
     if args.btlog is not None and args.btlog.suffix != ".btlog":
         raise InputError([f"command line:1: --btlog wants a file ending in .btlog (what Groot2 "
                           f"opens), found {quote(str(args.btlog))}"])
+    if args.pause_timeout is not None and args.pause_timeout <= 0:
+        raise InputError(["command line:1: --pause-timeout must be positive"])
     if args.ontology != "local" and not args.ontology.startswith(("http://", "https://")):
         raise InputError([f"command line:1: --ontology wants local or an http(s) URL, "
                           f"found {quote(args.ontology)}"])
     scene = load_scene_file(args.scene) if args.scene is not None else None
     recipe = load_recipe(args.recipe, scene_override=scene)
+    if args.robot is not None:
+        try:
+            if recipe.scene.robots:  # a scene that places robots: one of them
+                with_robot(recipe.scene, args.robot)
+            robot_key(args.robot)  # and always a name the Zenoh key space can hold
+        except ValueError as err:
+            raise InputError([f"command line:1: --robot: {err}"]) from err
     flags = _trigger_from_flags(args)
     if flags is not None or args.abort_kind is not None:
         base = flags if flags is not None else (
@@ -292,10 +310,10 @@ def _run(args: argparse.Namespace) -> int:
     options = RunOptions(
         gui=args.gui, listen=listen, report=args.report, snapshots=args.snapshots,
         planner_timeout=args.planner_timeout, ontology=args.ontology, cleanup=args.cleanup,
-        max_ticks=args.max_ticks, speed=args.speed,
+        max_ticks=args.max_ticks, speed=args.speed, pause_timeout=args.pause_timeout,
         token=args.token or os.environ.get(TOKEN_ENV) or None,
-        improve_s=args.improve if args.improve > 0 else 0.0,
-        robot=_robot_flag(args.robot), zenoh=zenoh, groot2=args.groot2, btlog=args.btlog,
+        improve_s=args.improve if args.improve > 0 else 0.0, robot=args.robot,
+        zenoh=zenoh, groot2=args.groot2, btlog=args.btlog,
         echo=(lambda line: print(line, flush=True)))
     if args.quiet:
         options.echo = _quiet_echo
@@ -329,6 +347,7 @@ def _sweep(args: argparse.Namespace) -> int:
     recipes = [load_recipe(p) for p in paths]
     result = sweep(recipes, args.every, phases=not args.no_phases, drops=not args.no_drops,
                    distinct_phases=args.distinct_phases, jobs=max(1, args.jobs),
+                   pauses=args.pause,
                    progress=None if args.quiet else (lambda line: print(line, flush=True)))
     print(f"{'recipe':<20} {'runs':>5} {'passed':>7}  verdicts")
     for name in dict.fromkeys(c.recipe for c in result.cases):

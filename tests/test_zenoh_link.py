@@ -170,8 +170,9 @@ def test_ros2_trigger_services_answer_cdr_from_another_library(tmp_path: Path) -
         nodes = [t for t in tokens if "/NN/" in t]
         servers = sorted(t for t in tokens if "/SS/" in t)
         assert len(nodes) == 1 and nodes[0].endswith("/NN/%/%/kitchen_executive")
-        assert len(servers) == 3
-        for token, cmd in zip(servers, ("abort", "drop", "status"), strict=True):
+        commands = ("abort", "drop", "pause", "resume", "status")
+        assert len(servers) == len(commands)
+        for token, cmd in zip(servers, commands, strict=True):
             parts = token.split("/")
             assert parts[0] == "@ros2_lv" and parts[1] == "0" and parts[5] == "SS"
             assert parts[8:12] == ["kitchen_executive", f"%kitchen_executive%{cmd}",

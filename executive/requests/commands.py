@@ -11,7 +11,8 @@ from typing import Any, Protocol
 from executive.inputs.validation import quote
 
 StatusProvider = Callable[[], dict[str, Any]]
-COMMANDS = ("abort", "drop", "status")
+COMMANDS = ("abort", "drop", "pause", "resume", "status")
+REQUESTS = ("abort", "drop", "pause", "resume")  # queued for the tree; status is answered here
 
 
 class Inbox(Protocol):
@@ -27,13 +28,13 @@ def token_ok(expected: str | None, given: object) -> bool:
 
 def answer(cmd: object, given_token: object, *, expected_token: str | None,
            submit: Callable[[str], None], status: StatusProvider) -> dict[str, Any]:
-    """The reply object for one command; `submit(kind)` queues an abort or a
-    drop. A refused command changes nothing."""
+    """The reply object for one command; `submit(kind)` queues an abort, a
+    drop, a pause or a resume. A refused command changes nothing."""
     if not token_ok(expected_token, given_token):
         return {"ok": False, "error": "missing or wrong token"}
-    if cmd in ("abort", "drop"):
+    if cmd in REQUESTS:
         submit(str(cmd))
         return {"ok": True, "cmd": cmd, "accepted": True}
     if cmd == "status":
         return {"ok": True, "cmd": "status", **status()}
-    return {"ok": False, "error": f"unknown cmd {quote(cmd)} (expected abort, drop, status)"}
+    return {"ok": False, "error": f"unknown cmd {quote(cmd)} (expected {', '.join(COMMANDS)})"}

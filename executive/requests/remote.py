@@ -17,8 +17,7 @@ from world.scene import Scene
 def robot_name(given: str | None, scene: Scene) -> str:
     """The robot's key in the Zenoh space: `--robot`, else the scene's robot
     name where a scene gives one, else `robot`."""
-    scene_name = getattr(scene.robot, "name", None)  # scenes that name their robot
-    return robot_key(given or scene_name or DEFAULT_ROBOT)
+    return robot_key(given or scene.robot.name or DEFAULT_ROBOT)
 
 
 def remote_parts(zenoh: ZenohOptions | None, groot2: int | None, btlog: Path | None,

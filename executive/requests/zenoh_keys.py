@@ -3,6 +3,8 @@ the client and the docs cannot drift apart. Plain data: no Zenoh import.
 
     kitchen/<robot>/abort     queryable: abort and clean up
     kitchen/<robot>/drop      queryable: stop where it is, no cleanup
+    kitchen/<robot>/pause     queryable: stop where it is and wait (resume goes on)
+    kitchen/<robot>/resume    queryable: go on after a pause
     kitchen/<robot>/status    queryable: the same status object as the socket's
     kitchen/<robot>/events    publication: the status, each time it changes
     kitchen/<robot>/tree      publication: the tree's node statuses (at most 5 per second)
@@ -20,7 +22,7 @@ from pathlib import Path
 
 KEY_SPACE = "kitchen"
 DEFAULT_ENDPOINT = "tcp/127.0.0.1:7447"  # Zenoh's (and rmw_zenoh's) router port, on loopback
-COMMANDS = ("abort", "drop", "status")
+COMMANDS = ("abort", "drop", "pause", "resume", "status")
 DEFAULT_ROBOT = "robot"
 _ROBOT_NAME = re.compile(r"[a-z0-9][a-z0-9_-]{0,62}")
 
