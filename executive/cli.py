@@ -155,7 +155,7 @@ def main(argv: list[str] | None = None) -> int:
     try:
         if args.command == "run":
             return _run(args)
-        if args.command in ("abort", "drop", "status"):
+        if args.command in CLIENT_COMMANDS:
             return _client(args)
         if args.command == "router":
             from executive.tools.fleet import main_router

@@ -27,8 +27,8 @@ def endpoint() -> str:
 
 
 def start_run(at: str, robot: str | None, report: Path, *extra: str,
-              env: dict[str, str] | None = None) -> Proc:
-    args = ["run", RECIPE, "--quiet", "--speed", "1", "--zenoh", "--zenoh-endpoint", at,
+              env: dict[str, str] | None = None, speed: str = "1") -> Proc:
+    args = ["run", RECIPE, "--quiet", "--speed", speed, "--zenoh", "--zenoh-endpoint", at,
             "--report", str(report), *extra]
     if robot is not None:
         args += ["--robot", robot]
@@ -331,3 +331,26 @@ def test_a_second_robot_with_the_same_name_is_refused(router: str, tmp_path: Pat
         assert _fleet_status(router)["abe"]["state"] == "running"
     finally:
         first.kill()
+
+
+def test_pause_and_resume_over_zenoh(tmp_path: Path) -> None:
+    at, report = endpoint(), tmp_path / "report.json"
+    proc = start_run(at, "abe", report, speed="5")
+    try:
+        base = ["--zenoh", "--zenoh-endpoint", at, "--robot", "abe"]
+        code, rows = client("pause", *base)
+        assert code == 0 and rows[0]["cmd"] == "pause" and rows[0]["accepted"] is True
+        deadline = time.monotonic() + 10
+        paused = False
+        while not paused and time.monotonic() < deadline:
+            paused = client("status", *base)[1][0]["paused"]
+            time.sleep(0.2)
+        assert paused
+        tick = client("status", *base)[1][0]["tick"]
+        code, rows = client("resume", *base)
+        assert code == 0 and rows[0]["accepted"] is True
+        data = finish(proc, report)
+        assert data["outcome"] == "completed" and data["safe"] is True, data["reasons"]
+        assert data["ticks"] > tick
+    finally:
+        proc.kill()
