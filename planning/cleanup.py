@@ -27,10 +27,13 @@ from planning.ladder import (
     plan_problem,
 )
 from planning.problem import MappedProblem
+from planning.safety import unmet
+
+NOTHING_TO_DO = "nothing to do"  # the `config` of a cleanup that needed no planner
 
 __all__ = [
-    "COSTED", "DEFAULT_LADDER", "UNIT_FF", "Attempt", "CleanupPlan", "PlannerConfig",
-    "plan_cleanup",
+    "COSTED", "DEFAULT_LADDER", "NOTHING_TO_DO", "UNIT_FF", "Attempt", "CleanupPlan",
+    "PlannerConfig", "plan_cleanup",
 ]
 
 
@@ -55,6 +58,11 @@ def plan_cleanup(
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
+    if not unmet(problem, domain_path=domain_path):
+        # Nothing to mend: the empty plan is the best there is; no planner call, and no
+        # anytime search left improving a plan of cost 0.
+        return CleanupPlan(True, [], 0, NOTHING_TO_DO, problem,
+                           notes=[*problem.notes, "nothing to clean: every goal holds"])
     above = BATCH_ABOVE if batch_items is None else batch_items
     size = BATCH_ITEMS if batch_items is None else batch_items
     if size > 0 and len(problem.scope) > above:

@@ -108,3 +108,13 @@ def test_a_rung_left_no_time_is_recorded_as_skipped_not_a_crash() -> None:
     result = plan_problem(problem, 0.07, configs=(UNIT_FF, UNIT_FF))
     assert result.attempts and result.attempts[0].status == "SKIPPED"
     assert any("unit-ff failed (SKIPPED)" in n for n in result.notes) or result.solved
+
+
+def test_nothing_to_clean_needs_no_planner_and_no_improvement_time() -> None:
+    world, types = kitchen({"onion": "fridge", "cooking_knife": "drawer"})
+    outcome = CleanupPlanner(types, settings=PlannerSettings(improve_s=5.0)).plan(
+        world, {"onion", "cooking_knife"})
+    assert outcome.solved and outcome.actions == [] and outcome.cost == 0
+    assert outcome.plan is not None and outcome.plan.attempts == []  # Fast Downward not called
+    assert outcome.planning_ms < 1000  # not the 5 s of improvement
+    assert "nothing to clean" in " ".join(outcome.notes)
