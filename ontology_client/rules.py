@@ -15,7 +15,11 @@ not the womanizer, `tabasco` the sauce, not the Mexican state, `pepper` the
 seasoning, not the vine. The first sense in that order that a specific rule
 types decides; a sense typed only by a catch-all class (any device, any
 food) is taken when no sense meets a specific one, so `plate` is the dish,
-not baseball's home plate (equipment), and `scale` the weighing instrument.
+not baseball's home plate (equipment), and `scale` the weighing instrument;
+a sense typed only as some portable artifact comes after both, so
+`canister` is the container, not the case shot. A word that names both a
+vessel and a dish cooked in it (`casserole`, `ramekin`) is the vessel: the
+dish is named after the vessel, and a kitchen's inventory holds the vessel.
 
 `data/overrides.toml` holds what WordNet gets wrong for a kitchen, each with
 why: classes it files wrongly (a rule before the table's, so the class's
@@ -43,6 +47,7 @@ class Rule:
     type: KindType
     why: str
     general: bool = False  # a catch-all class: a sense typed only so is chosen last
+    broadest: bool = False  # the broadest catch-all: says least, so chosen after `general`
 
 
 def _rules(kind: KindType, why: str, *synsets: str) -> list[Rule]:
@@ -53,31 +58,42 @@ def _general(kind: KindType, why: str, *synsets: str) -> list[Rule]:
     return [Rule(s, kind, why, general=True) for s in synsets]
 
 
+def _broadest(kind: KindType, why: str, *synsets: str) -> list[Rule]:
+    return [Rule(s, kind, why, general=True, broadest=True) for s in synsets]
+
+
 #: The rule table, most specific groups first (the order breaks ties only).
 RULES: Final[tuple[Rule, ...]] = tuple(
     [
-        # Sauces, dips and dressings want the fridge once opened; vinegar-based
-        # hot sauces, soy sauce and ketchup-like condiments keep in the pantry.
+        # Sauces, dips, dressings and condiments want the fridge once opened;
+        # those kept by vinegar, salt or heat (hot sauces, soy and Worcester
+        # sauce, steak sauce, mustard, vinegar) keep in the pantry.
         *_rules("nonperishable", "keeps at room temperature", "hot_sauce.n.01",
-                "soy_sauce.n.01", "worcester_sauce.n.01"),
+                "soy_sauce.n.01", "worcester_sauce.n.01", "steak_sauce.n.01",
+                "mustard.n.02", "vinegar.n.01"),
         *_rules("perishable", "spoils once opened", "sauce.n.01", "dip.n.04",
-                "dressing.n.01", "catsup.n.01", "spread.n.05", "relish.n.02"),
+                "dressing.n.01", "catsup.n.01", "spread.n.05", "relish.n.02",
+                "condiment.n.01"),
         # Fresh produce, dairy, eggs, meat and fish, dishes and doughs spoil.
         *_rules("perishable", "fresh food, spoils outside the fridge",
                 "produce.n.01", "edible_fruit.n.01", "vegetable.n.01", "herb.n.02",
-                "garlic.n.02", "fruit_juice.n.01",
+                "garlic.n.02", "fruit_juice.n.01", "fruit_drink.n.01",
+                "pea.n.01", "fresh_bean.n.01",
                 "dairy_product.n.01", "egg.n.02", "meat.n.01", "fish.n.02",
                 "seafood.n.01", "poultry.n.02", "dish.n.02", "dough.n.01",
                 "juice.n.01", "butter.n.01", "cream.n.02", "frozen_dessert.n.01",
                 "bean_curd.n.01", "batter.n.02", "pie.n.01", "custard.n.01"),
-        # Dried, preserved and pantry goods keep at room temperature.
+        # Dried, preserved and pantry goods keep at room temperature (peas and
+        # fresh beans above are the legumes sold fresh or frozen; packaged
+        # chips are the snack foods that keep, unlike sandwiches).
         *_rules("nonperishable", "a pantry good, keeps at room temperature",
+                "chip.n.04", "corn_chip.n.01", "starch.n.01",
                 "dried_fruit.n.01", "raisin.n.01", "edible_nut.n.01", "nut.n.01",
                 "legume.n.03", "grain.n.02", "cereal.n.03", "flour.n.01", "meal.n.03",
                 "pasta.n.02", "baked_goods.n.01", "bread.n.01", "cracker.n.01",
                 "cookie.n.01", "candy.n.01", "chocolate.n.02", "sweetening.n.01",
                 "syrup.n.01", "honey.n.01", "spice.n.02", "flavorer.n.01",
-                "condiment.n.01", "vinegar.n.01", "salt.n.02", "leaven.n.01",
+                "salt.n.02", "leaven.n.01",
                 "vegetable_oil.n.01", "cooking_oil.n.01", "beverage.n.01",
                 "drinking_water.n.01", "water.n.06", "coffee.n.01", "tea.n.01",
                 "mix.n.01", "peanut_butter.n.01", "oatmeal.n.01", "coconut.n.01"),
@@ -133,8 +149,8 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "pot_plant.n.01", "houseplant.n.01"),
         *_rules("not_an_item", "a robot is not an item", "automaton.n.02"),
         # The broad class of portable artifacts last: put away like a tool.
-        *_general("utensil", "a portable artifact, put away like a tool",
-                  "instrumentality.n.03", "commodity.n.01"),
+        *_broadest("utensil", "a portable artifact, put away like a tool",
+                   "instrumentality.n.03", "commodity.n.01"),
     ]
 )  # fmt: skip
 
@@ -225,9 +241,24 @@ def choose_sense(senses: Sequence[Synset], ancestry: Mapping[str, Synset]) -> Se
         key=lambda i: (SENSE_TIERS[senses[i].lexname], i),
     )
     typed = [(i, t) for i in order if (t := type_of(senses[i], ancestry)) is not None]
-    for i, typing in sorted(typed, key=lambda it: it[1].rule.general):  # stable: tiers kept
+    typed.sort(key=lambda it: _generality(it[1].rule))  # stable: tiers kept
+    if typed and PREPARED_DISH in typed[0][1].chain:
+        # A dish named after the vessel it is cooked or served in (casserole,
+        # ramekin): the kitchen's object is the vessel.
+        typed.sort(key=lambda it: it[1].rule.type != "vessel" or _generality(it[1].rule) > 0)
+    for i, typing in typed:
         return SenseChoice(senses[i], typing, i + 1, len(senses), tuple(senses[:i]))
     return None
+
+
+#: WordNet's class of prepared dishes, the food sense of words that also name a vessel.
+PREPARED_DISH: Final = "dish.n.02"
+
+
+def _generality(rule: Rule) -> int:
+    """0 for a specific class, 1 for a catch-all, 2 for the broadest catch-all: a
+    canister typed as any container beats its sense typed only as any artifact."""
+    return 2 if rule.broadest else 1 if rule.general else 0
 
 
 @dataclass(frozen=True, slots=True)
