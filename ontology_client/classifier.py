@@ -36,11 +36,11 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Iterable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Final, Literal, TypeVar
 
-from ontology_client import abesim, rules
+from ontology_client import abesim, names, rules
 from ontology_client.errors import EndpointError
 from ontology_client.names import Candidate, candidates, lemmas
 from ontology_client.sources import KnowledgeSource, LocalWordNetSource
@@ -584,67 +584,174 @@ def _abesim_fixture(kind: str, flags: Mapping[str, object], said: object) -> Cla
     )
 
 
+@dataclass(frozen=True, slots=True)
+class _Reading:
+    """One candidate lemma's typing, and what the compound rules need to know of it."""
+
+    result: Classification
+    classes: frozenset[str] = frozenset()  # the sense's synset and all its hypernyms
+    food: bool = False  # the sense is one of WordNet's foods
+
+
+#: Foods that are no provision: a bottle of water or a lunch box is the container.
+NO_PROVISION: Final = frozenset({"meal.n.01", "water.n.06", "drinking_water.n.01"})
+#: Classes of meat and fish: a baked good named for one spoils like it (a sausage roll).
+MEAT_AND_FISH: Final = frozenset(
+    {"meat.n.01", "fish.n.02", "seafood.n.01", "poultry.n.02", "sausage.n.01"}
+)
+BAKED_GOODS: Final = "baked_goods.n.01"
+
+
 def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
-    """The first candidate lemma an override or a typed sense decides; else `unknown`."""
+    """The first candidate lemma an override or a typed sense decides; else `unknown`.
+
+    Before WordNet's order, the compound rules of a kitchen: a container
+    goods are sold in is read as the goods (`beer_bottle`, `soda_can`), a tin
+    named for a baked good is bakeware (`cake_tin`); a container of what is
+    no provision (water, a meal) is the container. A modifier is read only
+    when WordNet knows no head noun of the kind. The words of the name then
+    adjust the type: dried, canned, frozen, electric, paper.
+    """
     remark = f"; {knowledge.remark}" if knowledge.remark else ""
-    table = rules.overrides()
+    words = names.words_of(kind)
+    packed = len(words) > 1 and any(w in names.PACKAGING_WORDS for w in words)
+    sold_in = len(words) > 1 and words[-1] in names.SOLD_IN_WORDS
+    ordered = list(knowledge.lemmas)
+    if sold_in:  # the contents first, even where WordNet has the compound (not an override)
+        table = rules.overrides()
+        ordered.sort(key=lambda c: c.name not in table and not _contents(c))
+    head_known = any(knowledge.senses.get(c.name) for c in ordered if c.rule != names.MODIFIER_RULE)
     untyped: list[str] = []
-    for cand in knowledge.lemmas:
-        override = table.get(cand.name)
-        if override is not None and override.type is not None:
-            return _adjust(
-                Classification(
-                    kind=kind,
-                    type=override.type,
-                    source="ontology",
-                    evidence=f"override {cand.name}: {override.why}{remark}",
-                    rule=cand.rule,
-                ),
-                movable,
-            )
-        if override is not None and override.synset is not None:
-            synset = next(
-                (s for s in knowledge.ancestry.values() if s.name == override.synset), None
-            )
-            typing = rules.type_of(synset, knowledge.ancestry) if synset else None
-            if synset is not None and typing is not None:
-                return _adjust(
-                    Classification(
-                        kind=kind,
-                        type=typing.rule.type,
-                        source=knowledge.provenance,
-                        evidence=f"override {cand.name} = {synset.name} ({override.why}); "
-                        f"{typing.evidence}{remark}",
-                        resource=f"wn:{synset.name}",
-                        rule=cand.rule,
+    for cand in ordered:
+        if cand.rule == names.MODIFIER_RULE and head_known:
+            continue
+        reading = _read(kind, cand, knowledge, remark, untyped)
+        if reading is None:
+            continue
+        if packed and _contents(cand) and reading.food:
+            if NO_PROVISION & reading.classes:
+                continue  # a water bottle, a lunch box: the container decides
+            if words[-1] in ("tin", "tins") and BAKED_GOODS in reading.classes:
+                reading = _Reading(
+                    replace(
+                        reading.result,
+                        type="vessel",
+                        evidence=f"{reading.result.evidence}; a tin named for what is "
+                        "baked in it is bakeware",
                     ),
-                    movable,
                 )
-        senses = knowledge.senses.get(cand.name)
-        if not senses:
-            continue
-        choice = rules.choose_sense(senses, knowledge.ancestry)
-        if choice is None:
-            untyped.append(f"{cand.name} ({', '.join(s.name for s in senses[:3])})")
-            continue
-        note = f"; {choice.note}" if choice.note else ""
-        return _adjust(
-            Classification(
-                kind=kind,
-                type=choice.typing.rule.type,
-                source=knowledge.provenance,
-                evidence=f"{choice.typing.evidence}{note}{remark}",
-                resource=f"wn:{choice.synset.name}",
-                rule=cand.rule,
-            ),
-            movable,
-        )
+        return _adjust(_worded(words, reading, knowledge, remark), movable)
     tried = ", ".join(c.name for c in knowledge.lemmas[:6])
     if untyped:
         why = f"WordNet knows {'; '.join(untyped[:3])}, but no rule types it"
     else:
         why = f"no WordNet noun for {tried}"
     return Classification(kind=kind, type=UNKNOWN, source="default", evidence=why + remark)
+
+
+def _contents(cand: Candidate) -> bool:
+    """Whether a candidate is what a packaging word held: `beer` of `beer_bottle`."""
+    return cand.rule.startswith("stripped") and cand.rule != names.MODIFIER_RULE
+
+
+def _read(
+    kind: str, cand: Candidate, knowledge: _Knowledge, remark: str, untyped: list[str]
+) -> _Reading | None:
+    """One candidate's typing by an override or a sense, or None (noting known, untyped ones)."""
+    override = rules.overrides().get(cand.name)
+    if override is not None and override.type is not None:
+        return _Reading(
+            Classification(
+                kind=kind,
+                type=override.type,
+                source="ontology",
+                evidence=f"override {cand.name}: {override.why}{remark}",
+                rule=cand.rule,
+            ),
+            food=override.type in ("perishable", "nonperishable"),
+        )
+    if override is not None and override.synset is not None:
+        synset = next((s for s in knowledge.ancestry.values() if s.name == override.synset), None)
+        typing = rules.type_of(synset, knowledge.ancestry) if synset else None
+        if synset is not None and typing is not None:
+            return _Reading(
+                Classification(
+                    kind=kind,
+                    type=typing.rule.type,
+                    source=knowledge.provenance,
+                    evidence=f"override {cand.name} = {synset.name} ({override.why}); "
+                    f"{typing.evidence}{remark}",
+                    resource=f"wn:{synset.name}",
+                    rule=cand.rule,
+                ),
+                _classes(synset, knowledge.ancestry),
+                synset.lexname == "noun.food",
+            )
+    senses = knowledge.senses.get(cand.name)
+    if not senses:
+        return None
+    choice = rules.choose_sense(senses, knowledge.ancestry)
+    if choice is None:
+        untyped.append(f"{cand.name} ({', '.join(s.name for s in senses[:3])})")
+        return None
+    note = f"; {choice.note}" if choice.note else ""
+    return _Reading(
+        Classification(
+            kind=kind,
+            type=choice.typing.rule.type,
+            source=knowledge.provenance,
+            evidence=f"{choice.typing.evidence}{note}{remark}",
+            resource=f"wn:{choice.synset.name}",
+            rule=cand.rule,
+        ),
+        _classes(choice.synset, knowledge.ancestry),
+        choice.synset.lexname == "noun.food",
+    )
+
+
+def _classes(synset: Synset, ancestry: Mapping[str, Synset]) -> frozenset[str]:
+    """The names of a synset and every hypernym above it."""
+    seen, todo = {synset.id}, [synset.id]
+    while todo:
+        node = ancestry.get(todo.pop())
+        for hyper in (node.hypernyms or ()) if node else ():
+            if hyper not in seen and hyper in ancestry:
+                seen.add(hyper)
+                todo.append(hyper)
+    return frozenset(ancestry[s].name for s in seen if s in ancestry)
+
+
+def _worded(
+    words: list[str], reading: _Reading, knowledge: _Knowledge, remark: str
+) -> Classification:
+    """What the words of a name say beyond WordNet's lemma: a dried or canned food keeps,
+    a frozen one wants the cold, an electric tool is an appliance, a paper plate is
+    thrown away, a baked good named for the meat or fish in it spoils like the meat."""
+    result, said = reading.result, set(words)
+    change: tuple[KindType, str] | None = None
+    if reading.food and result.type == "perishable" and said & names.DRIED_WORDS:
+        change = ("nonperishable", "dried, so it keeps in the pantry")
+    elif reading.food and result.type == "perishable" and said & names.CANNED_WORDS:
+        change = ("nonperishable", "canned, so it keeps until opened")
+    elif reading.food and result.type == "nonperishable" and said & names.FROZEN_WORDS:
+        change = ("perishable", "frozen, so it belongs in the cold")
+    elif result.type in ("vessel", "utensil", NOT_AN_ITEM) and said & names.ELECTRIC_WORDS:
+        change = ("device", "electric, so an appliance")
+    elif (
+        len(words) == 2
+        and words[0] in names.THROWAWAY_WORDS
+        and result.type in ("vessel", "utensil")
+    ):
+        change = ("disposable", f"made of {words[0]}, thrown away after use")
+    elif result.type == "nonperishable" and BAKED_GOODS in reading.classes and len(words) > 1:
+        filling = _read(result.kind, Candidate(words[0], names.MODIFIER_RULE), knowledge, "", [])
+        if filling is not None and MEAT_AND_FISH & filling.classes:
+            change = ("perishable", f"filled with {words[0]}, which spoils")
+    if change is None:
+        return result
+    kind_type, why = change
+    evidence = result.evidence.removesuffix(remark) if remark else result.evidence
+    return replace(result, type=kind_type, evidence=f"{evidence}; {why}{remark}")
 
 
 def _adjust(result: Classification, movable: bool) -> Classification:

@@ -47,13 +47,39 @@ PACKAGING_WORDS: Final = frozenset(
         "pouch", "wrapper", "bunch", "head", "clove", "cloves", "piece", "pieces",
         "slice", "slices", "stick", "sticks", "sprig", "sprigs", "wedge", "wedges",
         "portion", "block", "sachet", "punnet", "crate", "loaf", "bulb", "cube", "cubes",
-        "bar", "bars", "leaf", "leaves", "stalk", "stalks", "handful", "pinch", "container",
+        "bar", "bars", "leaf", "leaves", "stalk", "stalks", "handful", "pinch", "jug", "jugs",
+        "powder", "flakes", "flake", "granules", "pod", "pods",
         "fillet", "fillets", "breast", "breasts", "thigh", "thighs", "drumstick", "drumsticks",
         "wing", "wings", "loin", "chop", "chops", "rasher", "rashers", "strip", "strips",
         "florets", "floret", "kernels", "grains", "seeds", "half", "halves", "quarter",
         "quarters",
     }
 )  # fmt: skip
+#: Containers goods are sold in and used up from: a beer bottle, a soda can, a
+#: milk carton or a tea bag is, in a kitchen, the goods it holds (even where
+#: WordNet has the compound, a bottle for beer), unless what it holds is no
+#: provision (a water bottle, a lunch box). Jars are not among them: a
+#: kitchen keeps jars to store things in (a cookie jar, a spice jar).
+SOLD_IN_WORDS: Final = frozenset(
+    {
+        "bottle", "bottles", "can", "cans", "carton", "cartons", "tin", "tins", "packet",
+        "packets", "pack", "packs", "pouch", "sachet", "tube", "bag", "bags", "sack", "box",
+        "boxes", "jug", "jugs", "pod", "pods",
+    }
+)  # fmt: skip
+#: Words saying a food was dried or ground to a powder: it keeps in the pantry
+#: whatever the fresh food does (dried basil, onion powder, chili flakes).
+DRIED_WORDS: Final = frozenset(
+    {"dried", "dehydrated", "dry", "powdered", "powder", "flakes", "flake", "flaked", "granules"}
+)
+#: Words saying a food was canned: it keeps unopened (canned tuna, a tin of tomatoes).
+CANNED_WORDS: Final = frozenset({"canned", "tinned", "can", "cans", "tin", "tins"})
+#: Words saying a food is kept frozen: it belongs in the cold whatever it is.
+FROZEN_WORDS: Final = frozenset({"frozen"})
+#: Words saying an item is electric: an electric kettle or skillet is an appliance.
+ELECTRIC_WORDS: Final = frozenset({"electric", "electrical"})
+#: Materials of things made to be thrown away after one use: a paper plate.
+THROWAWAY_WORDS: Final = frozenset({"paper", "disposable"})
 #: Words for size; a medium bowl is a bowl.
 SIZE_WORDS: Final = frozenset(
     {"small", "medium", "large", "big", "little", "mini", "tiny", "huge", "jumbo", "extra"}
@@ -224,7 +250,29 @@ def lemmas(
             add_forms(cand.name.lower(), f"cut at {words[cut]!r}; {cand.rule}")
     for cand in candidates(kind):
         add_forms(cand.name.lower(), cand.rule)
+    # A name WordNet lacks the head of (a brand, a new gadget): its modifiers,
+    # longest first, so the classifier can still read what it is made of or for.
+    kept, stripped = _strip(words_of(kind))
+    held_in = [w for w in stripped if w in PACKAGING_WORDS]
+    if held_in:  # what holds it, when what it holds is no provision (a lunch box)
+        add_forms(held_in[-1], CONTAINER_RULE)
+    for i in range(len(kept) - 1, 0, -1):
+        add_forms("_".join(kept[:i]), MODIFIER_RULE)
     return tuple(out.values())
+
+
+def words_of(kind: str) -> list[str]:
+    """The lower-case words of a kind, cut before a qualifier (`saucepan_with_lid`)."""
+    words, _ = _split(kind.strip())
+    cut = next((i for i, w in enumerate(words) if i > 0 and w in QUALIFIER_WORDS), None)
+    return words[:cut] if cut is not None else words
+
+
+#: The naming rule of a candidate taken from a compound's modifiers, tried
+#: only when WordNet knows no head noun of the kind.
+MODIFIER_RULE: Final = "head unknown; modifier"
+#: The naming rule of a compound's packaging word, tried after what it holds.
+CONTAINER_RULE: Final = "the container"
 
 
 def _noun_singulars(word: str, exceptions: Mapping[str, tuple[str, ...]]) -> list[str]:
