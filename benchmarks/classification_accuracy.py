@@ -2,13 +2,15 @@
 
     python benchmarks/classification_accuracy.py [--json]
 
-Three lists in benchmarks/data/, each `kind TAB expected type`: AbeSim's own
+Lists in benchmarks/data/, each `kind TAB expected type`: AbeSim's own
 object kinds (`abesim_kinds.tsv`), other simulators' snake_case category
 names (`other_simulators.tsv`, written before the rules, though the rules
 were then corrected on its misses), and two held-out lists of such names,
 each written before the rules it measures were last changed and measured
 once (`held_out.tsv`, whose misses then suggested two general fixes, and
-`held_out_2.tsv`, measured after them). Each kind is
+`held_out_2.tsv`, measured after them), and a development list written
+with the compound rules and checked against while they were made
+(`dev_more.tsv`: its figure is a fit, not a held-out measure). Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).
@@ -32,6 +34,7 @@ LISTS = {
     "other_simulators": DATA / "other_simulators.tsv",
     "held_out": DATA / "held_out.tsv",
     "held_out_2": DATA / "held_out_2.tsv",
+    "dev_more": DATA / "dev_more.tsv",
 }
 
 # A fresh interpreter: import, read the index, classify a 40-item scene.
