@@ -10,7 +10,9 @@ each written before the rules it measures were last changed and measured
 once (`held_out.tsv`, whose misses then suggested two general fixes, and
 `held_out_2.tsv`, measured after them), and a development list written
 with the compound rules and checked against while they were made
-(`dev_more.tsv`: its figure is a fit, not a held-out measure). Each kind is
+(`dev_more.tsv`: its figure is a fit, not a held-out measure), and
+`held_out_3.tsv`, written blind (without the code or the other lists) and
+measured once before and once after the compound rules. Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).
@@ -34,6 +36,7 @@ LISTS = {
     "other_simulators": DATA / "other_simulators.tsv",
     "held_out": DATA / "held_out.tsv",
     "held_out_2": DATA / "held_out_2.tsv",
+    "held_out_3": DATA / "held_out_3.tsv",
     "dev_more": DATA / "dev_more.tsv",
 }
 
