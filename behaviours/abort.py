@@ -18,14 +18,14 @@ from behaviours.context import (
     PauseRecord,
     RunContext,
     StepStatus,
-    context_from,
+    UsesRunContext,
     now,
 )
 from behaviours.interruptions import RequestKind, RequestSource, StopRequest
 from behaviours.lifecycle import LifecycleState
 
 
-class ScriptedAbort(py_trees.behaviour.Behaviour):
+class ScriptedAbort(UsesRunContext, py_trees.behaviour.Behaviour):
     """Fires a recipe's `abort:` (or `pause:`) trigger once, then stays quiet; a
     pause with `for_s` resumes that many simulated seconds later. Always SUCCESS."""
 
@@ -35,11 +35,7 @@ class ScriptedAbort(py_trees.behaviour.Behaviour):
         self.queue = queue
         self.fired = False
         self.resume_at: float | None = None
-        self.context: RunContext | None = None
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context (TypeError without one)."""
-        self.context = context_from(kwargs, self.name)
 
     def _due(self, ctx: RunContext) -> bool:
         t = self.trigger
@@ -56,9 +52,7 @@ class ScriptedAbort(py_trees.behaviour.Behaviour):
 
     def update(self) -> Status:
         """Every tick: puts the request on the queue the tick the trigger is due."""
-        ctx = self.context
-        if ctx is None:
-            return Status.SUCCESS
+        ctx = self.ctx
         if not self.fired and self._due(ctx):
             self.fired = True
             kind = RequestKind(self.trigger.kind)
@@ -74,7 +68,7 @@ class ScriptedAbort(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
 
-class DrainAbortRequests(py_trees.behaviour.Behaviour):
+class DrainAbortRequests(UsesRunContext, py_trees.behaviour.Behaviour):
     """The one place abort requests reach the blackboard. Always SUCCESS.
 
     The first request preempts the task. Requests that arrive while the
@@ -86,20 +80,17 @@ class DrainAbortRequests(py_trees.behaviour.Behaviour):
 
     def __init__(self) -> None:
         super().__init__(name="abort requests")
-        self.context: RunContext | None = None
         self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.WRITE)
 
     def setup(self, **kwargs: Any) -> None:
         """Once, before the first tick: takes the run context; no request has landed."""
-        self.context = context_from(kwargs, self.name)
+        super().setup(**kwargs)
         self.blackboard.set(keys.ABORT_REQUEST, None)
 
     def update(self) -> Status:
         """Every tick: records each queued request; the first one goes on the blackboard."""
-        ctx = self.context
-        if ctx is None:
-            return Status.SUCCESS
+        ctx = self.ctx
         requests = ctx.requests
         self._pause_timeout(ctx)
         for request in ctx.inbox.drain():
@@ -194,24 +185,18 @@ class DrainAbortRequests(py_trees.behaviour.Behaviour):
         ctx.note("nested abort")
 
 
-class WatchStops(py_trees.behaviour.Behaviour):
+class WatchStops(UsesRunContext, py_trees.behaviour.Behaviour):
     """Confirms a commanded stop from the world: `stopped` once the simulation shows
     the robot at rest for a few ticks, then `paused` for a pause; and a resume goes
     back to where the pause came from. Always SUCCESS."""
 
     def __init__(self) -> None:
         super().__init__(name="stop watch")
-        self.context: RunContext | None = None
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context (TypeError without one)."""
-        self.context = context_from(kwargs, self.name)
 
     def update(self) -> Status:
         """Every tick: reads the robot's speed over the last tick while a stop is due."""
-        ctx = self.context
-        if ctx is None:
-            return Status.SUCCESS
+        ctx = self.ctx
         life = ctx.lifecycle
         if life.stopping and life.at_rest(ctx.kitchen.robot_speed):
             if "request_to_stopped" not in ctx.timings_ms and life.stopping_since is not None:
@@ -225,23 +210,17 @@ class WatchStops(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
 
-class WaitUntilStopped(py_trees.behaviour.Behaviour):
+class WaitUntilStopped(UsesRunContext, py_trees.behaviour.Behaviour):
     """The cleanup's first step: RUNNING until the robot is confirmed at rest, so the
     look that plans the cleanup sees the world as it will stay."""
 
     def __init__(self) -> None:
         super().__init__(name="wait until stopped")
-        self.context: RunContext | None = None
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context (TypeError without one)."""
-        self.context = context_from(kwargs, self.name)
 
     def update(self) -> Status:
         """Every tick of a cleanup attempt's start: SUCCESS once stopped."""
-        ctx = self.context
-        if ctx is None:
-            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        ctx = self.ctx
         if ctx.lifecycle.state is LifecycleState.RUNNING:  # the task failed: stop first
             ctx.enter(LifecycleState.STOPPING)
         if ctx.lifecycle.stopping:
@@ -251,7 +230,7 @@ class WaitUntilStopped(py_trees.behaviour.Behaviour):
         return Status.SUCCESS
 
 
-class AbortHandler(py_trees.decorators.Decorator):
+class AbortHandler(UsesRunContext, py_trees.decorators.Decorator):
     """Runs the task until an abort request lands, then preempts it.
 
     Preemption stops the task subtree (every running behaviour's terminate()
@@ -263,16 +242,12 @@ class AbortHandler(py_trees.decorators.Decorator):
 
     def __init__(self, child: py_trees.behaviour.Behaviour) -> None:
         super().__init__(name="abort handler", child=child)
-        self.context: RunContext | None = None
         self.preempted = False
         self.task_failed = False
         self.task_done = False
         self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context."""
-        self.context = context_from(kwargs, self.name)
 
     def tick(self):
         """Every tick: runs the task until a request lands, then preempts it for good."""
@@ -322,7 +297,7 @@ class AbortHandler(py_trees.decorators.Decorator):
         return status
 
 
-class RestartOnNestedAbort(py_trees.decorators.Decorator):
+class RestartOnNestedAbort(UsesRunContext, py_trees.decorators.Decorator):
     """Restarts the cleanup when a nested request lands, and ends it on a drop.
 
     The running cleanup skill is cancelled (a held item stays held), then the
@@ -332,18 +307,12 @@ class RestartOnNestedAbort(py_trees.decorators.Decorator):
 
     def __init__(self, child: py_trees.behaviour.Behaviour) -> None:
         super().__init__(name="cleanup (restarts on a nested abort)", child=child)
-        self.context: RunContext | None = None
         self.generation = 0
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context."""
-        self.context = context_from(kwargs, self.name)
 
     def tick(self):
         """Every tick of the cleanup: restarts it on a nested request, ends it on a drop."""
-        ctx = self.context
-        if ctx is None:
-            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        ctx = self.ctx
         requests = ctx.requests
         if requests.generation != self.generation:
             self.generation = requests.generation

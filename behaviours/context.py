@@ -218,6 +218,25 @@ class RunContext:
         return verdict
 
 
+class UsesRunContext:
+    """For the tree's nodes that work on the run: the context arrives in setup(), so
+    a tree can be built and drawn without a simulation."""
+
+    context: RunContext | None = None
+    name: str
+
+    def setup(self, **kwargs: Any) -> None:
+        """Once, before the first tick (or when a cleanup is inserted): takes the run
+        context; TypeError without one."""
+        self.context = context_from(kwargs, self.name)
+
+    @property
+    def ctx(self) -> RunContext:
+        if self.context is None:
+            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        return self.context
+
+
 def context_from(kwargs: dict[str, Any], who: str) -> RunContext:
     """The context a behaviour's setup() must be given: a clear TypeError otherwise."""
     context = kwargs.get("context")

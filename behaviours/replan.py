@@ -12,14 +12,13 @@ switch devices off.
 from __future__ import annotations
 
 import concurrent.futures
-from typing import Any
 
 import py_trees
 from py_trees.common import Access, Status
 
 from behaviours import keys
 from behaviours.cleanup import action_subtree
-from behaviours.context import RunContext, context_from, now
+from behaviours.context import RunContext, UsesRunContext, now
 from behaviours.interruptions import RequestKind
 from behaviours.lifecycle import LifecycleState
 from planning.planner import CleanupOutcome, PlanSource
@@ -29,26 +28,22 @@ _EXECUTOR = concurrent.futures.ThreadPoolExecutor(max_workers=2, thread_name_pre
 _ANSWER_GRACE_S = 2.0  # past the planner's own bound, the future is given up
 
 
-class Replan(py_trees.behaviour.Behaviour):
+class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
     """RUNNING while the planner works; SUCCESS once a cleanup subtree is in place."""
 
     def __init__(self, execute: py_trees.composites.Sequence) -> None:
         super().__init__(name="replan")
         self.execute = execute
-        self.context: RunContext | None = None
         self.future: concurrent.futures.Future[CleanupOutcome] | None = None
         self.world: WorldState | None = None
         self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context (TypeError without one)."""
-        self.context = context_from(kwargs, self.name)
 
     def initialise(self) -> None:
         """Each attempt: look now, and hand the planner its job unless this is a drop
         or an escalation (those need no planner)."""
-        ctx = self._ctx()
+        ctx = self.ctx
         record = ctx.cleanup
         record.attempts += 1
         if record.started_wall is None:
@@ -78,7 +73,7 @@ class Replan(py_trees.behaviour.Behaviour):
 
     def update(self) -> Status:
         """Every tick: RUNNING until the plan (or the safe stop) is inserted; never blocks."""
-        ctx = self._ctx()
+        ctx = self.ctx
         if self.future is None and ctx.requests.escalated:
             return self._safe_stop("a second abort came within the escalation window")
         if self.future is None:  # drop
@@ -118,10 +113,6 @@ class Replan(py_trees.behaviour.Behaviour):
         if new_status == Status.INVALID and self.future is not None and not self.future.done():
             self.future.cancel()
 
-    def _ctx(self) -> RunContext:
-        if self.context is None:
-            raise TypeError(f"{self.name}: ticked before setup(context=...)")
-        return self.context
 
     def _taken(self, ctx: RunContext, outcome: CleanupOutcome) -> None:
         ctx.cleanup.take(outcome)
@@ -131,7 +122,7 @@ class Replan(py_trees.behaviour.Behaviour):
             ctx.timings_ms["abort_to_plan"] = (now() - first.requested_wall) * 1000
 
     def _safe_stop(self, reason: str) -> Status:
-        ctx = self._ctx()
+        ctx = self.ctx
         ctx.say(f"{reason}: safe stop")
         world = self.world if self.world is not None else ctx.kitchen.snapshot()
         self._taken(ctx, ctx.planner.safe_stop(world, reason, ctx.scope_request()))

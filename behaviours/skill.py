@@ -10,13 +10,12 @@ held and doors where they are.
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Any
 
 import py_trees
 from py_trees.common import Status
 
 from behaviours import keys
-from behaviours.context import RunContext, context_from, now
+from behaviours.context import RunContext, UsesRunContext, now
 from sim.skill import Skill, SkillStatus
 
 # Given the run context, start a skill, or return None when the phase has
@@ -24,7 +23,7 @@ from sim.skill import Skill, SkillStatus
 SkillStarter = Callable[[RunContext], Skill | None]
 
 
-class SkillBehaviour(py_trees.behaviour.Behaviour):
+class SkillBehaviour(UsesRunContext, py_trees.behaviour.Behaviour):
     """One phase of a step (or of a cleanup action) as a multi-tick skill."""
 
     def __init__(self, name: str, phase: str, start: SkillStarter, step: int | None = None,
@@ -38,27 +37,18 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         self._start = start
         self._resume = resume or start  # after a pause: decide again from the world as it is
         self._on_success = on_success
-        self.context: RunContext | None = None
         self.skill: Skill | None = None
         self.held = False  # stopped by a pause: a fresh skill starts on the resume
         self.blackboard = self.attach_blackboard_client(name=f"{name} ({phase})",
                                                         namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.PHASE, access=py_trees.common.Access.WRITE)
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick (or when a cleanup is inserted): takes the run
-        context (simulation, records), never in __init__; TypeError without one."""
-        self.context = context_from(kwargs, self.name)
 
-    def _ctx(self) -> RunContext:
-        if self.context is None:
-            raise TypeError(f"{self.name}: ticked before setup(context=...)")
-        return self.context
 
     def initialise(self) -> None:
         """When the phase begins: decides from the world as it is now and starts the
         skill (not while paused: then on the resume)."""
-        ctx = self._ctx()
+        ctx = self.ctx
         self.blackboard.set(keys.PHASE, self.phase)
         ctx.phase_log.append((ctx.tick, self.step_index, self.phase))
         self.held = ctx.requests.paused
@@ -70,7 +60,7 @@ class SkillBehaviour(py_trees.behaviour.Behaviour):
         """Every tick: one step of the skill; its end is the phase's end. Never blocks.
         A pause stops the skill where it stands (RUNNING, nothing moves); the resume
         decides again from where things are and re-approaches from there."""
-        ctx = self._ctx()
+        ctx = self.ctx
         if ctx.requests.paused:
             if not self.held:
                 self.held = True

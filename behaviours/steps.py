@@ -14,7 +14,7 @@ import py_trees
 from py_trees.common import Status
 
 from behaviours import keys
-from behaviours.context import RunContext, StepRecord, StepStatus, context_from
+from behaviours.context import RunContext, StepRecord, StepStatus, UsesRunContext
 from behaviours.skill import SkillBehaviour, SkillStarter
 from sim.skill import Skill
 from world.state import WorldState
@@ -35,25 +35,19 @@ def enclosing_fixture(world: WorldState, name: str) -> str | None:
 _FULLY_OPEN = 0.95  # door fraction a resumed `open` phase finishes to
 
 
-class StepSequence(py_trees.composites.Sequence):
+class StepSequence(UsesRunContext, py_trees.composites.Sequence):
     """A recipe step: records when it begins and ends, for scope and triggers."""
 
     def __init__(self, name: str, index: int, children: list[py_trees.behaviour.Behaviour]):
         super().__init__(name=name, memory=True, children=children)
         self.index = index
-        self.context: RunContext | None = None
         self.blackboard = self.attach_blackboard_client(name=name, namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.STEP, access=py_trees.common.Access.WRITE)
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context (TypeError without one)."""
-        self.context = context_from(kwargs, self.name)
 
     def initialise(self) -> None:
         """When the step begins: records it (its items join the cleanup scope)."""
-        ctx = self.context
-        if ctx is None:
-            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        ctx = self.ctx
         self.blackboard.set(keys.STEP, self.index)
         ctx.steps[self.index] = StepRecord(self.index, self.name, ctx.tick)
         ctx.say(f"step {self.index} begins: {self.name}")

@@ -3,19 +3,17 @@ own derived predicates (through the run's planner), never by what the plan claim
 
 from __future__ import annotations
 
-from typing import Any
-
 import py_trees
 from py_trees.common import Access, Status
 
 from behaviours import keys
-from behaviours.context import RunContext, context_from, now
+from behaviours.context import UsesRunContext, now
 from behaviours.interruptions import RequestKind
 from behaviours.lifecycle import LifecycleState
 from planning.planner import PlanSource
 
 
-class Verify(py_trees.behaviour.Behaviour):
+class Verify(UsesRunContext, py_trees.behaviour.Behaviour):
     """SUCCESS when the kitchen is safe. When it is not, FAILURE lets the retry
     above replan from this state, until the attempts run out. A drop, and
     the safe stop (the last rung of the fallback ladder), are judged but
@@ -23,19 +21,13 @@ class Verify(py_trees.behaviour.Behaviour):
 
     def __init__(self) -> None:
         super().__init__(name="verify safe")
-        self.context: RunContext | None = None
         self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context (TypeError without one)."""
-        self.context = context_from(kwargs, self.name)
 
     def update(self) -> Status:
         """Once per attempt, after the cleanup ran: judge a fresh snapshot."""
-        ctx = self.context
-        if ctx is None:
-            raise TypeError(f"{self.name}: ticked before setup(context=...)")
+        ctx = self.ctx
         verdict = ctx.judge(ctx.kitchen.snapshot())
         violations = ctx.cleanup.violations = verdict.violations
         ctx.cleanup.ended_wall = now()
