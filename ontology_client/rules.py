@@ -102,10 +102,15 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                   "food.n.01", "foodstuff.n.02", "nutriment.n.01"),
         # Household chemicals and supplies go to the cabinet with pantry goods.
         *_rules("nonperishable", "a household supply, kept in a cabinet",
-                "cleansing_agent.n.01", "detergent.n.01", "soap.n.01", "wax.n.01"),
+                "cleansing_agent.n.01", "detergent.n.01", "soap.n.01", "wax.n.01",
+                "bleaching_agent.n.01", "disinfectant.n.01"),
         # Waste and things made to be thrown away.
         *_rules("disposable", "waste, or made to be thrown away", "garbage.n.01",
                 "waste.n.01", "paper_towel.n.01", "bin_liner.n.01", "tissue.n.02"),
+        # The inedible covering of a food, and what is left once it was used:
+        # peels and rinds, egg and nut shells, husks, coffee grounds.
+        *_rules("disposable", "the inedible part of a food, thrown away", "rind.n.01",
+                "shell.n.05", "shell.n.06", "husk.n.02", "chaff.n.01", "dregs.n.01"),
         # What keeps food cold is a fridge, whatever WordNet files it under.
         *_rules("fridge", "keeps food cold", "refrigerator.n.01"),
         # Appliances must end switched off (a device; see the classifier for movable ones).
@@ -145,6 +150,12 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "furniture.n.01", "plumbing_fixture.n.01", "fixture.n.01",
                 "structure.n.01", "surface.n.01", "countertop.n.01", "door.n.01",
                 "building.n.01", "room.n.01"),
+        *_rules("not_an_item", "furnishings (curtains, rugs) stay where they are",
+                "furnishing.n.02"),
+        *_rules("not_an_item", "a control (a switch, a tap, a thermostat) stays on what "
+                "it controls", "control.n.09"),
+        *_rules("not_an_item", "a place (a kitchen island, a corner) is no thing to carry",
+                "location.n.01"),
         *_rules("not_an_item", "a living plant stays where it is", "plant.n.02",
                 "pot_plant.n.01", "houseplant.n.01"),
         *_rules("not_an_item", "a robot is not an item", "automaton.n.02"),
