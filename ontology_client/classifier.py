@@ -600,6 +600,15 @@ MEAT_AND_FISH: Final = frozenset(
     {"meat.n.01", "fish.n.02", "seafood.n.01", "poultry.n.02", "sausage.n.01"}
 )
 BAKED_GOODS: Final = "baked_goods.n.01"
+#: Classes of food made ready to eat: a box one came in is a takeaway box, waste
+#: once the food is out (a pizza box); and its shell or bones are no leftovers
+#: of a raw food (a taco shell is eaten).
+PREPARED_FOOD: Final = frozenset({"dish.n.02", "takeout.n.01"})
+#: Classes of drinks: a cup named for one is the cup it is drunk from (a coffee cup).
+DRINKS: Final = frozenset({"beverage.n.01", "juice.n.01"})
+#: Classes of supplies the rules type as tools but that are used up: used foil
+#: or paper is thrown away.
+SUPPLIES: Final = frozenset({"paper.n.01", "foil.n.01", "wrapping.n.01"})
 
 
 def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
@@ -614,6 +623,12 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     """
     remark = f"; {knowledge.remark}" if knowledge.remark else ""
     words = names.words_of(kind)
+    leftover = _leftover(kind, words, knowledge, remark)
+    if leftover is not None:
+        return _adjust(leftover, movable)
+    serving = _serving(kind, words, knowledge, remark)
+    if serving is not None:
+        return _adjust(_worded(words, serving, knowledge, remark), movable)
     packed = len(words) > 1 and any(w in names.PACKAGING_WORDS for w in words)
     sold_in = len(words) > 1 and words[-1] in names.SOLD_IN_WORDS
     ordered = list(knowledge.lemmas)
@@ -640,6 +655,19 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
                         "baked in it is bakeware",
                     ),
                 )
+            elif (
+                words[-1] in ("box", "boxes")
+                and PREPARED_FOOD & reading.classes
+                and reading.result.type == "perishable"
+            ):
+                reading = _Reading(
+                    replace(
+                        reading.result,
+                        type="disposable",
+                        evidence=f"{reading.result.evidence}; the box a ready meal came "
+                        "in is thrown away once it is out",
+                    ),
+                )
         return _adjust(_worded(words, reading, knowledge, remark), movable)
     tried = ", ".join(c.name for c in knowledge.lemmas[:6])
     if untyped:
@@ -647,6 +675,88 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     else:
         why = f"no WordNet noun for {tried}"
     return Classification(kind=kind, type=UNKNOWN, source="default", evidence=why + remark)
+
+
+def _modifier(kind: str, knowledge: _Knowledge) -> tuple[str, _Reading] | None:
+    """The longest modifier of a name WordNet types as a food (`apple` of `apple_core`)."""
+    kept = names.kept_words(kind)
+    for i in range(len(kept) - 1, 0, -1):
+        lemma = "_".join(kept[:i])
+        reading = _read(kind, Candidate(lemma, names.MODIFIER_RULE), knowledge, "", [])
+        if reading is not None:
+            return (lemma, reading) if reading.food else None
+    return None
+
+
+def _leftover(
+    kind: str, words: list[str], knowledge: _Knowledge, remark: str
+) -> Classification | None:
+    """What is left of a food: its wrapper, or the inedible part of a raw food.
+
+    A candy wrapper or food packaging is waste whatever it held; an apple
+    core, a banana peel, an avocado pit or chicken bones are thrown away,
+    though WordNet files a core as a chamber and a pit as a hole. A part of a
+    food made ready to eat (a taco shell) or of a drink is not a leftover.
+    """
+    head = words[-1]
+    if head in names.WRAPPING_WORDS:
+        return Classification(
+            kind=kind,
+            type="disposable",
+            source=knowledge.provenance,
+            evidence=f"a {head} is thrown away once its contents are out{remark}",
+            rule=f"head noun {head!r}",
+        )
+    if head not in names.WASTE_PARTS or len(words) < 2:
+        return None
+    found = _modifier(kind, knowledge)
+    if found is None:
+        return None
+    lemma, food = found
+    if (PREPARED_FOOD | DRINKS | {BAKED_GOODS}) & food.classes:
+        return None
+    return Classification(
+        kind=kind,
+        type="disposable",
+        source=food.result.source,
+        evidence=f"{food.result.evidence}; its {head} is thrown away{remark}",
+        resource=food.result.resource,
+        rule=f"head noun {head!r} of {lemma!r}",
+    )
+
+
+def _serving(kind: str, words: list[str], knowledge: _Knowledge, remark: str) -> _Reading | None:
+    """A single serving sold in a cup (a yogurt cup, a pudding cup) is the food.
+
+    Only a food that spoils and is not a drink: a coffee or juice cup is the
+    cup it is drunk from, and a compound WordNet knows (a measuring cup, an
+    eggcup) is what WordNet says.
+    """
+    if len(words) < 2 or words[-1] not in names.SERVING_WORDS:
+        return None
+    whole = (
+        c.name
+        for c in knowledge.lemmas
+        if "dropped" not in c.rule
+        and not c.rule.startswith((names.MODIFIER_RULE, names.CONTAINER_RULE))
+    )
+    if any(knowledge.senses.get(name) for name in whole):
+        return None
+    found = _modifier(kind, knowledge)
+    if found is None:
+        return None
+    food = found[1]
+    if food.result.type != "perishable" or (DRINKS | NO_PROVISION) & food.classes:
+        return None
+    result = food.result
+    return _Reading(
+        replace(
+            result,
+            evidence=f"{result.evidence}; a single serving in a cup is the food{remark}",
+        ),
+        food.classes,
+        food=True,
+    )
 
 
 def _contents(cand: Candidate) -> bool:
@@ -728,8 +838,29 @@ def _worded(
     a frozen one wants the cold, an electric tool is an appliance, a paper plate is
     thrown away, a baked good named for the meat or fish in it spoils like the meat."""
     result, said = reading.result, set(words)
+    plain = [w for w in words if w not in names.STATE_WORDS and w not in names.SIZE_WORDS]
+    supply = result.type == "nonperishable" or bool(SUPPLIES & reading.classes)
     change: tuple[KindType, str] | None = None
-    if reading.food and result.type == "perishable" and said & names.DRIED_WORDS:
+    if reading.food and said & names.SPOILED_WORDS:
+        change = ("disposable", "gone off, so thrown away")
+    elif said & names.SPENT_WORDS and (reading.food or supply) and result.type != "disposable":
+        change = ("disposable", "used up, so thrown away")
+    elif said & names.EMPTY_WORDS and (
+        reading.food or result.type == "nonperishable" or words[-1] in names.SINGLE_USE_PACKAGING
+    ):
+        change = ("disposable", "emptied, so what it came in is waste")
+    elif not reading.food and result.type in ("vessel", "utensil") and said & names.DAMAGED_WORDS:
+        change = ("disposable", "damaged past use, so thrown away")
+    elif result.type == "disposable" and not reading.food and said & names.REUSABLE_WORDS:
+        change = ("utensil", "of a lasting material, washed and kept")
+    elif (
+        reading.food
+        and result.type == "nonperishable"
+        and said & names.COOKED_WORDS
+        and BAKED_GOODS not in reading.classes
+    ):
+        change = ("perishable", "cooked, so it spoils like a dish")
+    elif reading.food and result.type == "perishable" and said & names.DRIED_WORDS:
         change = ("nonperishable", "dried, so it keeps in the pantry")
     elif reading.food and result.type == "perishable" and said & names.CANNED_WORDS:
         change = ("nonperishable", "canned, so it keeps until opened")
@@ -738,11 +869,11 @@ def _worded(
     elif result.type in ("vessel", "utensil", NOT_AN_ITEM) and said & names.ELECTRIC_WORDS:
         change = ("device", "electric, so an appliance")
     elif (
-        len(words) == 2
-        and words[0] in names.THROWAWAY_WORDS
+        len(plain) == 2
+        and plain[0] in names.THROWAWAY_WORDS
         and result.type in ("vessel", "utensil")
     ):
-        change = ("disposable", f"made of {words[0]}, thrown away after use")
+        change = ("disposable", f"made of {plain[0]}, thrown away after use")
     elif result.type == "nonperishable" and BAKED_GOODS in reading.classes and len(words) > 1:
         filling = _read(result.kind, Candidate(words[0], names.MODIFIER_RULE), knowledge, "", [])
         if filling is not None and MEAT_AND_FISH & filling.classes:

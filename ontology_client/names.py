@@ -35,6 +35,8 @@ STATE_WORDS: Final = frozenset(
         "packaged", "bagged", "smoked", "salted", "unsalted", "pickled", "marinated",
         "hot", "cold", "warm", "chilled", "iced", "rinsed", "drained", "zested", "juiced",
         "blanched", "poached", "scrambled", "hardboiled", "softboiled", "uncooked", "prepped",
+        "spent", "emptied", "crumpled", "torn", "ripped", "broken", "shattered", "rotten",
+        "rotting", "spoiled", "spoilt", "moldy", "mouldy", "expired", "reheated",
     }
 )  # fmt: skip
 #: Words for what an item comes in, or a portion or cut of it: a sugar bag is
@@ -52,7 +54,7 @@ PACKAGING_WORDS: Final = frozenset(
         "fillet", "fillets", "breast", "breasts", "thigh", "thighs", "drumstick", "drumsticks",
         "wing", "wings", "loin", "chop", "chops", "rasher", "rashers", "strip", "strips",
         "florets", "floret", "kernels", "grains", "seeds", "half", "halves", "quarter",
-        "quarters",
+        "quarters", "roll", "rolls", "sheet", "sheets",
     }
 )  # fmt: skip
 #: Containers goods are sold in and used up from: a beer bottle, a soda can, a
@@ -80,6 +82,40 @@ FROZEN_WORDS: Final = frozenset({"frozen"})
 ELECTRIC_WORDS: Final = frozenset({"electric", "electrical"})
 #: Materials of things made to be thrown away after one use: a paper plate.
 THROWAWAY_WORDS: Final = frozenset({"paper", "disposable"})
+#: Words saying a food has gone off: it goes to the trash (rotten bananas, moldy bread).
+SPOILED_WORDS: Final = frozenset(
+    {"rotten", "rotting", "spoiled", "spoilt", "moldy", "mouldy", "expired"}
+)
+#: Words saying a consumable was used up: a used tea bag, used foil is thrown away
+#: (a used plate or knife is only dirty: it is washed and put away).
+SPENT_WORDS: Final = frozenset({"used", "spent"})
+#: Words saying goods are gone from what they came in: an empty soda can is waste
+#: (an empty jar or bowl is still a vessel).
+EMPTY_WORDS: Final = frozenset({"empty", "emptied"})
+#: Packaging made for one filling: empty, it is waste whatever it held.
+SINGLE_USE_PACKAGING: Final = frozenset(
+    {"can", "cans", "carton", "cartons", "packet", "packets", "pouch", "sachet", "wrapper",
+     "wrappers", "tube", "pod", "pods"}
+)  # fmt: skip
+#: Words saying a thing is damaged past use: crumpled paper, a broken glass.
+DAMAGED_WORDS: Final = frozenset({"crumpled", "torn", "ripped", "broken", "shattered"})
+#: Words saying a food was cooked: cooked rice or leftover pasta spoils like a dish.
+COOKED_WORDS: Final = frozenset({"cooked", "boiled", "steamed", "leftover", "reheated"})
+#: Head nouns for the inedible part of a food left over: an apple core, a peach
+#: pit, chicken bones (a taco shell, the food itself, is not waste).
+WASTE_PARTS: Final = frozenset(
+    {"peel", "peels", "peeling", "peelings", "rind", "rinds", "core", "cores", "shell",
+     "shells", "pit", "pits", "stem", "stems", "husk", "husks", "cob", "cobs", "bone",
+     "bones", "trimmings", "scraps"}
+)  # fmt: skip
+#: Head nouns for what a food came wrapped in: waste once the food is out.
+WRAPPING_WORDS: Final = frozenset({"wrapper", "wrappers", "packaging"})
+#: A single serving sold in a cup is the food (a yogurt cup, a pudding cup).
+SERVING_WORDS: Final = frozenset({"cup", "cups"})
+#: Lasting materials: a metal straw is washed and kept, not thrown away.
+REUSABLE_WORDS: Final = frozenset(
+    {"reusable", "metal", "steel", "stainless", "glass", "silicone", "bamboo"}
+)
 #: Words for size; a medium bowl is a bowl.
 SIZE_WORDS: Final = frozenset(
     {"small", "medium", "large", "big", "little", "mini", "tiny", "huge", "jumbo", "extra"}
@@ -259,6 +295,11 @@ def lemmas(
     for i in range(len(kept) - 1, 0, -1):
         add_forms("_".join(kept[:i]), MODIFIER_RULE)
     return tuple(out.values())
+
+
+def kept_words(kind: str) -> list[str]:
+    """The words of a kind that name the thing: no state, size or packaging words."""
+    return _strip(words_of(kind))[0]
 
 
 def words_of(kind: str) -> list[str]:
