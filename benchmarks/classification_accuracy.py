@@ -12,7 +12,8 @@ once (`held_out.tsv`, whose misses then suggested two general fixes, and
 with the compound rules and checked against while they were made
 (`dev_more.tsv`: its figure is a fit, not a held-out measure), and
 `held_out_3.tsv`, written blind (without the code or the other lists) and
-measured once before and once after the compound rules. Each kind is
+measured once before and once after the compound rules, whose misses then
+made the waste and fixture rules (so its figure is now a fit too). Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).

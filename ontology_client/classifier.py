@@ -709,6 +709,11 @@ def _leftover(
         )
     if head not in names.WASTE_PARTS or len(words) < 2:
         return None
+    whole = next((c for c in knowledge.lemmas if knowledge.senses.get(c.name)), None)
+    if whole is not None and "dropped" not in whole.rule and not whole.rule.startswith("head"):
+        known = _read(kind, whole, knowledge, remark, [])
+        if known is not None and not known.food and known.result.type != "disposable":
+            return None  # a compound WordNet knows as a thing: a sugar shell is a spoon
     found = _modifier(kind, knowledge)
     if found is None:
         return None
@@ -851,7 +856,9 @@ def _worded(
         change = ("disposable", "emptied, so what it came in is waste")
     elif not reading.food and result.type in ("vessel", "utensil") and said & names.DAMAGED_WORDS:
         change = ("disposable", "damaged past use, so thrown away")
-    elif result.type == "disposable" and not reading.food and said & names.REUSABLE_WORDS:
+    elif (
+        result.type == "disposable" and not reading.food and set(plain[:-1]) & names.REUSABLE_WORDS
+    ):
         change = ("utensil", "of a lasting material, washed and kept")
     elif (
         reading.food

@@ -41,6 +41,32 @@ def classifier() -> Classifier:
         ("kettle_non_electric", "vessel", "kettle"),
         ("paper_plate", "disposable", "paper"),
         ("sausage_roll", "perishable", "filled with sausage"),
+        # What is left of a food or of goods is waste: wrappers, inedible parts,
+        # and what was used up, emptied, damaged or has gone off.
+        ("burger_wrapper", "disposable", "wrapper"),
+        ("avocado_pit", "disposable", "its pit"),
+        ("chicken_bones", "disposable", "its bones"),
+        ("cheese_rind", "disposable", "its rind"),
+        ("taco_shell", "nonperishable", "taco"),  # the shell is the food
+        ("sugar_shell", "utensil", "spoon"),  # WordNet's compound: a spoon
+        ("used_foil", "disposable", "used up"),
+        ("used_plate", "vessel", "plate"),  # only dirty: washed and put away
+        ("empty_milk_carton", "disposable", "emptied"),
+        ("empty_jar", "vessel", "jar"),
+        ("torn_bag", "disposable", "damaged"),
+        ("dirty_plate", "vessel", "plate"),
+        ("moldy_bread", "disposable", "gone off"),
+        ("leftover_rice", "perishable", "cooked"),
+        # A takeaway box is waste; a cup named for a food that spoils is the food.
+        ("takeout_box", "disposable", "ready meal"),
+        ("cereal_box", "nonperishable", "cereal"),
+        ("pudding_cup", "perishable", "single serving"),
+        ("espresso_cup", "vessel", "cup"),
+        ("measuring_cup", "vessel", "measuring_cup"),
+        # A roll or sheet of a paper good is the good; a lasting material is kept.
+        ("toilet_paper_roll", "disposable", "toilet_tissue"),
+        ("foil_roll", "utensil", "foil"),
+        ("metal_straw", "utensil", "lasting"),
     ],
 )
 def test_compound_rules(classifier: Classifier, kind: str, expected: str, said: str) -> None:
@@ -70,3 +96,27 @@ def test_a_modifier_is_read_only_when_no_head_is_known(classifier: Classifier) -
     result = classifier.classify("almond_zorblax")
     assert result.rule == "head unknown; modifier", result.evidence
     assert result.type == "nonperishable"
+
+
+@pytest.mark.parametrize(
+    ("kind", "expected", "said"),
+    [
+        # Furnishings, controls and the zones of a room are not items.
+        ("rug", "not_an_item", "furnishing"),
+        ("faucet", "not_an_item", "control"),
+        ("wall_switch", "not_an_item", "control"),
+        ("kitchen_island", "not_an_item", "zone"),
+        ("kitchen_timer", "utensil", "timepiece"),  # a control only as a catch-all
+        # Waste parts of foods WordNet knows, and household chemicals.
+        ("eggshell", "disposable", "inedible part"),
+        ("coffee_grounds", "disposable", "inedible part"),
+        ("lemon_zest", "perishable", "lemon_zest"),  # grated for cooking
+        ("bleach", "nonperishable", "household supply"),
+    ],
+)
+def test_wordnet_classes_of_waste_and_fixtures(
+    classifier: Classifier, kind: str, expected: str, said: str
+) -> None:
+    result = classifier.classify(kind)
+    assert result.type == expected, result.evidence
+    assert said in result.evidence, result.evidence
