@@ -618,8 +618,11 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     goods are sold in is read as the goods (`beer_bottle`, `soda_can`), a tin
     named for a baked good is bakeware (`cake_tin`); a container of what is
     no provision (water, a meal) is the container. A modifier is read only
-    when WordNet knows no head noun of the kind. The words of the name then
-    adjust the type: dried, canned, frozen, electric, paper.
+    when WordNet knows no head noun of the kind. What is left of a food (a
+    wrapper, a core) and a single serving in a cup are read first; a box a
+    ready meal came in is waste. The words of the name then adjust the type:
+    spoiled, used, empty, damaged, lasting, cooked, dried, canned, frozen,
+    electric, paper.
     """
     remark = f"; {knowledge.remark}" if knowledge.remark else ""
     words = names.words_of(kind)
