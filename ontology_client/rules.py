@@ -74,7 +74,8 @@ RULES: Final[tuple[Rule, ...]] = tuple(
         *_rules("perishable", "spoils once opened", "sauce.n.01", "dip.n.04",
                 "dressing.n.01", "catsup.n.01", "spread.n.05", "relish.n.02",
                 "condiment.n.01"),
-        # Fresh produce, dairy, eggs, meat and fish, dishes and doughs spoil.
+        # Fresh produce, dairy, eggs, meat and fish, dishes and doughs spoil
+        # (zest is the peel grated for cooking: a food, not a peel thrown away).
         *_rules("perishable", "fresh food, spoils outside the fridge",
                 "produce.n.01", "edible_fruit.n.01", "vegetable.n.01", "herb.n.02",
                 "garlic.n.02", "fruit_juice.n.01", "fruit_drink.n.01",
@@ -82,7 +83,8 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "dairy_product.n.01", "egg.n.02", "meat.n.01", "fish.n.02",
                 "seafood.n.01", "poultry.n.02", "dish.n.02", "dough.n.01",
                 "juice.n.01", "butter.n.01", "cream.n.02", "frozen_dessert.n.01",
-                "bean_curd.n.01", "batter.n.02", "pie.n.01", "custard.n.01"),
+                "bean_curd.n.01", "batter.n.02", "pie.n.01", "custard.n.01",
+                "lemon_zest.n.01", "orange_zest.n.01"),
         # Dried, preserved and pantry goods keep at room temperature (peas and
         # fresh beans above are the legumes sold fresh or frozen; packaged
         # chips are the snack foods that keep, unlike sandwiches).
@@ -102,10 +104,15 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                   "food.n.01", "foodstuff.n.02", "nutriment.n.01"),
         # Household chemicals and supplies go to the cabinet with pantry goods.
         *_rules("nonperishable", "a household supply, kept in a cabinet",
-                "cleansing_agent.n.01", "detergent.n.01", "soap.n.01", "wax.n.01"),
+                "cleansing_agent.n.01", "detergent.n.01", "soap.n.01", "wax.n.01",
+                "bleaching_agent.n.01", "disinfectant.n.01"),
         # Waste and things made to be thrown away.
         *_rules("disposable", "waste, or made to be thrown away", "garbage.n.01",
                 "waste.n.01", "paper_towel.n.01", "bin_liner.n.01", "tissue.n.02"),
+        # The inedible covering of a food, and what is left once it was used:
+        # peels and rinds, egg and nut shells, husks, coffee grounds.
+        *_rules("disposable", "the inedible part of a food, thrown away", "rind.n.01",
+                "shell.n.05", "shell.n.06", "husk.n.02", "dregs.n.01"),
         # What keeps food cold is a fridge, whatever WordNet files it under.
         *_rules("fridge", "keeps food cold", "refrigerator.n.01"),
         # Appliances must end switched off (a device; see the classifier for movable ones).
@@ -145,6 +152,14 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "furniture.n.01", "plumbing_fixture.n.01", "fixture.n.01",
                 "structure.n.01", "surface.n.01", "countertop.n.01", "door.n.01",
                 "building.n.01", "room.n.01"),
+        *_rules("not_an_item", "furnishings (curtains, rugs) stay where they are",
+                "furnishing.n.02"),
+        *_rules("not_an_item", "a zone of a room (a kitchen island) is part of the room",
+                "zone.n.01"),
+        # A control (a switch, a tap, a thermostat) is part of what it controls;
+        # a catch-all, so a kitchen timer is the timepiece, not the regulator.
+        *_general("not_an_item", "a control (a switch, a tap, a thermostat) stays on what "
+                  "it controls", "control.n.09"),
         *_rules("not_an_item", "a living plant stays where it is", "plant.n.02",
                 "pot_plant.n.01", "houseplant.n.01"),
         *_rules("not_an_item", "a robot is not an item", "automaton.n.02"),
