@@ -38,6 +38,7 @@ LISTS = {
     "held_out": DATA / "held_out.tsv",
     "held_out_2": DATA / "held_out_2.tsv",
     "held_out_3": DATA / "held_out_3.tsv",
+    "held_out_4": DATA / "held_out_4.tsv",
     "dev_more": DATA / "dev_more.tsv",
 }
 
