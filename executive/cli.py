@@ -11,6 +11,7 @@ import dataclasses
 import json
 import os
 import sys
+import time
 from pathlib import Path
 
 from executive.errors import EXIT_BAD_INPUT, EXIT_OK, InputError
@@ -166,7 +167,27 @@ def _trigger_from_flags(args: argparse.Namespace) -> dict | None:
     return {key.removeprefix("abort_"): value}
 
 
+def process_start() -> float:
+    """When this process started, on the `time.perf_counter` clock (Linux: from
+    /proc, 10 ms resolution); now when that cannot be read."""
+    now = time.perf_counter()
+    try:
+        fields = Path("/proc/self/stat").read_text().rpartition(")")[2].split()
+        ticks = int(fields[19])  # starttime: clock ticks since boot
+        age = time.clock_gettime(time.CLOCK_BOOTTIME) - ticks / os.sysconf("SC_CLK_TCK")
+    except (OSError, ValueError, IndexError, AttributeError):
+        return now
+    return now - max(0.0, age)
+
+
 def _run(args: argparse.Namespace) -> int:
+    started = process_start()
+    from planning import worker
+    from planning.domain import DOMAIN_PATH
+    from planning.fast_downward import USE_WORKER
+
+    if USE_WORKER:  # its start-up overlaps with ours (see executive.runner.run_recipe)
+        worker.launch(DOMAIN_PATH)
     from executive.inputs.recipe import load_recipe, parse_trigger
     from executive.inputs.scenes import load_scene_file
     from executive.requests.abort_sources import parse_host_port
@@ -213,7 +234,7 @@ def _run(args: argparse.Namespace) -> int:
         max_ticks=args.max_ticks, speed=args.speed, pause_timeout=args.pause_timeout,
         token=args.token or os.environ.get(TOKEN_ENV) or None,
         improve_s=args.improve if args.improve > 0 else 0.0, robot=args.robot,
-        echo=(lambda line: print(line, flush=True)))
+        started=started, echo=(lambda line: print(line, flush=True)))
     if args.quiet:
         options.echo = _quiet_echo
     else:

@@ -38,6 +38,7 @@ from ontology_client import Classifier
 from planning import worker as planning_worker
 from planning.domain import DOMAIN_PATH
 from planning.evaluator import evaluator
+from planning.fast_downward import USE_WORKER
 from planning.planner import CleanupPlanner, PlannerSettings
 from sim.kitchen import Kitchen, write_png
 from world.scene import with_robot
@@ -66,6 +67,7 @@ class RunOptions:
     planner_configs: Any = None  # the planner's fallback ladder; tests force faults here
     pause_timeout: float | None = None  # a pause longer than this (sim seconds) aborts
     robot: str | None = None  # which of the scene's robots is ours (None: the first)
+    started: float | None = None  # perf_counter of the process start (CLI); None: this call
 
 
 @dataclass
@@ -103,6 +105,12 @@ class _Sources:
 
 def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     options = options or RunOptions()
+    started = options.started if options.started is not None else time.perf_counter()
+    # The planner process imports the translator and parses the domain on the other
+    # core while this one classifies and builds the kitchen; the first tick waits for
+    # it, so that an abort at tick 1 plans warm.
+    if USE_WORKER:
+        planning_worker.launch(DOMAIN_PATH)
     if options.robot is not None:  # ValueError for a robot the scene does not place
         recipe = dataclasses.replace(recipe, scene=with_robot(recipe.scene, options.robot))
     view: RunView = options.view or PlainView(options.echo)
@@ -111,8 +119,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     knowledge = classify_scene(recipe.scene, Classifier(options.ontology))
     for note in knowledge.notes:
         echo(f"knowledge: {note}")
-    evaluator(DOMAIN_PATH)  # parse the domain now, so that an abort never waits on it
-    planning_worker.start()  # the warm planner (translator imported once), if not running
+    evaluator(DOMAIN_PATH)  # parse the domain now (a disk cache), so that an abort never waits
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
     snapshots = TreeSnapshots(root, options.snapshots, echo)
@@ -136,6 +143,9 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         for node in root.iterate():
             node.setup(context=ctx)
         status = _status_provider(ctx, root)
+        if USE_WORKER:
+            planning_worker.start()  # (ready by now, as a rule)
+        ctx.timings_ms["run_start"] = (time.perf_counter() - started) * 1000
         view.start(root, ctx)
         with _Sources(inbox, options, status) as sources:
             if sources.socket is not None:

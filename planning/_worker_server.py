@@ -1,10 +1,12 @@
 """The warm planning worker's server side: run by planning.worker as its own process.
 
-    python -P planning/_worker_server.py DOWNWARD_DIR
+    python -P planning/_worker_server.py DOWNWARD_DIR [DOMAIN ...]
 
 Imports Fast Downward's translator (the `fast_downward.translate` package)
-once, then serves one request per line of stdin (JSON) with one JSON line on
-its protocol pipe. Per request it forks: the child runs the translator from
+once, parses the DOMAIN files given (so that the first request, often an
+abort in the first ticks, does not parse its domain), then serves one
+request per line of stdin (JSON) with one JSON line on its protocol pipe.
+Per request it forks: the child runs the translator from
 the state right after import (the translator keeps module globals, so a
 fresh fork per request is what makes two requests in a row independent and
 identical to the driver's fresh translator process), writes `output.sas`,
@@ -321,6 +323,8 @@ def main() -> int:
     proto = os.fdopen(os.dup(1), "w", buffering=1)
     os.dup2(2, 1)
     aliases = _load(downward_dir)
+    for domain in sys.argv[2:]:
+        _parsed_domain(domain)
     gc.collect()
     gc.freeze()
     proto.write(json.dumps({"ready": True, "pid": os.getpid()}) + "\n")

@@ -8,8 +8,15 @@ says which of its derived predicates is the goal for which type, so the mapper
 
 from __future__ import annotations
 
+import contextlib
 import functools
+import hashlib
+import os
+import pickle
 import re
+import sys
+import tempfile
+from importlib import metadata
 from pathlib import Path
 
 from pddl.core import Domain
@@ -72,12 +79,48 @@ def level_name(n: int) -> str:
 _ACTION_COSTS = re.compile(r"(\(:requirements[^)]*:action-costs)")
 
 
+CACHE_ENV = "KITCHEN_DOMAIN_CACHE"  # where parsed domains are kept between runs
+
+
+def cache_dir() -> Path:
+    """`$KITCHEN_DOMAIN_CACHE`, else the XDG cache home's `kitchen-executive/domains`."""
+    env = os.environ.get(CACHE_ENV, "").strip()
+    if env:
+        return Path(env).expanduser()
+    xdg = os.environ.get("XDG_CACHE_HOME", "").strip()
+    base = Path(xdg).expanduser() if xdg else Path.home() / ".cache"
+    return base / "kitchen-executive" / "domains"
+
+
 @functools.lru_cache(maxsize=8)
 def _parse(path: str, mtime_ns: int) -> Domain:
     # mtime in the key: an edited domain file is parsed again, an unchanged one never.
     # (DomainParser rather than `import pddl`: ruff counts the data folder pddl/ as first-party.)
     text = Path(path).read_text()
-    return DomainParser()(_ACTION_COSTS.sub(r"\1 :numeric-fluents", text, count=1))
+    return _cached_parse(_ACTION_COSTS.sub(r"\1 :numeric-fluents", text, count=1))
+
+
+def _cached_parse(text: str) -> Domain:
+    """The library's parse costs ~0.3 s, a third of a run's start: it is kept on disk,
+    keyed by the text and the library's and Python's versions. A file that cannot be
+    read or written is a miss, never an error."""
+    try:
+        version = metadata.version("pddl")
+    except metadata.PackageNotFoundError:
+        version = "?"
+    key = hashlib.sha256(f"{version}|{sys.version}|{text}".encode()).hexdigest()[:32]
+    path = cache_dir() / f"{key}.pickle"
+    with contextlib.suppress(Exception):
+        found = pickle.loads(path.read_bytes())
+        if isinstance(found, Domain):
+            return found
+    domain = DomainParser()(text)
+    with contextlib.suppress(OSError, pickle.PicklingError):
+        path.parent.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=path.parent, delete=False) as out:
+            out.write(pickle.dumps(domain, protocol=pickle.HIGHEST_PROTOCOL))
+        os.replace(out.name, path)
+    return domain
 
 
 def load_domain(path: Path | str = DOMAIN_PATH) -> Domain:

@@ -1,7 +1,8 @@
 """A warm planning worker: Fast Downward without the driver's start-up, in its own process.
 
     from planning import worker
-    worker.start()                        # optional: otherwise the first plan() starts it
+    worker.launch(DOMAIN_PATH)            # optional: start it now, do not wait (run start)
+    worker.start()                        # optional: wait until it is ready
     result = worker.plan(DOMAIN_PATH, problem_text, timeout_s=5.0)   # a fast_downward.PlanResult
     worker.close()                        # also registered with atexit
 
@@ -40,7 +41,8 @@ from planning.fd_paths import driver_path
 from planning.plan import parse_plan
 from planning.planner_result import PlanResult, PlanStatus, status_for_exit_code
 
-__all__ = ["GRACE_S", "PlanningWorker", "close", "default_worker", "plan", "start", "try_plan"]
+__all__ = ["GRACE_S", "PlanningWorker", "close", "default_worker", "launch", "plan", "start",
+           "try_plan"]
 
 GRACE_S = 0.5  # how long past its deadline the worker may take before it is killed
 _START_TIMEOUT_S = 30.0
@@ -57,6 +59,8 @@ class PlanningWorker:
 
     def __init__(self) -> None:
         self._proc: subprocess.Popen[bytes] | None = None
+        self._ready = False  # its "ready" line has been read
+        self._domains: tuple[str, ...] = ()  # parsed by the server before it is ready
         self._buf = b""
         self._lock = threading.Lock()
         self.restarts = 0  # workers started after the first (kills, crashes, close)
@@ -68,12 +72,31 @@ class PlanningWorker:
     def pid(self) -> int | None:
         return self._proc.pid if self._proc is not None and self._proc.poll() is None else None
 
+    def launch(self, *domains: Path | str) -> None:
+        """Start the worker without waiting for it (idempotent): it imports the
+        translator and parses `domains` on its own core while the caller goes on
+        loading the run; the first request (or `start`) waits for the rest."""
+        with self._lock:
+            if domains:
+                self._domains = tuple(str(Path(d).resolve()) for d in domains)
+            self._spawn()
+
     def start(self) -> None:
         """Start the worker now (idempotent) and wait until it has imported the translator."""
         with self._lock:
             self._ensure_started()
 
     def _ensure_started(self) -> None:
+        self._spawn()
+        if self._ready:
+            return
+        line = self._read_line(time.perf_counter() + _START_TIMEOUT_S)
+        if line is None or not json.loads(line).get("ready"):
+            self._reap()
+            raise WorkerError("the planning worker did not start")
+        self._ready = True
+
+    def _spawn(self) -> None:
         if self._proc is not None and self._proc.poll() is None:
             return
         if self._proc is not None:
@@ -83,21 +106,17 @@ class PlanningWorker:
         self._starts += 1
         downward = driver_path().parent
         proc = subprocess.Popen(
-            [sys.executable, "-P", str(_SERVER), str(downward)],
+            [sys.executable, "-P", str(_SERVER), str(downward), *self._domains],
             stdin=subprocess.PIPE,
             stdout=subprocess.PIPE,
             stderr=subprocess.DEVNULL,
             start_new_session=True,  # one killpg reaches the translator fork and the search
             close_fds=True,
         )
-        self._proc, self._buf = proc, b""
-        line = self._read_line(time.perf_counter() + _START_TIMEOUT_S)
-        if line is None or not json.loads(line).get("ready"):
-            self._reap()
-            raise WorkerError("the planning worker did not start")
+        self._proc, self._buf, self._ready = proc, b"", False
 
     def _reap(self) -> None:
-        proc, self._proc = self._proc, None
+        proc, self._proc, self._ready = self._proc, None, False
         if proc is None:
             return
         with contextlib.suppress(ProcessLookupError, PermissionError):
@@ -281,6 +300,11 @@ def default_worker() -> PlanningWorker:
             _DEFAULT = PlanningWorker()
             atexit.register(_DEFAULT.close)
         return _DEFAULT
+
+
+def launch(*domains: Path | str) -> None:
+    """Start the process-wide worker without waiting (see PlanningWorker.launch)."""
+    default_worker().launch(*domains)
 
 
 def start() -> None:

@@ -109,6 +109,19 @@ def test_fifty_requests_leave_one_worker_process(worker):
     assert worker.pid is None and not _alive(pid)
 
 
+def test_a_launched_worker_starts_at_once_and_plans_as_the_driver(worker):
+    worker.launch(DOMAIN_PATH)  # no wait: it imports and parses on its own
+    pid = worker.pid
+    assert pid is not None
+    worker.launch(DOMAIN_PATH)
+    assert worker.pid == pid  # idempotent
+    text = PROBLEMS["paper_cut_onion"]
+    first = worker.plan(DOMAIN_PATH, text, 60)
+    assert first.solved and first.via == "worker" and worker.pid == pid
+    assert first.actions == fast_downward.plan(DOMAIN_PATH, text, 60, use_worker=False).actions
+    assert worker.restarts == 0
+
+
 def test_deadline_kills_the_search_and_the_worker_recovers(worker, tmp_path):
     big = _generated(200, 3)
     start = time.perf_counter()

@@ -242,11 +242,15 @@ def test_readme_main_command_runs(tmp_path: Path) -> None:
     readme = (ROOT / "README.md").read_text()
     match = re.search(r"python -m executive run (\S+)", readme)
     assert match, "the README names the main command"
+    began = time.perf_counter()
     proc = subprocess.run([PY, "-m", "executive", "run", match.group(1), "--report",
                            str(tmp_path / "report.json")], cwd=ROOT, capture_output=True,
                           text=True, timeout=180)
     assert proc.returncode == 0, proc.stdout[-3000:] + proc.stderr[-3000:]
     assert "── tree at start" in proc.stdout and "── tree at end" in proc.stdout
+    wall_ms = (time.perf_counter() - began) * 1000
     report = json.loads((tmp_path / "report.json").read_text())
     assert_valid_report(report)
     assert report["safe"] is True
+    # from this process's start, not the machine's boot nor the run call
+    assert report["timings_ms"]["ontology"] < report["timings_ms"]["run_start"] < wall_ms

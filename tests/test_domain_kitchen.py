@@ -85,6 +85,23 @@ def test_domain_round_trips_through_the_library_formatter():
     assert DomainParser()(str(domain)) == domain
 
 
+def test_the_disk_cache_gives_the_parsed_domain_and_survives_a_corrupt_file(
+        tmp_path, monkeypatch):
+    from planning import domain as domain_module
+
+    monkeypatch.setenv(domain_module.CACHE_ENV, str(tmp_path))
+    text = _library_text(DOMAIN_PATH.read_text())
+    parsed = domain_module._cached_parse(text)
+    (cached,) = tmp_path.iterdir()
+    assert domain_module._cached_parse(text) == parsed == DomainParser()(text)
+    cached.write_bytes(b"not a pickle")
+    assert domain_module._cached_parse(text) == parsed  # a miss, parsed and written again
+    assert cached.read_bytes() != b"not a pickle"
+    edited = text.replace("(:predicates", "(:predicates (spare-predicate)", 1)
+    assert domain_module._cached_parse(edited) != parsed  # another text, another entry
+    assert len(list(tmp_path.iterdir())) == 2
+
+
 def _library_text(text: str) -> str:
     return text.replace(":action-costs)", ":action-costs :numeric-fluents)", 1)
 
