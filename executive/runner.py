@@ -65,6 +65,7 @@ class RunOptions:
     view: RunView | None = None  # None: PlainView(echo)
     improve_s: float | None = 0.5  # cost-aware plan improvement after the first plan
     planner_configs: Any = None  # the planner's fallback ladder; tests force faults here
+    batch_items: int | None = None  # see planning.cleanup.plan_cleanup (tests stream small scopes)
     pause_timeout: float | None = None  # a pause longer than this (sim seconds) aborts
     robot: str | None = None  # which of the scene's robots is ours (None: the first)
     started: float | None = None  # perf_counter of the process start (CLI); None: this call
@@ -133,7 +134,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
             evidence={n: r["evidence"] for n, r in knowledge.records.items()},
             settings=PlannerSettings(timeout_s=options.planner_timeout,
                                      improve_s=options.improve_s,
-                                     configs=options.planner_configs))
+                                     configs=options.planner_configs,
+                                     batch_items=options.batch_items))
         scope = CleanupScope(options.cleanup,
                              {s.index: s.named_items(recipe.scene) for s in recipe.steps})
         ctx = RunContext(kitchen=kitchen, inbox=inbox, planner=planner, scope=scope)

@@ -28,7 +28,7 @@ from __future__ import annotations
 import itertools
 import re
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -47,6 +47,11 @@ BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
 _HOLDING = ("holding-left", "holding-right")
 _RANKS = ("rank0", "rank1", "rank2", "rank3")
 _SLOT_HEADS = ("filled", "cap-level", "first-level", "top-level", "next")
+CANCELLED = "cancelled"  # the note's start when `cancelled` stopped the batches
+
+# Told each batch's checked actions as soon as they are (a streaming caller runs
+# them while the next batches are planned from the state they leave).
+OnBatch = Callable[[list[PlanAction]], None]
 
 
 def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH) -> set[str]:
@@ -207,6 +212,8 @@ def plan_in_batches(
     use_val: bool = False,
     use_worker: bool | None = None,
     items: set[str] | None = None,
+    on_batch: OnBatch | None = None,
+    cancelled: Callable[[], bool] | None = None,
 ) -> CleanupPlan:
     """The cleanup of a large scope, planned batch by batch within
     `deadline_s` (wall, all batches): the items, then one more batch for any a
@@ -214,7 +221,8 @@ def plan_in_batches(
     one problem closing 45 doors took 3 s, eight at a time 0.1 s each).
     `improve_s` is shared out over the item batches. `items`: the scope's
     items to plan for (default: all; `pending_items` leaves out the safe ones,
-    which the final check still judges)."""
+    which the final check still judges). `on_batch` gets each batch's checked
+    actions at once; `cancelled` is asked before each batch (True: stop, unsolved)."""
     start = time.perf_counter()
     doors_planned = False
     jobs: list[tuple[list[str], list[str]]] = [
@@ -243,6 +251,8 @@ def plan_in_batches(
 
     while k < len(jobs):
         batch, doors = jobs[k]
+        if cancelled is not None and cancelled():
+            return failed(f"{CANCELLED} before batch {k + 1} of {len(jobs)}")
         left = deadline_s - (time.perf_counter() - start)
         if left <= 0:
             return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
@@ -267,6 +277,8 @@ def plan_in_batches(
         set_aside = all_ranks - sub.init
         state = batch_trace[-1] | set_aside
         actions += result.actions
+        if on_batch is not None and result.actions:
+            on_batch(list(result.actions))
         k += 1
         if k == len(jobs) and not repaired:
             repaired = True

@@ -12,10 +12,16 @@ which maps, plans, falls back to the safe stop and judges.
 
 from __future__ import annotations
 
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from pathlib import Path
 
-from planning.batches import BATCH_ABOVE, BATCH_ITEMS, pending_items, plan_in_batches
+from planning.batches import (
+    BATCH_ABOVE,
+    BATCH_ITEMS,
+    OnBatch,
+    pending_items,
+    plan_in_batches,
+)
 from planning.domain import DOMAIN_PATH
 from planning.ladder import (
     COSTED,
@@ -48,13 +54,17 @@ def plan_cleanup(
     use_val: bool = False,
     use_worker: bool | None = None,
     batch_items: int | None = None,
+    on_batch: OnBatch | None = None,
+    cancelled: Callable[[], bool] | None = None,
 ) -> CleanupPlan:
     """Plan the cleanup of `problem` within `deadline_s` seconds (wall, all of it).
 
     `batch_items`: plan a scope of more items than that in batches of that many,
     of the items still to move only; None: batches of BATCH_ITEMS above
-    BATCH_ABOVE items; 0: one problem whatever its size. The other arguments go
-    to planning.ladder.plan_problem (and to every batch).
+    BATCH_ABOVE items; 0: one problem whatever its size. `on_batch` and
+    `cancelled` stream the batches (planning.batches.plan_in_batches); one
+    problem is never streamed. The other arguments go to
+    planning.ladder.plan_problem (and to every batch).
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
@@ -71,7 +81,8 @@ def plan_cleanup(
             return plan_in_batches(problem, deadline_s, batch_items=size,
                                    improve_s=improve_s, configs=configs, evidence=evidence,
                                    domain_path=domain_path, use_val=use_val,
-                                   use_worker=use_worker, items=pending)
+                                   use_worker=use_worker, items=pending,
+                                   on_batch=on_batch, cancelled=cancelled)
     return plan_problem(problem, deadline_s, improve_s=improve_s, configs=configs,
                         evidence=evidence, domain_path=domain_path, use_val=use_val,
                         use_worker=use_worker)

@@ -3,6 +3,8 @@
     planner = CleanupPlanner(types, store_in=..., evidence=..., settings=...)
     outcome = planner.plan(world, scope)     # map, plan (one problem or batches), check,
                                              # else the safe stop
+    outcome = planner.plan(world, scope, on_batch=run, cancelled=stop.is_set)
+                                             # the same, each batch handed over once checked
     verdict = planner.judge(world, scope)    # is this kitchen safe, and if not, why
 
 It is built once per run from what was decided at load time, so the replanning
@@ -15,7 +17,7 @@ from __future__ import annotations
 
 import enum
 import time
-from collections.abc import Iterable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -100,18 +102,28 @@ class CleanupPlanner:
         self.settings = settings or PlannerSettings()
         self.domain_path = domain_path
 
-    def plan(self, world: WorldState, scope: Iterable[str] | None) -> CleanupOutcome:
+    def plan(self, world: WorldState, scope: Iterable[str] | None, *,
+             on_batch: Callable[[list[PlanAction]], None] | None = None,
+             cancelled: Callable[[], bool] | None = None) -> CleanupOutcome:
         """The checked cleanup for `world` over `scope` (None: every item), or the
-        safe stop when no planner configuration finds one within the bound."""
+        safe stop when no planner configuration finds one within the bound.
+
+        A scope planned in batches can be streamed: `on_batch` gets each batch's
+        actions (scene names) once checked, from the planner's thread, and
+        `cancelled` is asked before each batch. The outcome still holds the
+        joined plan; when it is not solved, the batches already handed over are
+        no longer a checked cleanup, and the caller looks again."""
         names = PddlNames.of_world(world)
         t0 = time.perf_counter()
         problem = self._map(world, scope, names, prune=self.settings.prune)
         t1 = time.perf_counter()
         s = self.settings
+        handed = None if on_batch is None else (lambda acts: on_batch(names.actions(acts)))
         result = plan_cleanup(problem, deadline_s=s.timeout_s, improve_s=s.improve_s,
                               configs=s.configs, evidence=names.keys(self.evidence),
                               domain_path=self.domain_path, use_val=s.use_val,
-                              use_worker=s.use_worker, batch_items=s.batch_items)
+                              use_worker=s.use_worker, batch_items=s.batch_items,
+                              on_batch=handed, cancelled=cancelled)
         planning_ms = (time.perf_counter() - t1) * 1000
         common = {
             "scope": sorted(names.scene(n) for n in problem.scope),

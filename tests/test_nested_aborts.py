@@ -62,6 +62,61 @@ def test_later_abort_during_the_cleanup_replans_from_the_current_state() -> None
     assert report["final_state"]["items"]["onion"]["at"] == "fridge"
 
 
+def _streamed_tidy_up(**options):
+    # all ten out-of-place items in batches of two: the cleanup is streamed
+    return run_quietly(recipe("tidy_up", AbortTrigger(at_tick=5)), cleanup="all",
+                       batch_items=2, **options)
+
+
+def test_a_batched_cleanup_starts_on_its_first_batch_and_reports_one_joined_plan() -> None:
+    result = _streamed_tidy_up()
+    report = result.report
+    assert_valid_report(report)
+    assert_plan_valid(report)  # the joined plan, by VAL on the whole problem
+    assert report["planner_config"] == "batches of 2" and report["cleanup_attempts"] == 1
+    log = report["log"]
+    first = next(i for i, line in enumerate(log) if "first batch of" in line)
+    whole = next(i for i, line in enumerate(log) if line.split("] ", 1)[1].startswith("plan of"))
+    assert first < whole
+    timings = report["timings_ms"]
+    keys = [k for k in timings if k.startswith("batch_") and k.endswith("_inserted")]
+    inserted = [timings[k] for k in sorted(keys, key=lambda k: int(k.split("_")[1]))]
+    assert len(inserted) >= 2 and inserted == sorted(inserted)
+    assert timings["abort_to_plan"] <= inserted[0] <= timings["abort_to_first_motion"]
+    assert timings["abort_to_first_motion"] < inserted[-1]  # moving before the last batch
+    assert report["safe"] is True and result.exit_code == 0
+
+
+def test_a_nested_abort_cancels_the_batches_still_being_planned(tmp_path: Path) -> None:
+    # a fault only: the planner's second call takes 6 s once, so that the nested
+    # abort (3 s after the first, past the escalation window) surely lands while
+    # the later batches are being planned
+    from planning.fd_paths import driver_path
+    from planning.ladder import UNIT_FF, PlannerConfig
+
+    flag = tmp_path / "slowed"
+    slow = tmp_path / "slow_second_call.py"
+    slow.write_text(
+        "import os, pathlib, subprocess, sys, time\n"
+        f"calls = pathlib.Path({str(tmp_path / 'calls')!r})\n"
+        "calls.write_text(calls.read_text() + 'x' if calls.exists() else 'x')\n"
+        f"flag = pathlib.Path({str(flag)!r})\n"
+        "if len(calls.read_text()) == 2 and not flag.exists():\n"
+        "    flag.write_text('')\n"
+        "    time.sleep(6)\n"
+        f"sys.exit(subprocess.call([sys.executable, {str(driver_path())!r}, *sys.argv[1:]]))\n")
+    config = PlannerConfig("unit-ff", alias=None, search=UNIT_FF.search, driver=slow)
+    result = _streamed_tidy_up(inbox=FollowUp(delay=60), planner_configs=(config,))
+    report = result.report
+    assert flag.exists()
+    assert len(report["nested_requests"]) == 1 and not report["escalated_to_safe_stop"]
+    assert any("batches not yet planned are cancelled" in line for line in report["log"])
+    assert report["cleanup_attempts"] >= 2
+    assert_valid_report(report)
+    assert_plan_valid(report)
+    assert report["safe"] is True and result.exit_code == 0
+
+
 def test_drop_during_the_cleanup_stops_it() -> None:
     result = run_quietly(recipe("paper_cut_onion"), inbox=FollowUp(delay=60, kind="drop"))
     report = result.report

@@ -71,6 +71,29 @@ def test_a_large_scope_is_planned_in_batches_and_the_joined_plan_checks_on_the_w
     assert check_plan(unpruned, result.actions).ok
 
 
+def test_each_checked_batch_is_handed_over_at_once_and_they_join_into_the_plan():
+    problem = _problem(25)
+    handed: list[list] = []
+    result = plan_cleanup(problem, 120, improve_s=0.0, on_batch=handed.append)
+    assert result.solved, result.notes
+    batches = max(int(a.config.rsplit("/", 1)[1].rstrip("]")) for a in result.attempts
+                  if "[batch " in a.config)
+    assert 1 < len(handed) <= batches  # (a batch with nothing to do hands nothing over)
+    assert [a for b in handed for a in b] == result.actions
+    assert check_plan(problem, result.actions, use_val=None).ok
+
+
+def test_cancelling_stops_the_batches_not_yet_planned():
+    problem = _problem(25)
+    handed: list[list] = []
+    result = plan_cleanup(problem, 120, improve_s=0.0, on_batch=handed.append,
+                          cancelled=lambda: bool(handed))
+    assert not result.solved and result.actions == []
+    assert len(handed) == 1
+    assert {a.config.rsplit("[batch ", 1)[1].split("/")[0] for a in result.attempts} == {"1"}
+    assert any(n.startswith("cancelled before batch 2 of") for n in result.notes)
+
+
 def test_batches_cost_little_more_than_one_problem():
     problem = _problem(25)
     batched = plan_cleanup(problem, 120, improve_s=0.0)
