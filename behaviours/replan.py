@@ -21,14 +21,13 @@ from __future__ import annotations
 import concurrent.futures
 import queue
 import threading
-from typing import Any
 
 import py_trees
 from py_trees.common import Access, Status
 
 from behaviours import keys
 from behaviours.cleanup import action_subtree
-from behaviours.context import RunContext, context_from, now
+from behaviours.context import RunContext, UsesRunContext, now
 from behaviours.interruptions import RequestKind
 from behaviours.lifecycle import LifecycleState
 from planning.plan import PlanAction
@@ -106,26 +105,21 @@ class PlanStream:
             now() - started > self.ctx.planner.settings.timeout_s + _ANSWER_GRACE_S)
 
 
-class Replan(py_trees.behaviour.Behaviour):
+class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
     """RUNNING while the planner works; SUCCESS once a cleanup subtree is in place."""
 
     def __init__(self, execute: py_trees.composites.Sequence) -> None:
         super().__init__(name="replan")
         self.execute = execute
-        self.context: RunContext | None = None
         self.stream: PlanStream | None = None
         self.world: WorldState | None = None
         self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
         self.blackboard.register_key(keys.ABORT_REQUEST, access=Access.READ)
 
-    def setup(self, **kwargs: Any) -> None:
-        """Once, before the first tick: takes the run context (TypeError without one)."""
-        self.context = context_from(kwargs, self.name)
-
     def initialise(self) -> None:
         """Each attempt: look now, and hand the planner its job unless this is a drop
         or an escalation (those need no planner)."""
-        ctx = self._ctx()
+        ctx = self.ctx
         record = ctx.cleanup
         record.attempts += 1
         if record.started_wall is None:
@@ -159,7 +153,7 @@ class Replan(py_trees.behaviour.Behaviour):
     def update(self) -> Status:
         """Every tick: RUNNING until the plan (or the safe stop), or its first batch,
         is inserted; never blocks."""
-        ctx = self._ctx()
+        ctx = self.ctx
         stream = self.stream
         if stream is None and ctx.requests.escalated:
             return self._safe_stop("a second abort came within the escalation window")
@@ -210,11 +204,6 @@ class Replan(py_trees.behaviour.Behaviour):
         if new_status == Status.INVALID and self.stream is not None:
             self.stream.stop()
 
-    def _ctx(self) -> RunContext:
-        if self.context is None:
-            raise TypeError(f"{self.name}: ticked before setup(context=...)")
-        return self.context
-
     def _taken(self, ctx: RunContext, outcome: CleanupOutcome) -> None:
         ctx.cleanup.take(outcome)
         ctx.covered(outcome.scope)
@@ -227,7 +216,7 @@ class Replan(py_trees.behaviour.Behaviour):
             ctx.timings_ms["abort_to_plan"] = (now() - first.requested_wall) * 1000
 
     def _safe_stop(self, reason: str) -> Status:
-        ctx = self._ctx()
+        ctx = self.ctx
         ctx.say(f"{reason}: safe stop")
         world = self.world if self.world is not None else ctx.kitchen.snapshot()
         self._taken(ctx, ctx.planner.safe_stop(world, reason, ctx.scope_request()))
