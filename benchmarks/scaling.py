@@ -79,6 +79,7 @@ class ScaleRow:
     peak_rss_mb: float | None  # the planner's (translator or search, the larger)
     executive_rss_mb: float  # this process's peak so far (mapping, checking: sizes grow)
     plan_length: int | None
+    cost: int | None  # the joined plan's cost (planning.check.plan_cost)
     status: str  # "solved", "timeout", "failed"
     valid: bool | None
     via: str
@@ -122,10 +123,11 @@ def measure(size: int, scope: str, *, timeout_s: float = 20.0, prune: bool = Tru
     if not result.solved:
         timed_out = any(a.status in ("TIMEOUT", "SKIPPED") for a in result.attempts)
         return ScaleRow(size, scope, len(items), map_ms, None, None, batches, map_ms + plan_ms,
-                        peak, own, None, "timeout" if timed_out else "failed", None, via)
+                        peak, own, None, None, "timeout" if timed_out else "failed", None, via)
     valid = _valid_in_child(result.problem, result.actions)
     return ScaleRow(size, scope, len(items), map_ms, plan_ms, result.first_plan_ms, batches,
-                    map_ms + plan_ms, peak, own, len(result.actions), "solved", valid, via)
+                    map_ms + plan_ms, peak, own, len(result.actions), result.cost, "solved",
+                    valid, via)
 
 
 def main(argv: list[str] | None = None) -> int:

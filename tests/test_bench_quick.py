@@ -35,4 +35,10 @@ def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):
     assert all(r["parse_ms"] > 0 and r["build_ms"] > 0 and r["ticks_per_s"] > 0
                for r in rows.values())
     assert rows["defaultScene.json"]["bodies"] > rows["default.yaml"]["bodies"]  # walls, Bea
-    assert "abort_to_plan" in capsys.readouterr().out
+    for row in data["cli"]:  # the paper scenarios in fresh processes, as a user runs them
+        assert row["abort_to_plan_ms"]["median"] > 0 and row["run_start_ms"]["median"] > 0
+    named = {t["target"] for t in data["targets"]}
+    assert {"paper_fetch_bowl: abort to plan (CLI)", "paper_cut_onion: run start (CLI)"} <= named
+    assert all(isinstance(t["pass"], bool) and t["limit"] > 0 for t in data["targets"])
+    printed = capsys.readouterr().out
+    assert "abort_to_plan" in printed and "targets against the plain call" in printed

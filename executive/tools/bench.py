@@ -22,6 +22,12 @@ Three sections, printed as tables and written as JSON with `--json`:
 - `sim`: ticks per second and real-time factor of `sim.kitchen.Kitchen` in
   DIRECT mode over `--ticks` ticks with a skill running.
 
+- `targets`: every performance target, as a ratio to the plain Fast Downward
+  call on the paper problem timed in this run, with pass/fail: the paper
+  scenarios' abort-to-plan and run start in CLI runs (`python -m executive
+  run` subprocesses, read from their reports), and the scaling rows' first
+  motion (mapping plus the first batch), whole plan and peak memory.
+
 No thresholds are asserted: the numbers are this machine's, now.
 """
 
@@ -138,6 +144,68 @@ def bench_paper(runs: int) -> list[dict[str, Any]]:
     return rows
 
 
+def bench_cli(runs: int) -> list[dict[str, Any]]:
+    """Each paper scenario run as a user runs it, in a fresh process: abort-to-plan
+    and run start (process start to first tick) from the report."""
+    rows = []
+    for name in PAPER_SCENARIOS:
+        a2p: list[float] = []
+        start: list[float] = []
+        with tempfile.TemporaryDirectory(prefix="bench-cli-") as tmp:
+            report_path = Path(tmp) / "report.json"
+            for _ in range(runs):
+                subprocess.run([sys.executable, "-m", "executive", "run",
+                                str(REPO_ROOT / "recipes" / f"{name}.yaml"), "--quiet",
+                                "--report", str(report_path)], cwd=REPO_ROOT,
+                               capture_output=True, check=False, timeout=300)
+                if not report_path.exists():
+                    continue
+                timings = json.loads(report_path.read_text())["timings_ms"]
+                report_path.unlink()
+                if "abort_to_plan" in timings:
+                    a2p.append(float(timings["abort_to_plan"]))
+                if "run_start" in timings:
+                    start.append(float(timings["run_start"]))
+        rows.append({"scenario": name, "runs": runs, "abort_to_plan_ms": _spread(a2p),
+                     "run_start_ms": _spread(start)})
+    return rows
+
+
+def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
+    """Every target against the plain call on the paper problem of this run."""
+    plain = [r["plain_driver_ms"]["median"] for r in out.get("paper", [])
+             if r["plain_driver_ms"]["median"]]
+    base = statistics.median(plain) if plain else None
+    rows: list[dict[str, Any]] = []
+
+    def add(what: str, ms: float | None, limit: float, unit: str = "x") -> None:
+        ratio = ms / base if ms is not None and base and unit == "x" else ms
+        rows.append({"target": what, "measured": ms, "ratio": ratio, "limit": limit,
+                     "unit": unit, "pass": ratio is not None and ratio <= limit})
+
+    for r in out.get("cli", []):
+        add(f"{r['scenario']}: abort to plan (CLI)", r["abort_to_plan_ms"]["median"], 0.2)
+    for r in out.get("cli", []):
+        add(f"{r['scenario']}: run start (CLI)", r["run_start_ms"]["median"], 3.0)
+    scaled = {(r["size"], r["scope"]): r for r in out.get("scaling", [])}
+    for size, motion, whole in ((100, 1.0, 3.0), (400, 2.0, 20.0)):
+        r = scaled.get((size, "all"))
+        if r is None:
+            continue
+        first = (r["map_ms"] + r["first_plan_ms"]) if r["first_plan_ms"] is not None else None
+        add(f"{size} items, scope all: first motion", first, motion)
+        add(f"{size} items, scope all: whole plan", r["total_ms"] if r["status"] == "solved"
+            else None, whole)
+        if size == 400:
+            mem = max(r["peak_rss_mb"] or 0.0, r["executive_rss_mb"])
+            add("400 items, scope all: peak memory MB", mem, 400.0, unit="MB")
+    r = scaled.get((400, "relevant"))
+    if r is not None:
+        add("400 items, scope relevant: plan", r["total_ms"] if r["status"] == "solved"
+            else None, 1.0)
+    return rows
+
+
 def bench_scaling(sizes: list[int], timeout_s: float, use_worker: bool | None = None,
                   prune: bool = True) -> list[dict[str, Any]]:
     repo = str(REPO_ROOT)  # benchmarks/ are scripts in the repository, not a package
@@ -230,7 +298,7 @@ def print_tables(out: dict[str, Any]) -> None:
     if out.get("scaling"):
         print(f"{'items':>5} {'scope':<8} {'in scope':>8} {'map ms':>7} {'plan ms':>8} "
               f"{'total ms':>8} {'1st batch':>9} {'batches':>7} {'FD MB':>5} {'exec MB':>7} "
-              f"{'length':>6} "
+              f"{'length':>6} {'cost':>6} "
               f"{'status':<8} {'valid':>5} via")
         for r in out["scaling"]:
             first = (r["map_ms"] + r["first_plan_ms"]) if r["first_plan_ms"] is not None else None
@@ -238,8 +306,19 @@ def print_tables(out: dict[str, Any]) -> None:
                   f"{_fmt(r['plan_ms']):>8} {r['total_ms']:>8.0f} {_fmt(first):>9} "
                   f"{r['batches']:>7} "
                   f"{_fmt(r['peak_rss_mb'], '.0f'):>5} {r['executive_rss_mb']:>7.0f} "
-                  f"{r['plan_length']!s:>6} "
+                  f"{r['plan_length']!s:>6} {r['cost']!s:>6} "
                   f"{r['status']:<8} {r['valid']!s:>5} {r['via']}")
+        print()
+    if out.get("targets"):
+        print(f"targets against the plain call on the paper problem "
+              f"({_fmt(out['plain_fd_ms'], '.0f')} ms in this run)")
+        print(f"{'target':<44} {'measured':>9} {'ratio':>7} {'limit':>7} {'':>4}")
+        for t in out["targets"]:
+            unit = "MB" if t["unit"] == "MB" else "ms"
+            ratio = "-" if t["unit"] == "MB" else _fmt(t["ratio"], ".2f")
+            print(f"{t['target']:<44} {_fmt(t['measured'], '.0f'):>6} {unit} {ratio:>7} "
+                  f"{t['limit']:>6g}{'' if t['unit'] == 'MB' else 'x'} "
+                  f"{'pass' if t['pass'] else 'FAIL':>4}")
         print()
     if out.get("sim"):
         print(f"{'sim (DIRECT) scene':<20} {'bodies':>6} {'parse ms':>8} {'build ms':>8} "
@@ -288,12 +367,17 @@ def main(argv: list[str] | None = None) -> int:
     t0 = time.perf_counter()
     if "paper" in sections:
         out["paper"] = bench_paper(runs)
+        out["cli"] = bench_cli(runs)
     if "scaling" in sections:
         out["scaling"] = bench_scaling(sizes, args.size_timeout,
                                        use_worker=False if args.driver else None,
                                        prune=not args.no_prune)
     if "sim" in sections:
         out["sim"] = bench_sim(args.ticks)
+    plain = [r["plain_driver_ms"]["median"] for r in out.get("paper", [])
+             if r["plain_driver_ms"]["median"]]
+    out["plain_fd_ms"] = statistics.median(plain) if plain else None
+    out["targets"] = targets(out)
     out["children_max_rss_mb"] = resource.getrusage(resource.RUSAGE_CHILDREN).ru_maxrss / 1024
     out["bench_s"] = time.perf_counter() - t0
     print_tables(out)
