@@ -40,6 +40,7 @@ from ontology_client import Classifier
 from planning import worker as planning_worker
 from planning.domain import DOMAIN_PATH
 from planning.evaluator import evaluator
+from planning.fast_downward import USE_WORKER
 from planning.planner import CleanupPlanner, PlannerSettings
 from sim.kitchen import Kitchen, write_png
 from world.scene import with_robot
@@ -66,12 +67,14 @@ class RunOptions:
     view: RunView | None = None  # None: PlainView(echo)
     improve_s: float | None = 0.5  # cost-aware plan improvement after the first plan
     planner_configs: Any = None  # the planner's fallback ladder; tests force faults here
+    batch_items: int | None = None  # see planning.cleanup.plan_cleanup (tests stream small scopes)
     pause_timeout: float | None = None  # a pause longer than this (sim seconds) aborts
     robot: str | None = None  # which of the scene's robots is ours (None: the first);
     #   also its name in the Zenoh key space (None: the scene's robot name, or `robot`)
     zenoh: ZenohOptions | None = None  # commands and status over Zenoh too
     groot2: int | None = None  # Groot2's live view on this REP port (PUB on the next)
     btlog: Path | None = None  # write BT.CPP's .btlog file for Groot2 to replay
+    started: float | None = None  # perf_counter of the process start (CLI); None: this call
 
 
 @dataclass
@@ -110,6 +113,12 @@ class _Sources:
 
 def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     options = options or RunOptions()
+    started = options.started if options.started is not None else time.perf_counter()
+    # The planner process imports the translator and parses the domain on the other
+    # core while this one classifies and builds the kitchen; the first tick waits for
+    # it, so that an abort at tick 1 plans warm.
+    if USE_WORKER:
+        planning_worker.launch(DOMAIN_PATH)
     if options.robot is not None and recipe.scene.robots:  # ValueError: not in the scene
         recipe = dataclasses.replace(recipe, scene=with_robot(recipe.scene, options.robot))
     view = FanOutView([options.view or PlainView(options.echo)])
@@ -118,8 +127,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     knowledge = classify_scene(recipe.scene, Classifier(options.ontology))
     for note in knowledge.notes:
         echo(f"knowledge: {note}")
-    evaluator(DOMAIN_PATH)  # parse the domain now, so that an abort never waits on it
-    planning_worker.start()  # the warm planner (translator imported once), if not running
+    evaluator(DOMAIN_PATH)  # parse the domain now (a disk cache), so that an abort never waits
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
     snapshots = TreeSnapshots(root, options.snapshots, echo)
@@ -133,7 +141,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
             evidence={n: r["evidence"] for n, r in knowledge.records.items()},
             settings=PlannerSettings(timeout_s=options.planner_timeout,
                                      improve_s=options.improve_s,
-                                     configs=options.planner_configs))
+                                     configs=options.planner_configs,
+                                     batch_items=options.batch_items))
         scope = CleanupScope(options.cleanup,
                              {s.index: s.named_items(recipe.scene) for s in recipe.steps})
         ctx = RunContext(kitchen=kitchen, inbox=inbox, planner=planner, scope=scope)
@@ -143,6 +152,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         for node in root.iterate():
             node.setup(context=ctx)
         status = _status_provider(ctx, root)
+        if USE_WORKER:
+            planning_worker.start()  # (ready by now, as a rule)
         link, extra_views = remote_parts(options.zenoh, options.groot2, options.btlog,
                                          robot_name(options.robot, recipe.scene), inbox,
                                          status, options.token)
@@ -160,6 +171,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
                      f"(meeting point {link.options.endpoint})")
             if options.groot2 is not None:
                 echo(f"groot2: publishing the tree on 127.0.0.1:{options.groot2}")
+            ctx.timings_ms["run_start"] = (time.perf_counter() - started) * 1000
             stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo, view)
         final_world = kitchen.snapshot()
         violations = ctx.judge(final_world).violations
