@@ -6,10 +6,16 @@ that lasts too long becomes an abort; every stop is confirmed by the world."""
 from __future__ import annotations
 
 import dataclasses
+import json
+import os
+import pty
+import subprocess
+import time
 from pathlib import Path
 
 import pytest
 from conftest import assert_plan_valid, assert_valid_report
+from proc_helpers import PY, Proc
 from scenario_helpers import recipe, run_quietly
 
 from behaviours.interruptions import RequestKind, RequestSource, StopRequest
@@ -18,6 +24,7 @@ from behaviours.phases import PHASES_BY_VERB
 from executive.inputs.recipe import AbortTrigger, Recipe, parse_recipe
 from executive.requests.abort_sources import AbortQueue
 from executive.runner import RunResult
+from executive.tools.client import send_command
 
 ROOT = Path(__file__).resolve().parent.parent
 PAUSE_STATES = ["requested", "stopping", "stopped", "paused", "resuming", "running"]
@@ -149,3 +156,97 @@ def test_a_failed_step_says_which_and_why() -> None:
     assert report["reason"]["code"] == "grasp_failed"
     assert "step 2" in report["reason"]["message"]
     assert "right hand is holding cooking_knife" in report["reason"]["message"]
+
+
+# --- through the CLI, a real socket and the keyboard in a pseudo-terminal ---------------
+
+
+def _client(cmd: str, to: str) -> dict:
+    done = subprocess.run([PY, "-m", "executive", cmd, "--to", to], cwd=ROOT,
+                          capture_output=True, text=True, timeout=30)
+    assert done.returncode == 0, done.stdout + done.stderr
+    return json.loads(done.stdout.strip().splitlines()[-1])
+
+
+def _status_until(host: str, port: int, state: str, timeout: float = 30.0) -> dict:
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        status = send_command(host, port, "status")
+        if status.get("state") == state:
+            return status
+        time.sleep(0.05)
+    raise AssertionError(f"status never reached {state!r}: last {status}")
+
+
+def test_pause_and_resume_over_the_socket_with_the_cli_clients(tmp_path: Path) -> None:
+    report_path = tmp_path / "report.json"
+    proc = Proc(["run", "recipes/paper_fetch_bowl.yaml", "--listen", "127.0.0.1:0", "--quiet",
+                 "--speed", "5", "--report", str(report_path)])
+    try:
+        match = proc.wait_for(r"listening for abort commands on ([\d.]+):(\d+)")
+        host, port = match.group(1), int(match.group(2))
+        # the recipe's own abort trigger is in the carry phase: pause before it
+        proc.wait_for(r"step 1 begins")
+        assert _client("pause", f"{host}:{port}")["accepted"] is True
+        paused = _status_until(host, port, "paused")
+        assert paused["paused"] is True and paused["request"] == "pause"
+        assert set(paused["held"]) == {"left", "right"}
+        tick = paused["tick"]
+        time.sleep(0.5)
+        still = send_command(host, port, "status")
+        assert still["state"] == "paused" and still["tick"] > tick  # ticking, not moving
+        assert _client("resume", f"{host}:{port}")["accepted"] is True
+        out = proc.finish(timeout=120)
+    finally:
+        proc.kill()
+    assert proc.returncode == 0, out
+    report = json.loads(report_path.read_text())
+    assert_valid_report(report)
+    [pause] = report["pauses"]
+    assert pause["source"] == "socket" and pause["resumed_by"] == "socket"
+    assert report["outcome"] == "aborted" and report["safe"]  # the recipe's own abort, later
+    assert report["abort"]["requested_tick"] > pause["resumed_tick"]
+
+
+def test_keyboard_p_pauses_and_r_resumes_under_a_pseudo_terminal(tmp_path: Path) -> None:
+    report_path = tmp_path / "report.json"
+    master, slave = pty.openpty()
+    proc = Proc(["run", "recipes/onion_salad.yaml", "--quiet", "--speed", "10",
+                 "--report", str(report_path)], stdin=slave)
+    os.close(slave)
+    try:
+        proc.wait_for("step 1 begins")
+        time.sleep(0.3)
+        os.write(master, b"p")
+        proc.wait_for("pause requested by keyboard")
+        time.sleep(0.5)
+        os.write(master, b"r")
+        proc.wait_for("resume requested by keyboard")
+        out = proc.finish(timeout=180)
+    finally:
+        proc.kill()
+        os.close(master)
+    report = json.loads(report_path.read_text())
+    assert_valid_report(report)
+    assert report["outcome"] == "completed", out
+    [pause] = report["pauses"]
+    assert pause["source"] == pause["resumed_by"] == "keyboard"
+    assert [m["state"] for m in report["lifecycle"] if m["request"] == "pause"] == PAUSE_STATES
+
+
+def test_a_pause_timeout_from_the_cli_aborts_with_its_reason(tmp_path: Path) -> None:
+    recipe_path = tmp_path / "paused.yaml"
+    recipe_path.write_text(
+        f"name: paused\nscene: {ROOT / 'scenes' / 'default.yaml'}\n"
+        "steps: [{cut: {object: onion, with: cooking_knife}}]\n"
+        "pause: {in_step: 1, phase: carry}\n")
+    report_path = tmp_path / "report.json"
+    done = subprocess.run([PY, "-m", "executive", "run", str(recipe_path), "--quiet",
+                           "--pause-timeout", "0.5", "--report", str(report_path)],
+                          cwd=ROOT, capture_output=True, text=True, timeout=180)
+    assert done.returncode == 0, done.stdout + done.stderr
+    report = json.loads(report_path.read_text())
+    assert report["reason"]["code"] == "pause_timeout" and report["safe"]
+    bad = subprocess.run([PY, "-m", "executive", "run", str(recipe_path), "--pause-timeout",
+                          "-1"], cwd=ROOT, capture_output=True, text=True, timeout=60)
+    assert bad.returncode == 2 and "--pause-timeout must be positive" in bad.stderr
