@@ -187,13 +187,20 @@ class BodyBuilder:
         positions: list[list[float]] = [[0.0, 0.0, -hz + bottom / 2]]
         orns: list[list[float]] = [list(IDENTITY_QUAT)]
         half_chord = r * math.tan(math.pi / n) + 0.002
+        # The walls stand on the bottom, not beside it down to the shelf: a vessel
+        # then touches what it rests on with one shape instead of thirteen (each
+        # wall's four contact points made a shelf of bowls the costliest thing
+        # to simulate in a kitchen).
+        wall_half = max(hz - bottom / 2, 0.001)
+        wall_z = bottom / 2
         for k in range(n):
             a = 2 * math.pi * k / n
             types.append(p.GEOM_BOX)
             radii.append(0.0)
             lengths.append(0.0)
-            halves.append([wall / 2, half_chord, hz])
-            positions.append([(r - wall / 2) * math.cos(a), (r - wall / 2) * math.sin(a), 0.0])
+            halves.append([wall / 2, half_chord, wall_half])
+            positions.append([(r - wall / 2) * math.cos(a), (r - wall / 2) * math.sin(a),
+                              wall_z])
             orns.append([0.0, 0.0, math.sin(a / 2), math.cos(a / 2)])
         col = self._p.createCollisionShapeArray(
             types, radii=radii, halfExtents=halves, lengths=lengths,

@@ -33,6 +33,7 @@ from sim.bodies import (
     body_pose,
     set_collisions,
 )
+from sim.boxed_models import boxed_urdf, frozen_urdf
 from sim.camera import camera_image as _camera_image
 from sim.camera import write_png
 from sim.faults import Faults
@@ -189,11 +190,12 @@ class Kitchen:
         known = type_knowledge(spec.kind) if self.scene.models else None
         if known is None or known.urdf is None:
             return fixture_geometry(spec)
-        probe = load_model(self._p, str(known.urdf), fixed=True, merge=False)
+        urdf = str(boxed_urdf(known.urdf))
+        probe = load_model(self._p, urdf, fixed=True, merge=False)
         geom, door_name, knob_name = measure_fixture(self._p, probe, known, spec.opens,
                                                      spec.switchable)
         self._p.removeBody(probe)
-        body = load_model(self._p, str(known.urdf), fixed=True)
+        body = load_model(self._p, urdf, fixed=True)
         models[spec.name] = (body, joint_index(self._p, body, door_name),
                              joint_index(self._p, body, knob_name))
         return geom
@@ -230,13 +232,9 @@ class Kitchen:
         known = type_knowledge(prop.kind)
         if known is None or known.urdf is None or prop.kind in SKIPPED_PROPS:
             return
-        body = load_model(self._p, str(known.urdf), fixed=True)
+        frozen = frozen_urdf(known.urdf, tuple(sorted(prop.joints.items())))
+        body = load_model(self._p, str(frozen), fixed=True)
         self._builder.place_model(body, Pose(prop.position, prop.orientation))
-        names = {self._p.getJointInfo(body, j)[1].decode(): j
-                 for j in range(self._p.getNumJoints(body))}
-        for joint, value in prop.joints.items():
-            if joint in names:
-                self._p.resetJointState(body, names[joint], value, 0.0)
         self.props[prop.name] = body
 
     def _reset_joint(self, fb: FixtureBody, which: str, value: float) -> None:

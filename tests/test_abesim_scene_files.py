@@ -10,6 +10,7 @@ import math
 from dataclasses import replace
 from pathlib import Path
 
+import pybullet
 import pytest
 from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import plan_scene_cleanup, run_quietly
@@ -102,6 +103,31 @@ def test_skills_work_the_models_doors_knob_and_shelves(default_scene: Scene) -> 
     assert world.items["cookingKnife"].at == "fridge"
     assert world.fixtures["fridge"].open is False
     assert world.fixtures["oven"].open is True and world.fixtures["oven"].on is True
+
+
+def test_fixtures_collide_as_boxes_and_a_shelf_of_bowls_touches_with_one_shape_each(
+        default_scene: Scene) -> None:
+    """Guards the sim's speed: mesh hulls under resting items, and vessel walls
+    touching the shelf, made AbeSim's default scene tick at 6.5x real time."""
+    with Kitchen(default_scene) as k:
+        c = k.client
+        for fb in k.fixtures.values():
+            for link in range(-1, c.getNumJoints(fb.body)):
+                shapes = {s[2] for s in c.getCollisionShapeData(fb.body, link)}
+                assert shapes <= {pybullet.GEOM_BOX}, (fb.spec.name, link, shapes)
+        cabinet = k.fixtures["kitchenCabinet"].body
+        for n in range(1, 9):
+            bowl = k.items[f"mediumBowl{n}"].body
+            points = c.getContactPoints(bowl, cabinet)
+            assert 0 < len(points) <= 4, (n, len(points))  # the bottom's manifold only
+
+
+def test_the_other_robot_is_one_rigid_obstacle(default_scene: Scene) -> None:
+    with Kitchen(default_scene) as k:
+        bea = k.props["bea"]
+        assert k.client.getNumJoints(bea) == 0  # no free joints to simulate
+        _lo, hi = k.client.getAABB(bea)
+        assert hi[2] > 1.3  # its head is where AbeSim puts it, not folded away
 
 
 def test_the_first_robot_is_ours_and_the_other_an_obstacle(default_scene: Scene) -> None:
