@@ -2,7 +2,7 @@
 name: bake-tray
 scene: default
 steps:
-  - fetch: {object: baking_tray, to: kitchen_counter}
-  - bake:  {object: baking_tray, seconds: 3}
-  - fetch: {object: baking_tray, to: kitchen_counter}
+  - fetch: {object: bakingTray, to: kitchenCounter}
+  - bake:  {object: bakingTray, seconds: 3}
+  - fetch: {object: bakingTray, to: kitchenCounter}
   - wait:  {seconds: 1}

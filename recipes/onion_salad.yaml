@@ -1,10 +1,11 @@
-# A salad: bowl out, onion cut, knife away, onion into the bowl, the bowl
-# into the fridge until dinner.
+# A salad: the large bowl out, onion cut, knife away, onion into the bowl,
+# the bowl into the fridge until dinner (AbeSim's onion is too wide for its
+# medium bowls).
 name: onion-salad
 scene: default
 steps:
-  - fetch: {object: medium_bowl3, to: kitchen_counter}
-  - cut:   {object: onion, with: cooking_knife}
-  - put:   {object: cooking_knife, to: drawer}
-  - move:  {object: onion, to: medium_bowl3}
-  - move:  {object: medium_bowl3, to: fridge}
+  - fetch: {object: largeBowl, to: kitchenCounter}
+  - cut:   {object: onion, with: cookingKnife}
+  - put:   {object: cookingKnife, to: kitchenCabinet}
+  - move:  {object: onion, to: largeBowl}
+  - move:  {object: largeBowl, to: fridge}

@@ -2,5 +2,5 @@
 # up, on the way to the onion.
 name: paper-cut-onion
 scene: default
-steps: [{cut: {object: onion, with: cooking_knife}}]
+steps: [{cut: {object: onion, with: cookingKnife}}]
 abort: {in_step: 1, phase: carry}

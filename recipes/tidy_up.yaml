@@ -1,4 +1,4 @@
-# Put the onion where it keeps, check the oven, put the whisk back.
+# Put the onion where it keeps, check the oven, put the whisk back on its shelf.
 name: tidy-up
 scene: default
 steps:
@@ -6,4 +6,4 @@ steps:
   - open:  {object: oven}
   - close: {object: oven}
   - pick:  {object: whisk}
-  - put:   {object: whisk, to: drawer}
+  - put:   {object: whisk, to: kitchenCabinet}

@@ -498,12 +498,12 @@ class Kitchen:
             door = fb.geom.door
             if door is None or fb.door_target is None:
                 continue
-            floor = fraction * door.open_value
-            value = self.joint_value(fixture, "door") or 0.0
-            if value > floor:  # it jams only on the way shut, once it has been opened
+            # in fractions of open: AbeSim's doors open towards negative angles
+            opened = (self.joint_value(fixture, "door") or 0.0) / door.open_value
+            if opened > fraction:  # it jams only on the way shut, once it has been opened
                 self._jam_armed.add(fixture)
-            if fixture in self._jam_armed and fb.door_target < floor:
-                self.drive_joint(fixture, "door", floor)
+            if fixture in self._jam_armed and fb.door_target / door.open_value < fraction:
+                self.drive_joint(fixture, "door", fraction * door.open_value)
                 if not self.faults.log or "springs back" not in self.faults.log[-1]:
                     self.faults.log.append(f"tick {self.ticks}: {fixture} door springs back")
 

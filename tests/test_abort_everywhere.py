@@ -45,8 +45,8 @@ def test_abort_after_step_cleans_what_the_steps_touched() -> None:
     result = run_quietly(recipe("onion_salad", AbortTrigger(after_step=2)))
     _assert_safe_after_abort(result, during_step=3)
     scope = set(result.report["scope"])
-    assert {"medium_bowl3", "onion", "cooking_knife"} <= scope
-    assert "butter" not in scope  # never touched, never named: not moved
+    assert {"largeBowl", "onion", "cookingKnife"} <= scope
+    assert "butterBag" not in scope  # never touched, never named: not moved
 
 
 def test_abort_at_tick_and_at_seconds() -> None:
@@ -65,9 +65,9 @@ def test_drop_stops_without_cleanup_and_reports_what_is_unsafe() -> None:
     assert_valid_report(report)
     assert report["outcome"] == "dropped" and report["plan"] == []
     held = report["final_state"]["robot"]["left"] or report["final_state"]["robot"]["right"]
-    assert held == "cooking_knife"  # drop leaves things where they are
+    assert held == "cookingKnife"  # drop leaves things where they are
     assert report["safe"] is False and result.exit_code == 1
-    assert any("cooking_knife" in v for v in report["violations"])
+    assert any("cookingKnife" in v for v in report["violations"])
 
 
 def test_completed_recipe_reports_completed() -> None:
@@ -75,14 +75,14 @@ def test_completed_recipe_reports_completed() -> None:
     report = result.report
     assert_valid_report(report)
     assert report["outcome"] == "completed" and report["abort"] is None
-    assert report["final_state"]["items"]["medium_bowl3"]["at"] == "kitchen_counter"
+    assert report["final_state"]["items"]["mediumBowl3"]["at"] == "kitchenCounter"
     assert result.exit_code == 0
 
 
 def test_failed_step_is_cleaned_up_and_never_restarted(tmp_path) -> None:
     data = {"name": "fails", "scene": "default",
             "steps": [{"pick": {"object": "onion"}},
-                      {"put": {"object": "cooking_knife", "to": "drawer"}}]}
+                      {"put": {"object": "cookingKnife", "to": "kitchenCabinet"}}]}
     r = parse_recipe(data, "inline", tmp_path)
     result = run_quietly(r)
     report = result.report

@@ -31,8 +31,9 @@ def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):
     assert big["status"] != "solved" or big["batches"] > 1  # 50 items are planned in batches
     assert data["sim"]["ticks_per_s"] > 0
     rows = {r["scene"]: r for r in data["sim"]["scenes"]}
-    assert set(rows) == {"default.yaml", "defaultScene.json", "saladScene.json"}
+    assert set(rows) == {"default.json", "yaml_kitchen.yaml", "defaultScene.json",
+                         "saladScene.json"}
     assert all(r["parse_ms"] > 0 and r["build_ms"] > 0 and r["ticks_per_s"] > 0
                for r in rows.values())
-    assert rows["defaultScene.json"]["bodies"] > rows["default.yaml"]["bodies"]  # walls, Bea
+    assert rows["default.json"]["bodies"] > rows["yaml_kitchen.yaml"]["bodies"]  # walls, Bea
     assert "abort_to_plan" in capsys.readouterr().out

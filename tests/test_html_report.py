@@ -182,7 +182,7 @@ def test_page_shows_verdict_timeline_classification_problem_plan_timings(
     assert "class=\"verdict safe\"" in page and ">SAFE<" in page
     abort = report["abort"]
     assert f"abort (script) at tick {abort['requested_tick']}" in page
-    assert "step 1. cut onion with cooking_knife" in page
+    assert "step 1. cut onion with cookingKnife" in page
     assert "cleanup (plan actions)" in page and "replanning" in page
     for _, _, phase in report["phases"]:
         assert f">{phase}</span>" in page, f"phase {phase} missing from the legend"

@@ -36,20 +36,20 @@ def test_bundled_scene_loads(path: Path) -> None:
 def test_paper_recipes_are_the_contract_scenarios() -> None:
     fetch = load_recipe(ROOT / "recipes" / "paper_fetch_bowl.yaml")
     assert [(s.verb, s.fields["object"], s.fields["to"]) for s in fetch.steps] == [
-        ("fetch", "medium_bowl3", "kitchen_counter")]
+        ("fetch", "mediumBowl3", "kitchenCounter")]
     assert (fetch.abort.in_step, fetch.abort.phase, fetch.abort.kind) == (1, "carry", "abort")
     cut = load_recipe(ROOT / "recipes" / "paper_cut_onion.yaml")
     assert [(s.verb, s.fields["object"], s.fields["with"]) for s in cut.steps] == [
-        ("cut", "onion", "cooking_knife")]
+        ("cut", "onion", "cookingKnife")]
     assert (cut.abort.in_step, cut.abort.phase) == (1, "carry")
 
 
 BAD_RECIPES = [
     ("steps:\n  - fry: {object: onion}\n", 2, "unknown verb 'fry'"),
     ("steps:\n  - fetch: {object: onion}\n", 2, "missing field 'to'"),
-    ("steps:\n  - fetch: {object: ghost, to: kitchen_counter}\n", 2, "object 'ghost' is not in"),
+    ("steps:\n  - fetch: {object: ghost, to: kitchenCounter}\n", 2, "object 'ghost' is not in"),
     ("steps:\n  - fetch:\n      object: onion\n      to: nowhere\n", 4, "'to' names 'nowhere'"),
-    ("steps:\n  - open: {object: kitchen_counter}\n", 2, "not an openable fixture"),
+    ("steps:\n  - open: {object: kitchenCounter}\n", 2, "not an openable fixture"),
     ("steps:\n  - turn_on: {object: fridge}\n", 2, "not a switchable fixture"),
     ("steps:\n  - cut: {object: onion, with: spoon}\n", 2, "tool 'spoon' is not an item"),
     ("steps:\n  - wait: {seconds: -1}\n", 2, "'seconds' must be a positive number"),

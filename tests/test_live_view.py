@@ -160,7 +160,7 @@ def test_live_view_draws_tree_statuses_step_replan_and_keys_in_a_pty() -> None:
         assert hint in screen, f"key hint {hint!r} not drawn"
     for status in ("[running]", "[success]", "[failure]"):
         assert status in screen, f"status {status} not drawn"
-    assert "fetch medium_bowl3" in screen  # the current step
+    assert "fetch mediumBowl3" in screen  # the current step
     assert "carry" in screen  # the phase the abort landed in
     assert "abort from script at tick" in screen
     # snapshot texts are not dumped: no py_trees dump header, no py_trees status marks
@@ -188,8 +188,8 @@ def test_live_view_on_a_forced_terminal_string_buffer() -> None:
     out = buffer.getvalue()
     assert "\x1b[38;2;" in out or "\x1b[3" in out, "statuses are coloured"
     screen = _strip_ansi(out)
-    assert "cut onion with cooking_knife" in screen
-    assert "(put-right cooking_knife" in screen or "(put" in screen  # the plan's actions
+    assert "cut onion with cookingKnife" in screen
+    assert "(put-right cookingKnife" in screen or "(put" in screen  # the plan's actions
     for hint in KEY_HINTS:
         assert hint in screen
 

@@ -57,7 +57,7 @@ def test_later_abort_during_the_cleanup_replans_from_the_current_state() -> None
     assert_plan_valid(report)
     assert len(report["nested_requests"]) == 1 and not report["escalated_to_safe_stop"]
     assert report["cleanup_attempts"] >= 2
-    assert {"onion", "cooking_knife"} <= set(report["scope"])  # the union of the scopes
+    assert {"onion", "cookingKnife"} <= set(report["scope"])  # the union of the scopes
     assert report["safe"] is True and result.exit_code == 0
     assert report["final_state"]["items"]["onion"]["at"] == "fridge"
 
@@ -68,7 +68,7 @@ def test_drop_during_the_cleanup_stops_it() -> None:
     assert_valid_report(report)
     assert report["outcome"] == "dropped"
     assert "cleanup stopped by the drop" in "\n".join(report["log"])
-    assert report["final_state"]["items"]["onion"]["at"] == "kitchen_counter"  # not finished
+    assert report["final_state"]["items"]["onion"]["at"] == "kitchenCounter"  # not finished
     assert report["safe"] is False and result.exit_code == 1
 
 
@@ -86,7 +86,7 @@ def test_abort_after_the_recipe_completed_cleans_up_what_it_left() -> None:
 
 def test_recipe_abort_may_list_several_triggers(tmp_path: Path) -> None:
     path = tmp_path / "r.yaml"
-    path.write_text("steps:\n  - cut: {object: onion, with: cooking_knife}\n"
+    path.write_text("steps:\n  - cut: {object: onion, with: cookingKnife}\n"
                     "abort:\n  - {in_step: 1, phase: carry}\n  - {at_tick: 400, kind: drop}\n")
     loaded = load_recipe(path)
     assert loaded.triggers == (AbortTrigger(in_step=1, phase="carry"),

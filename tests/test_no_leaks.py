@@ -52,7 +52,7 @@ def test_two_hundred_runs_leak_nothing(tmp_path: Path, capsys: pytest.CaptureFix
     private_tmp.mkdir()
     monkeypatch.setenv("TMPDIR", str(private_tmp))
     monkeypatch.setattr(tempfile, "tempdir", str(private_tmp))
-    recipe = parse_recipe({"name": "short", "scene": "default",
+    recipe = parse_recipe({"name": "short", "scene": "yaml_kitchen",
                            "steps": [{"wait": {"seconds": 5}}],
                            "abort": {"at_tick": 2}}, "inline", tmp_path)
     for _ in range(WARM_UP):  # the planner's worker threads start once, then stay

@@ -47,7 +47,7 @@ def classifier() -> Classifier:
 
 
 def scene_entries(section: str) -> list[dict[str, Any]]:
-    scene = yaml.safe_load((ROOT / "scenes" / "default.yaml").read_text())
+    scene = yaml.safe_load((ROOT / "scenes" / "yaml_kitchen.yaml").read_text())
     return list(scene[section])
 
 

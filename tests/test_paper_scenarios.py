@@ -18,18 +18,18 @@ def test_scenario_1_fetch_bowl_aborted_while_carried(capsys: pytest.CaptureFixtu
     report = result.report
     assert_valid_report(report)
     problem = report["problem_pddl"]
-    assert problem_from_pddl(problem).objects["medium_bowl3"] == "vessel"
-    assert re.search(r"\(holding-(left|right) medium_bowl3\)", problem), problem
+    assert problem_from_pddl(problem).objects["mediumbowl3"] == "vessel"
+    assert re.search(r"\(holding-(left|right) mediumbowl3\)", problem), problem
     assert report["abort"]["source"] == "script" and report["abort"]["during_step"] == 1
     puts = [(name, args) for name, args in report["plan"] if name.startswith("put")]
-    assert len(puts) == 1 and puts[0][1][0] == "medium_bowl3"
-    assert puts[0][1][1] == "kitchen_cabinet"  # vessels belong in the cabinet
+    assert len(puts) == 1 and puts[0][1][0] == "mediumBowl3"
+    assert puts[0][1][1] == "kitchenCabinet"  # vessels belong in the cabinet
     assert len(report["plan_explanations"]) == len(report["plan"])
     assert_plan_valid(report)
     final = report["final_state"]
     assert final["robot"]["left"] is None and final["robot"]["right"] is None
-    assert final["items"]["medium_bowl3"]["at"] == "kitchen_cabinet"
-    assert final["fixtures"]["kitchen_cabinet"]["open"] is False
+    assert final["items"]["mediumBowl3"]["at"] == "kitchenCabinet"  # its shelf, in AbeSim's
+    assert final["fixtures"]["fridge"]["open"] is False
     assert report["outcome"] == "aborted" and report["safe"] is True
     assert result.exit_code == 0
     labels = [label for label, _ in result.snapshots]
@@ -48,24 +48,24 @@ def test_scenario_2_cut_onion_aborted_with_knife_in_hand(
     assert_valid_report(report)
     problem = report["problem_pddl"]
     objects = problem_from_pddl(problem).objects
-    assert objects["cooking_knife"] == "utensil" and objects["onion"] == "perishable"
-    assert re.search(r"\(holding-(left|right) cooking_knife\)", problem)
-    assert "(at onion kitchen_counter)" in problem
+    assert objects["cookingknife"] == "utensil" and objects["onion"] == "perishable"
+    assert re.search(r"\(holding-(left|right) cookingknife\)", problem)
+    assert "(at onion kitchencounter)" in problem
     plan = [(name, args) for name, args in report["plan"]]
-    assert ("put-right", ["cooking_knife", "drawer"]) in plan  # knives go in the drawer
-    assert any(name.startswith("pick") and args == ["onion", "kitchen_counter"]
+    # AbeSim's kitchen has no drawer: the knife goes back where AbeSim keeps utensils
+    assert ("put-right", ["cookingKnife", "kitchenCabinet"]) in plan
+    assert any(name.startswith("pick") and args == ["onion", "kitchenCounter"]
                for name, args in plan)
     assert any(name.startswith("put") and args == ["onion", "fridge"] for name, args in plan)
     assert ("open", ["fridge"]) in plan and ("close", ["fridge"]) in plan
     explained = "\n".join(report["plan_explanations"])
     assert "onion is perishable (onion.n.03 > vegetable.n.01 " in explained
     assert "belongs in the fridge" in explained
-    assert "cooking_knife is a utensil" in explained and "drawer" in explained
+    assert "cookingKnife is a utensil" in explained and "kitchenCabinet" in explained
     assert_plan_valid(report)
     final = report["final_state"]
     assert final["items"]["onion"]["at"] == "fridge"
-    assert final["items"]["cooking_knife"]["at"] == "drawer"
-    assert final["fixtures"]["drawer"]["open"] is False
+    assert final["items"]["cookingKnife"]["at"] == "kitchenCabinet"
     assert final["fixtures"]["fridge"]["open"] is False
     assert final["robot"]["left"] is None and final["robot"]["right"] is None
     assert report["safe"] is True and result.exit_code == 0

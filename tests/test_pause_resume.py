@@ -76,7 +76,7 @@ def test_pause_resume_pause_resume() -> None:
     assert report["outcome"] == "completed", report["log"]
     assert [p["resumed_by"] for p in report["pauses"]] == ["script", "script"]
     assert _states(result, "pause") == PAUSE_STATES * 2
-    assert report["final_state"]["items"]["medium_bowl3"]["at"] == "kitchen_counter"
+    assert report["final_state"]["items"]["mediumBowl3"]["at"] == "kitchenCounter"
 
 
 class AbortWhilePaused(AbortQueue):
@@ -140,7 +140,7 @@ def test_the_stop_is_confirmed_by_the_robot_at_rest_not_by_the_request() -> None
 
 def test_a_failed_step_says_which_and_why() -> None:
     data = {"name": "two-picks", "scene": "default", "steps": [
-        {"pick": {"object": "cooking_knife", "hand": "right"}},
+        {"pick": {"object": "cookingKnife", "hand": "right"}},
         {"pick": {"object": "onion", "hand": "right"}}]}
     result = run_quietly(parse_recipe(data, "two-picks.yaml", ROOT / "recipes"))
     report = result.report
@@ -148,4 +148,4 @@ def test_a_failed_step_says_which_and_why() -> None:
     assert report["outcome"] == "failed" and result.exit_code == 1
     assert report["reason"]["code"] == "grasp_failed"
     assert "step 2" in report["reason"]["message"]
-    assert "right hand is holding cooking_knife" in report["reason"]["message"]
+    assert "right hand is holding cookingKnife" in report["reason"]["message"]

@@ -1,7 +1,7 @@
 """Hand-made WorldStates for the planning tests, and checks of the builder itself.
 
 The planning tests import `kitchen_world` and `DEFAULT_TYPES` from here: the
-default scene (scenes/default.yaml) as a WorldState, with overrides for what
+default scene (scenes/yaml_kitchen.yaml) as a WorldState, with overrides for what
 each test breaks or changes.
 """
 
@@ -13,7 +13,7 @@ import yaml
 
 from world.state import FixtureState, ItemState, RobotState, WorldState
 
-SCENE = Path(__file__).resolve().parent.parent / "scenes" / "default.yaml"
+SCENE = Path(__file__).resolve().parent.parent / "scenes" / "yaml_kitchen.yaml"
 
 # What the classifier decides for the default scene (the paper's typing).
 DEFAULT_TYPES: dict[str, str] = {

@@ -43,7 +43,7 @@ def test_run_classifies_through_the_endpoint(endpoint: str) -> None:
     assert_valid_report(report)
     assert report["classification"]["onion"]["source"] == "endpoint"
     assert report["classification"]["onion"]["type"] == "perishable"
-    assert report["classification"]["cooking_knife"]["source"] == "properties"
+    assert report["classification"]["cookingKnife"]["source"] == "properties"
     assert report["knowledge_notes"] == []
     assert report["safe"] is True
 

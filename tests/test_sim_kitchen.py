@@ -39,7 +39,7 @@ def load_scene(path: Path) -> Scene:
     return Scene(data["name"], fixtures, items, RobotSpec(**data["robot"]), source=str(path))
 
 
-DEFAULT = load_scene(ROOT / "scenes" / "default.yaml")
+DEFAULT = load_scene(ROOT / "scenes" / "yaml_kitchen.yaml")
 
 
 @pytest.fixture

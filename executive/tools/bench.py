@@ -70,12 +70,17 @@ def _spread(values: list[float]) -> dict[str, float | None]:
 
 def _plan_valid(report: dict[str, Any]) -> bool:
     from planning.check import check_plan
+    from planning.pddl_names import PddlNames
     from planning.plan import PlanAction
     from planning.problem import problem_from_pddl
 
     if report.get("plan") is None or not report.get("problem_pddl"):
         return False
-    actions = [PlanAction(name, tuple(args)) for name, args in report["plan"]]
+    final = report.get("final_state") or {}
+    # the report names things as the scene does (cookingKnife), the problem as PDDL does
+    names = PddlNames([*final.get("items", {}), *final.get("fixtures", {})]).to_pddl
+    actions = [PlanAction(name, tuple(names.get(a, a) for a in args))
+               for name, args in report["plan"]]
     return check_plan(problem_from_pddl(report["problem_pddl"]), actions).ok
 
 
@@ -153,10 +158,13 @@ def bench_scaling(sizes: list[int], timeout_s: float, use_worker: bool | None = 
     return rows
 
 
-SIM_SCENES = (  # today's YAML kitchen, and AbeSim's scene files (defaultScene is the largest)
-    ("default.yaml", ("fridge", "kitchen_counter", "kitchen_cabinet", "drawer")),
-    ("defaultScene.json", ("fridge", "kitchenCounter", "kitchenCabinet", "oven")),
-    ("saladScene.json", ("fridge", "kitchenCounter", "kitchenCabinet", "oven")),
+ABESIM_TARGETS = ("fridge", "kitchenCounter", "kitchenCabinet", "oven")
+SIM_SCENES = (  # the default kitchen (AbeSim's default scene and an onion), the YAML
+    # kitchen, and AbeSim's scene files (defaultScene is the largest)
+    ("default.json", ABESIM_TARGETS),
+    ("yaml_kitchen.yaml", ("fridge", "kitchen_counter", "kitchen_cabinet", "drawer")),
+    ("defaultScene.json", ABESIM_TARGETS),
+    ("saladScene.json", ABESIM_TARGETS),
 )
 
 
@@ -197,7 +205,7 @@ def _sim_run(scene_file: str, targets: tuple[str, ...], ticks: int) -> dict[str,
 
 def bench_sim(ticks: int) -> dict[str, Any]:
     """Simulation speed and scene load: the first row's keys at the top level
-    (today's kitchen), every scene's row under `scenes`."""
+    (the default kitchen), every scene's row under `scenes`."""
     rows = [_sim_run(name, targets, ticks) for name, targets in SIM_SCENES]
     return {**rows[0], "scenes": rows}
 

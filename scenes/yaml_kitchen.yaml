@@ -1,6 +1,7 @@
-# The paper's kitchen: vessels and utensils put away in the cabinet and the
-# drawer, a fridge, a counter, an oven, and an onion left on the counter.
-name: default
+# Our own YAML kitchen (the format of user kitchens): vessels and utensils put
+# away in the cabinet and the drawer, a fridge, a counter, an oven, and an onion
+# left on the counter.
+name: yaml_kitchen
 fixtures:
   - {name: kitchen_counter, kind: KitchenCounter}
   - {name: kitchen_cabinet, kind: KitchenCabinet, opens: true}
