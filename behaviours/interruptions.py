@@ -26,6 +26,8 @@ class RequestSource(enum.StrEnum):
     SIGNAL = "signal"
     SCRIPT = "script"
     PAUSE_TIMEOUT = "pause-timeout"  # a pause that lasted longer than --pause-timeout
+    ZENOH = "zenoh"  # a Zenoh query (kitchen/<robot>/abort)
+    ROS2 = "ros2"  # a ROS 2 Trigger service call over Zenoh
 
 
 @dataclass(frozen=True)

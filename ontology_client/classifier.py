@@ -36,11 +36,11 @@ from __future__ import annotations
 
 import threading
 from collections.abc import Iterable, Mapping
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, replace
 from pathlib import Path
 from typing import Final, Literal, TypeVar
 
-from ontology_client import abesim, rules
+from ontology_client import abesim, names, rules
 from ontology_client.errors import EndpointError
 from ontology_client.names import Candidate, candidates, lemmas
 from ontology_client.sources import KnowledgeSource, LocalWordNetSource
@@ -584,67 +584,315 @@ def _abesim_fixture(kind: str, flags: Mapping[str, object], said: object) -> Cla
     )
 
 
+@dataclass(frozen=True, slots=True)
+class _Reading:
+    """One candidate lemma's typing, and what the compound rules need to know of it."""
+
+    result: Classification
+    classes: frozenset[str] = frozenset()  # the sense's synset and all its hypernyms
+    food: bool = False  # the sense is one of WordNet's foods
+
+
+#: Foods that are no provision: a bottle of water or a lunch box is the container.
+NO_PROVISION: Final = frozenset({"meal.n.01", "water.n.06", "drinking_water.n.01"})
+#: Classes of meat and fish: a baked good named for one spoils like it (a sausage roll).
+MEAT_AND_FISH: Final = frozenset(
+    {"meat.n.01", "fish.n.02", "seafood.n.01", "poultry.n.02", "sausage.n.01"}
+)
+BAKED_GOODS: Final = "baked_goods.n.01"
+#: Classes of food made ready to eat: a box one came in is a takeaway box, waste
+#: once the food is out (a pizza box); and its shell or bones are no leftovers
+#: of a raw food (a taco shell is eaten).
+PREPARED_FOOD: Final = frozenset({"dish.n.02", "takeout.n.01"})
+#: Classes of drinks: a cup named for one is the cup it is drunk from (a coffee cup).
+DRINKS: Final = frozenset({"beverage.n.01", "juice.n.01"})
+#: Classes of supplies the rules type as tools but that are used up: used foil
+#: or paper is thrown away.
+SUPPLIES: Final = frozenset({"paper.n.01", "foil.n.01", "wrapping.n.01"})
+
+
 def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
-    """The first candidate lemma an override or a typed sense decides; else `unknown`."""
+    """The first candidate lemma an override or a typed sense decides; else `unknown`.
+
+    Before WordNet's order, the compound rules of a kitchen: a container
+    goods are sold in is read as the goods (`beer_bottle`, `soda_can`), a tin
+    named for a baked good is bakeware (`cake_tin`); a container of what is
+    no provision (water, a meal) is the container. A modifier is read only
+    when WordNet knows no head noun of the kind. What is left of a food (a
+    wrapper, a core) and a single serving in a cup are read first; a box a
+    ready meal came in is waste. The words of the name then adjust the type:
+    spoiled, used, empty, damaged, lasting, cooked, dried, canned, frozen,
+    electric, paper.
+    """
     remark = f"; {knowledge.remark}" if knowledge.remark else ""
-    table = rules.overrides()
+    words = names.words_of(kind)
+    leftover = _leftover(kind, words, knowledge, remark)
+    if leftover is not None:
+        return _adjust(leftover, movable)
+    serving = _serving(kind, words, knowledge, remark)
+    if serving is not None:
+        return _adjust(_worded(words, serving, knowledge, remark), movable)
+    packed = len(words) > 1 and any(w in names.PACKAGING_WORDS for w in words)
+    sold_in = len(words) > 1 and words[-1] in names.SOLD_IN_WORDS
+    ordered = list(knowledge.lemmas)
+    if sold_in:  # the contents first, even where WordNet has the compound (not an override)
+        table = rules.overrides()
+        ordered.sort(key=lambda c: c.name not in table and not _contents(c))
+    head_known = any(knowledge.senses.get(c.name) for c in ordered if c.rule != names.MODIFIER_RULE)
     untyped: list[str] = []
-    for cand in knowledge.lemmas:
-        override = table.get(cand.name)
-        if override is not None and override.type is not None:
-            return _adjust(
-                Classification(
-                    kind=kind,
-                    type=override.type,
-                    source="ontology",
-                    evidence=f"override {cand.name}: {override.why}{remark}",
-                    rule=cand.rule,
-                ),
-                movable,
-            )
-        if override is not None and override.synset is not None:
-            synset = next(
-                (s for s in knowledge.ancestry.values() if s.name == override.synset), None
-            )
-            typing = rules.type_of(synset, knowledge.ancestry) if synset else None
-            if synset is not None and typing is not None:
-                return _adjust(
-                    Classification(
-                        kind=kind,
-                        type=typing.rule.type,
-                        source=knowledge.provenance,
-                        evidence=f"override {cand.name} = {synset.name} ({override.why}); "
-                        f"{typing.evidence}{remark}",
-                        resource=f"wn:{synset.name}",
-                        rule=cand.rule,
+    for cand in ordered:
+        if cand.rule == names.MODIFIER_RULE and head_known:
+            continue
+        reading = _read(kind, cand, knowledge, remark, untyped)
+        if reading is None:
+            continue
+        if packed and _contents(cand) and reading.food:
+            if NO_PROVISION & reading.classes:
+                continue  # a water bottle, a lunch box: the container decides
+            if words[-1] in ("tin", "tins") and BAKED_GOODS in reading.classes:
+                reading = _Reading(
+                    replace(
+                        reading.result,
+                        type="vessel",
+                        evidence=f"{reading.result.evidence}; a tin named for what is "
+                        "baked in it is bakeware",
                     ),
-                    movable,
                 )
-        senses = knowledge.senses.get(cand.name)
-        if not senses:
-            continue
-        choice = rules.choose_sense(senses, knowledge.ancestry)
-        if choice is None:
-            untyped.append(f"{cand.name} ({', '.join(s.name for s in senses[:3])})")
-            continue
-        note = f"; {choice.note}" if choice.note else ""
-        return _adjust(
-            Classification(
-                kind=kind,
-                type=choice.typing.rule.type,
-                source=knowledge.provenance,
-                evidence=f"{choice.typing.evidence}{note}{remark}",
-                resource=f"wn:{choice.synset.name}",
-                rule=cand.rule,
-            ),
-            movable,
-        )
+            elif (
+                words[-1] in ("box", "boxes")
+                and PREPARED_FOOD & reading.classes
+                and reading.result.type == "perishable"
+            ):
+                reading = _Reading(
+                    replace(
+                        reading.result,
+                        type="disposable",
+                        evidence=f"{reading.result.evidence}; the box a ready meal came "
+                        "in is thrown away once it is out",
+                    ),
+                )
+        return _adjust(_worded(words, reading, knowledge, remark), movable)
     tried = ", ".join(c.name for c in knowledge.lemmas[:6])
     if untyped:
         why = f"WordNet knows {'; '.join(untyped[:3])}, but no rule types it"
     else:
         why = f"no WordNet noun for {tried}"
     return Classification(kind=kind, type=UNKNOWN, source="default", evidence=why + remark)
+
+
+def _modifier(kind: str, knowledge: _Knowledge) -> tuple[str, _Reading] | None:
+    """The longest modifier of a name WordNet types as a food (`apple` of `apple_core`)."""
+    kept = names.kept_words(kind)
+    for i in range(len(kept) - 1, 0, -1):
+        lemma = "_".join(kept[:i])
+        reading = _read(kind, Candidate(lemma, names.MODIFIER_RULE), knowledge, "", [])
+        if reading is not None:
+            return (lemma, reading) if reading.food else None
+    return None
+
+
+def _leftover(
+    kind: str, words: list[str], knowledge: _Knowledge, remark: str
+) -> Classification | None:
+    """What is left of a food: its wrapper, or the inedible part of a raw food.
+
+    A candy wrapper or food packaging is waste whatever it held; an apple
+    core, a banana peel, an avocado pit or chicken bones are thrown away,
+    though WordNet files a core as a chamber and a pit as a hole. A part of a
+    food made ready to eat (a taco shell) or of a drink is not a leftover.
+    """
+    head = words[-1]
+    if head in names.WRAPPING_WORDS:
+        return Classification(
+            kind=kind,
+            type="disposable",
+            source=knowledge.provenance,
+            evidence=f"a {head} is thrown away once its contents are out{remark}",
+            rule=f"head noun {head!r}",
+        )
+    if head not in names.WASTE_PARTS or len(words) < 2:
+        return None
+    whole = next((c for c in knowledge.lemmas if knowledge.senses.get(c.name)), None)
+    if whole is not None and "dropped" not in whole.rule and not whole.rule.startswith("head"):
+        known = _read(kind, whole, knowledge, remark, [])
+        if known is not None and not known.food and known.result.type != "disposable":
+            return None  # a compound WordNet knows as a thing: a sugar shell is a spoon
+    found = _modifier(kind, knowledge)
+    if found is None:
+        return None
+    lemma, food = found
+    if (PREPARED_FOOD | DRINKS | {BAKED_GOODS}) & food.classes:
+        return None
+    return Classification(
+        kind=kind,
+        type="disposable",
+        source=food.result.source,
+        evidence=f"{food.result.evidence}; its {head} is thrown away{remark}",
+        resource=food.result.resource,
+        rule=f"head noun {head!r} of {lemma!r}",
+    )
+
+
+def _serving(kind: str, words: list[str], knowledge: _Knowledge, remark: str) -> _Reading | None:
+    """A single serving sold in a cup (a yogurt cup, a pudding cup) is the food.
+
+    Only a food that spoils and is not a drink: a coffee or juice cup is the
+    cup it is drunk from, and a compound WordNet knows (a measuring cup, an
+    eggcup) is what WordNet says.
+    """
+    if len(words) < 2 or words[-1] not in names.SERVING_WORDS:
+        return None
+    whole = (
+        c.name
+        for c in knowledge.lemmas
+        if "dropped" not in c.rule
+        and not c.rule.startswith((names.MODIFIER_RULE, names.CONTAINER_RULE))
+    )
+    if any(knowledge.senses.get(name) for name in whole):
+        return None
+    found = _modifier(kind, knowledge)
+    if found is None:
+        return None
+    food = found[1]
+    if food.result.type != "perishable" or (DRINKS | NO_PROVISION) & food.classes:
+        return None
+    result = food.result
+    return _Reading(
+        replace(
+            result,
+            evidence=f"{result.evidence}; a single serving in a cup is the food{remark}",
+        ),
+        food.classes,
+        food=True,
+    )
+
+
+def _contents(cand: Candidate) -> bool:
+    """Whether a candidate is what a packaging word held: `beer` of `beer_bottle`."""
+    return cand.rule.startswith("stripped") and cand.rule != names.MODIFIER_RULE
+
+
+def _read(
+    kind: str, cand: Candidate, knowledge: _Knowledge, remark: str, untyped: list[str]
+) -> _Reading | None:
+    """One candidate's typing by an override or a sense, or None (noting known, untyped ones)."""
+    override = rules.overrides().get(cand.name)
+    if override is not None and override.type is not None:
+        return _Reading(
+            Classification(
+                kind=kind,
+                type=override.type,
+                source="ontology",
+                evidence=f"override {cand.name}: {override.why}{remark}",
+                rule=cand.rule,
+            ),
+            food=override.type in ("perishable", "nonperishable"),
+        )
+    if override is not None and override.synset is not None:
+        synset = next((s for s in knowledge.ancestry.values() if s.name == override.synset), None)
+        typing = rules.type_of(synset, knowledge.ancestry) if synset else None
+        if synset is not None and typing is not None:
+            return _Reading(
+                Classification(
+                    kind=kind,
+                    type=typing.rule.type,
+                    source=knowledge.provenance,
+                    evidence=f"override {cand.name} = {synset.name} ({override.why}); "
+                    f"{typing.evidence}{remark}",
+                    resource=f"wn:{synset.name}",
+                    rule=cand.rule,
+                ),
+                _classes(synset, knowledge.ancestry),
+                synset.lexname == "noun.food",
+            )
+    senses = knowledge.senses.get(cand.name)
+    if not senses:
+        return None
+    choice = rules.choose_sense(senses, knowledge.ancestry)
+    if choice is None:
+        untyped.append(f"{cand.name} ({', '.join(s.name for s in senses[:3])})")
+        return None
+    note = f"; {choice.note}" if choice.note else ""
+    return _Reading(
+        Classification(
+            kind=kind,
+            type=choice.typing.rule.type,
+            source=knowledge.provenance,
+            evidence=f"{choice.typing.evidence}{note}{remark}",
+            resource=f"wn:{choice.synset.name}",
+            rule=cand.rule,
+        ),
+        _classes(choice.synset, knowledge.ancestry),
+        choice.synset.lexname == "noun.food",
+    )
+
+
+def _classes(synset: Synset, ancestry: Mapping[str, Synset]) -> frozenset[str]:
+    """The names of a synset and every hypernym above it."""
+    seen, todo = {synset.id}, [synset.id]
+    while todo:
+        node = ancestry.get(todo.pop())
+        for hyper in (node.hypernyms or ()) if node else ():
+            if hyper not in seen and hyper in ancestry:
+                seen.add(hyper)
+                todo.append(hyper)
+    return frozenset(ancestry[s].name for s in seen if s in ancestry)
+
+
+def _worded(
+    words: list[str], reading: _Reading, knowledge: _Knowledge, remark: str
+) -> Classification:
+    """What the words of a name say beyond WordNet's lemma: a dried or canned food keeps,
+    a frozen one wants the cold, an electric tool is an appliance, a paper plate is
+    thrown away, a baked good named for the meat or fish in it spoils like the meat."""
+    result, said = reading.result, set(words)
+    plain = [w for w in words if w not in names.STATE_WORDS and w not in names.SIZE_WORDS]
+    supply = result.type == "nonperishable" or bool(SUPPLIES & reading.classes)
+    change: tuple[KindType, str] | None = None
+    if reading.food and said & names.SPOILED_WORDS:
+        change = ("disposable", "gone off, so thrown away")
+    elif said & names.SPENT_WORDS and (reading.food or supply) and result.type != "disposable":
+        change = ("disposable", "used up, so thrown away")
+    elif said & names.EMPTY_WORDS and (
+        reading.food or result.type == "nonperishable" or words[-1] in names.SINGLE_USE_PACKAGING
+    ):
+        change = ("disposable", "emptied, so what it came in is waste")
+    elif not reading.food and result.type in ("vessel", "utensil") and said & names.DAMAGED_WORDS:
+        change = ("disposable", "damaged past use, so thrown away")
+    elif (
+        result.type == "disposable" and not reading.food and set(plain[:-1]) & names.REUSABLE_WORDS
+    ):
+        change = ("utensil", "of a lasting material, washed and kept")
+    elif (
+        reading.food
+        and result.type == "nonperishable"
+        and said & names.COOKED_WORDS
+        and BAKED_GOODS not in reading.classes
+    ):
+        change = ("perishable", "cooked, so it spoils like a dish")
+    elif reading.food and result.type == "perishable" and said & names.DRIED_WORDS:
+        change = ("nonperishable", "dried, so it keeps in the pantry")
+    elif reading.food and result.type == "perishable" and said & names.CANNED_WORDS:
+        change = ("nonperishable", "canned, so it keeps until opened")
+    elif reading.food and result.type == "nonperishable" and said & names.FROZEN_WORDS:
+        change = ("perishable", "frozen, so it belongs in the cold")
+    elif result.type in ("vessel", "utensil", NOT_AN_ITEM) and said & names.ELECTRIC_WORDS:
+        change = ("device", "electric, so an appliance")
+    elif (
+        len(plain) == 2
+        and plain[0] in names.THROWAWAY_WORDS
+        and result.type in ("vessel", "utensil")
+    ):
+        change = ("disposable", f"made of {plain[0]}, thrown away after use")
+    elif result.type == "nonperishable" and BAKED_GOODS in reading.classes and len(words) > 1:
+        filling = _read(result.kind, Candidate(words[0], names.MODIFIER_RULE), knowledge, "", [])
+        if filling is not None and MEAT_AND_FISH & filling.classes:
+            change = ("perishable", f"filled with {words[0]}, which spoils")
+    if change is None:
+        return result
+    kind_type, why = change
+    evidence = result.evidence.removesuffix(remark) if remark else result.evidence
+    return replace(result, type=kind_type, evidence=f"{evidence}; {why}{remark}")
 
 
 def _adjust(result: Classification, movable: bool) -> Classification:

@@ -35,6 +35,8 @@ STATE_WORDS: Final = frozenset(
         "packaged", "bagged", "smoked", "salted", "unsalted", "pickled", "marinated",
         "hot", "cold", "warm", "chilled", "iced", "rinsed", "drained", "zested", "juiced",
         "blanched", "poached", "scrambled", "hardboiled", "softboiled", "uncooked", "prepped",
+        "spent", "emptied", "crumpled", "torn", "ripped", "broken", "shattered", "rotten",
+        "rotting", "spoiled", "spoilt", "moldy", "mouldy", "expired", "reheated",
     }
 )  # fmt: skip
 #: Words for what an item comes in, or a portion or cut of it: a sugar bag is
@@ -47,13 +49,73 @@ PACKAGING_WORDS: Final = frozenset(
         "pouch", "wrapper", "bunch", "head", "clove", "cloves", "piece", "pieces",
         "slice", "slices", "stick", "sticks", "sprig", "sprigs", "wedge", "wedges",
         "portion", "block", "sachet", "punnet", "crate", "loaf", "bulb", "cube", "cubes",
-        "bar", "bars", "leaf", "leaves", "stalk", "stalks", "handful", "pinch", "container",
+        "bar", "bars", "leaf", "leaves", "stalk", "stalks", "handful", "pinch", "jug", "jugs",
+        "powder", "flakes", "flake", "granules", "pod", "pods",
         "fillet", "fillets", "breast", "breasts", "thigh", "thighs", "drumstick", "drumsticks",
         "wing", "wings", "loin", "chop", "chops", "rasher", "rashers", "strip", "strips",
         "florets", "floret", "kernels", "grains", "seeds", "half", "halves", "quarter",
-        "quarters",
+        "quarters", "roll", "rolls", "sheet", "sheets",
     }
 )  # fmt: skip
+#: Containers goods are sold in and used up from: a beer bottle, a soda can, a
+#: milk carton or a tea bag is, in a kitchen, the goods it holds (even where
+#: WordNet has the compound, a bottle for beer), unless what it holds is no
+#: provision (a water bottle, a lunch box). Jars are not among them: a
+#: kitchen keeps jars to store things in (a cookie jar, a spice jar).
+SOLD_IN_WORDS: Final = frozenset(
+    {
+        "bottle", "bottles", "can", "cans", "carton", "cartons", "tin", "tins", "packet",
+        "packets", "pack", "packs", "pouch", "sachet", "tube", "bag", "bags", "sack", "box",
+        "boxes", "jug", "jugs", "pod", "pods",
+    }
+)  # fmt: skip
+#: Words saying a food was dried or ground to a powder: it keeps in the pantry
+#: whatever the fresh food does (dried basil, onion powder, chili flakes).
+DRIED_WORDS: Final = frozenset(
+    {"dried", "dehydrated", "dry", "powdered", "powder", "flakes", "flake", "flaked", "granules"}
+)
+#: Words saying a food was canned: it keeps unopened (canned tuna, a tin of tomatoes).
+CANNED_WORDS: Final = frozenset({"canned", "tinned", "can", "cans", "tin", "tins"})
+#: Words saying a food is kept frozen: it belongs in the cold whatever it is.
+FROZEN_WORDS: Final = frozenset({"frozen"})
+#: Words saying an item is electric: an electric kettle or skillet is an appliance.
+ELECTRIC_WORDS: Final = frozenset({"electric", "electrical"})
+#: Materials of things made to be thrown away after one use: a paper plate.
+THROWAWAY_WORDS: Final = frozenset({"paper", "disposable"})
+#: Words saying a food has gone off: it goes to the trash (rotten bananas, moldy bread).
+SPOILED_WORDS: Final = frozenset(
+    {"rotten", "rotting", "spoiled", "spoilt", "moldy", "mouldy", "expired"}
+)
+#: Words saying a consumable was used up: a used tea bag, used foil is thrown away
+#: (a used plate or knife is only dirty: it is washed and put away).
+SPENT_WORDS: Final = frozenset({"used", "spent"})
+#: Words saying goods are gone from what they came in: an empty soda can is waste
+#: (an empty jar or bowl is still a vessel).
+EMPTY_WORDS: Final = frozenset({"empty", "emptied"})
+#: Packaging made for one filling: empty, it is waste whatever it held.
+SINGLE_USE_PACKAGING: Final = frozenset(
+    {"can", "cans", "carton", "cartons", "packet", "packets", "pouch", "sachet", "wrapper",
+     "wrappers", "tube", "pod", "pods"}
+)  # fmt: skip
+#: Words saying a thing is damaged past use: crumpled paper, a broken glass.
+DAMAGED_WORDS: Final = frozenset({"crumpled", "torn", "ripped", "broken", "shattered"})
+#: Words saying a food was cooked: cooked rice or leftover pasta spoils like a dish.
+COOKED_WORDS: Final = frozenset({"cooked", "boiled", "steamed", "leftover", "reheated"})
+#: Head nouns for the inedible part of a food left over: an apple core, a peach
+#: pit, chicken bones (a taco shell, the food itself, is not waste).
+WASTE_PARTS: Final = frozenset(
+    {"peel", "peels", "peeling", "peelings", "rind", "rinds", "core", "cores", "shell",
+     "shells", "pit", "pits", "stem", "stems", "husk", "husks", "cob", "cobs", "bone",
+     "bones", "trimmings", "scraps"}
+)  # fmt: skip
+#: Head nouns for what a food came wrapped in: waste once the food is out.
+WRAPPING_WORDS: Final = frozenset({"wrapper", "wrappers", "packaging"})
+#: A single serving sold in a cup is the food (a yogurt cup, a pudding cup).
+SERVING_WORDS: Final = frozenset({"cup", "cups"})
+#: Lasting materials: a metal straw is washed and kept, not thrown away.
+REUSABLE_WORDS: Final = frozenset(
+    {"reusable", "metal", "steel", "stainless", "glass", "silicone", "bamboo"}
+)
 #: Words for size; a medium bowl is a bowl.
 SIZE_WORDS: Final = frozenset(
     {"small", "medium", "large", "big", "little", "mini", "tiny", "huge", "jumbo", "extra"}
@@ -224,7 +286,34 @@ def lemmas(
             add_forms(cand.name.lower(), f"cut at {words[cut]!r}; {cand.rule}")
     for cand in candidates(kind):
         add_forms(cand.name.lower(), cand.rule)
+    # A name WordNet lacks the head of (a brand, a new gadget): its modifiers,
+    # longest first, so the classifier can still read what it is made of or for.
+    kept, stripped = _strip(words_of(kind))
+    held_in = [w for w in stripped if w in PACKAGING_WORDS]
+    if held_in:  # what holds it, when what it holds is no provision (a lunch box)
+        add_forms(held_in[-1], CONTAINER_RULE)
+    for i in range(len(kept) - 1, 0, -1):
+        add_forms("_".join(kept[:i]), MODIFIER_RULE)
     return tuple(out.values())
+
+
+def kept_words(kind: str) -> list[str]:
+    """The words of a kind that name the thing: no state, size or packaging words."""
+    return _strip(words_of(kind))[0]
+
+
+def words_of(kind: str) -> list[str]:
+    """The lower-case words of a kind, cut before a qualifier (`saucepan_with_lid`)."""
+    words, _ = _split(kind.strip())
+    cut = next((i for i, w in enumerate(words) if i > 0 and w in QUALIFIER_WORDS), None)
+    return words[:cut] if cut is not None else words
+
+
+#: The naming rule of a candidate taken from a compound's modifiers, tried
+#: only when WordNet knows no head noun of the kind.
+MODIFIER_RULE: Final = "head unknown; modifier"
+#: The naming rule of a compound's packaging word, tried after what it holds.
+CONTAINER_RULE: Final = "the container"
 
 
 def _noun_singulars(word: str, exceptions: Mapping[str, tuple[str, ...]]) -> list[str]:

@@ -36,4 +36,7 @@ def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):
     assert all(r["parse_ms"] > 0 and r["build_ms"] > 0 and r["ticks_per_s"] > 0
                for r in rows.values())
     assert rows["default.json"]["bodies"] > rows["yaml_kitchen.yaml"]["bodies"]  # walls, Bea
+    remote = data["remote"]
+    assert remote["outcome"] == "completed" and remote["zenoh_rtt_ms"]["n"] > 0, remote
+    assert remote["tick_period_ms"]["n"] > 0 and remote["tick_period_flood_ms"]["n"] > 0
     assert "abort_to_plan" in capsys.readouterr().out

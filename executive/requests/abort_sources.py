@@ -9,7 +9,6 @@ Scripted triggers live in the tree itself (behaviours.abort).
 from __future__ import annotations
 
 import contextlib
-import hmac
 import json
 import os
 import queue
@@ -19,11 +18,12 @@ import socket
 import sys
 import threading
 import time
-from collections.abc import Callable
 from types import FrameType
 from typing import Any, TextIO
 
 from behaviours.interruptions import RequestKind, RequestSource, StopRequest
+from executive.inputs.validation import quote
+from executive.requests.commands import StatusProvider, answer
 
 MAX_LINE_BYTES = 4096
 MAX_CONNECTIONS = 32
@@ -157,9 +157,6 @@ class SignalSource:
         self._previous = {}
 
 
-StatusProvider = Callable[[], dict[str, Any]]
-
-
 class SocketSource:
     """JSON lines on TCP: {"cmd": "abort"|"drop"|"status"}; one JSON reply per line.
 
@@ -246,18 +243,10 @@ class SocketSource:
             return {"ok": False, "error": f"not a JSON line: {str(err)[:200]}"}
         if not isinstance(message, dict) or not isinstance(message.get("cmd"), str):
             return {"ok": False, "error": 'expected an object like {"cmd": "abort"}'}
-        if self.token is not None:
-            given = message.get("token")
-            if not isinstance(given, str) or not hmac.compare_digest(given.encode(),
-                                                                     self.token.encode()):
-                return {"ok": False, "error": "missing or wrong token"}
-        cmd = message["cmd"]
-        if cmd in ("abort", "drop"):
-            self.inbox.put(StopRequest(RequestKind(cmd), RequestSource.SOCKET))
-            return {"ok": True, "cmd": cmd, "accepted": True}
-        if cmd == "status":
-            return {"ok": True, "cmd": "status", **self.status()}
-        return {"ok": False, "error": f"unknown cmd {cmd!r} (expected abort, drop, status)"}
+        return answer(message["cmd"], message.get("token"), expected_token=self.token,
+                      submit=lambda kind: self.inbox.put(
+                          StopRequest(RequestKind(kind), RequestSource.SOCKET)),
+                      status=self.status)
 
     def stop(self) -> None:
         self._stop.set()
@@ -276,7 +265,7 @@ def parse_host_port(text: str, default_host: str = "127.0.0.1") -> tuple[str, in
     try:
         port = int(port_text)
     except ValueError as err:
-        raise ValueError(f"{text!r}: the port must be a number") from err
+        raise ValueError(f"{quote(text)}: the port must be a number") from err
     if not 0 <= port <= 65535:
-        raise ValueError(f"{text!r}: the port must be between 0 and 65535")
+        raise ValueError(f"{quote(text)}: the port must be between 0 and 65535")
     return host, port
