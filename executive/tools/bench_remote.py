@@ -23,7 +23,7 @@ from typing import Any
 
 FLOOD = 1000
 ROUND_TRIPS = 50
-ROBOT = "bench"
+ROBOT = "abe"  # the default kitchen's robot (AbeSim's Abe): `robot` also picks it in the scene
 SPEED = 10.0  # paced like the paper section's tick-period run
 WAIT_S = 30.0  # for the run to appear, and for the flood's replies
 
