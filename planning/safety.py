@@ -31,6 +31,11 @@ _ITEM_MESSAGES: dict[str, str] = {
 #: What a met safe-unknown atom still means: the item is where anything may
 #: be, but nobody knows where it belongs, so the kitchen is not called safe.
 UNCLASSIFIED = "could not classify; left"
+# Where each category belongs first (the domain's place1), for a verdict's words.
+_HOME_ROLES: dict[str, tuple[str, ...]] = {
+    "safe-perishable": ("fridge",), "safe-utensil": ("drawer",), "safe-vessel": ("cabinet",),
+    "safe-nonperishable": ("cabinet", "pantry"), "safe-disposable": ("trash",),
+}  # fmt: skip
 
 
 @dataclass(frozen=True)
@@ -131,7 +136,43 @@ def violations(
             place = where(atom[1], basic, rename)
             message = f"{rename(atom[1])}: {UNCLASSIFIED} {place.removeprefix('at ')}"
             found.append(Violation(atom, message, place, standing=True))
+        elif atom[0] in _HOME_ROLES and not _put_away(atom, basic, state):
+            found.append(_second_best(atom, basic, state, rename))
     return found
+
+
+def _put_away(atom: Atom, basic: frozenset[Atom], state: frozenset[Atom]) -> bool:
+    """In a storage its rules allow (the scene's own place, its category's, a next
+    best), not merely on the counter: the paper's "put away". The planner's goal
+    (`stowed`) also takes the counter when every storage is full or missing; the
+    verdict does not call that safe. A nonperishable in a bowl of perishables in
+    the fridge is put away (the paper's exception, as the domain states it)."""
+    item = atom[1]
+    storages = {a[2] for a in basic if a[0] in ("rank0", "rank1", "rank2") and a[1] == item}
+    storages |= {a[2] for a in state if a[0] == "cold-vessel" and a[1] == item}
+    if any(("transitive-at", item, f) in state for f in storages):
+        return True
+    return atom[0] == "safe-nonperishable" and any(
+        a[0] == "cold-vessel" and ("transitive-at", item, a[1]) in state
+        and ("transitive-at", a[1], a[2]) in state for a in state)
+
+
+def _second_best(atom: Atom, basic: frozenset[Atom], state: frozenset[Atom],
+                 rename: Callable[[str], str]) -> Violation:
+    """An item the cleanup could only leave in a next-best place, and why."""
+    item = atom[1]
+    roles = _HOME_ROLES[atom[0]]
+    homes = sorted(a[2] for a in basic if a[0] in ("rank0", "rank1") and a[1] == item)
+    others = sorted(a[2] for a in basic if a[0] == "rank2" and a[1] == item)
+    full = [f for f in (*homes, *others) if ("room", f) not in state]
+    reasons = [] if homes else [f"no {' or '.join(roles)}"]
+    reasons += [f"{rename(f)} full" for f in full]
+    why = ", ".join(reasons) or "no room it could reach"
+    place = where(item, basic, rename)
+    kind = atom[0].removeprefix("safe-")
+    return Violation(atom, f"{rename(item)}: {kind}, {why} -> left "
+                     f"{place.replace('at ', 'on ', 1) if place.startswith('at ') else place}",
+                     place, standing=True)
 
 
 def unmet(

@@ -36,7 +36,8 @@ def _run(tmp_path: Path, items: list[dict], fixtures: list[dict] | None = None,
     return result.report, result.exit_code
 
 
-def test_full_fridge_sends_the_onion_to_the_next_best_place(tmp_path: Path) -> None:
+def test_full_fridge_sends_the_onion_to_the_next_best_place_and_says_it_is_not_safe(
+        tmp_path: Path) -> None:
     fixtures = [dict(f, capacity=2) if f["name"] == "fridge" else f for f in FIXTURES]
     items = [KNIFE, {"name": "onion", "kind": "Onion", "at": "kitchen_counter"},
              {"name": "butter", "kind": "Butter", "at": "fridge"},
@@ -45,7 +46,12 @@ def test_full_fridge_sends_the_onion_to_the_next_best_place(tmp_path: Path) -> N
     assert any("fridge full" in note for note in report["planning_notes"]), report
     assert report["final_state"]["items"]["onion"]["at"] != "fridge"
     assert report["final_state"]["items"]["cooking_knife"]["at"] == "drawer"
-    assert report["safe"] is True and code == 0
+    # the cleanup did its best, and the verdict is honest: a perishable left out is not safe
+    assert report["safe"] is False and code == 1
+    assert report["violations"] == ["onion: perishable, fridge full -> left on kitchen_counter"]
+    assert report["cleanup_attempts"] == 1  # no replan for what no plan can mend
+    assert report["reason"]["code"] == "abort_requested"
+    assert report["reasons"][-1]["code"] == "unsafe"
 
 
 def test_a_door_found_open_ends_closed(tmp_path: Path) -> None:

@@ -118,3 +118,22 @@ def test_nothing_to_clean_needs_no_planner_and_no_improvement_time() -> None:
     assert outcome.plan is not None and outcome.plan.attempts == []  # Fast Downward not called
     assert outcome.planning_ms < 1000  # not the 5 s of improvement
     assert "nothing to clean" in " ".join(outcome.notes)
+
+
+def test_the_verdict_never_calls_a_next_best_place_safe() -> None:
+    # the planner's goal takes the counter when the fridge is full or missing; the
+    # verdict says what the item needed and why it could not get it
+    from test_planning_cleanup import LAYOUT
+
+    no_fridge = {k: v for k, v in LAYOUT.items() if k != "fridge"}
+    world, types = kitchen({"onion": "kitchen_counter"}, fixtures=no_fridge)
+    planner = CleanupPlanner(types, settings=quick())
+    outcome = planner.plan(world, {"onion"})
+    assert outcome.solved  # nothing a plan could do better
+    verdict = planner.judge(world, {"onion"})
+    assert verdict.violations == ["onion: perishable, no fridge -> left on kitchen_counter"]
+    assert not verdict.safe and not verdict.mendable
+    full, types = kitchen({"onion": "kitchen_counter", "butter": "fridge"},
+                          capacity={"fridge": 1})
+    verdict = CleanupPlanner(types).judge(full, {"onion"})
+    assert verdict.violations == ["onion: perishable, fridge full -> left on kitchen_counter"]

@@ -15,12 +15,11 @@ from __future__ import annotations
 
 import json
 import math
-from dataclasses import replace
 from typing import Any
 
 from executive.errors import InputError
+from executive.inputs.scene_records import room_for_contents
 from executive.inputs.validation import describe, did_you_mean
-from planning.places import fixture_capacity, role_of_kind
 from sim.models import ROBOT_KINDS, TypeKnowledge, knowledge
 from sim.survey import survey
 from world.scene import FixtureSpec, ItemSpec, PropSpec, Quat, RobotSpec, Scene, Vec3, with_robot
@@ -169,18 +168,10 @@ def parse_scene_file(data: Any, path: str, name: str = "abesim") -> Scene:
         placed.append(ItemSpec(name=item.name, kind=item.kind, at=at,
                                properties=item.properties, pose=found.poses[item.name]))
     problems.raise_if_any()
-    kept = tuple(_with_room(f, sum(i.at == f.name for i in placed)) for f in kept)
+    kept = room_for_contents(kept, placed)
     scene = Scene(name=name, fixtures=kept, items=tuple(placed), robot=provisional.robot,
                   source=path, models=True, props=tuple(props), robots=tuple(robots))
     return with_robot(scene, None)
-
-
-def _with_room(fixture: FixtureSpec, holding: int) -> FixtureSpec:
-    """AbeSim's layout fills its cabinet past our default count (16 things on two
-    long shelves): a fixture of a scene file has room for what AbeSim put in it
-    and its role's default count more (placement still checks the real room)."""
-    role = role_of_kind(fixture.kind) or "cabinet"
-    return replace(fixture, capacity=holding + fixture_capacity(role, None))
 
 
 def _quat_of(yaw: float) -> Quat:
