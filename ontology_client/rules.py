@@ -99,6 +99,13 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "vegetable_oil.n.01", "cooking_oil.n.01", "beverage.n.01",
                 "drinking_water.n.01", "water.n.06", "coffee.n.01", "tea.n.01",
                 "mix.n.01", "peanut_butter.n.01", "oatmeal.n.01", "coconut.n.01"),
+        # Dry tea leaves (loose or in bags) keep like coffee; WordNet files tea
+        # leaves beside the fresh herbs. Breadcrumbs are dry; WordNet files a
+        # crumb as a small quantity, not a food class.
+        *_rules("nonperishable", "dry tea leaves keep in the pantry", "tea.n.05"),
+        *_rules("nonperishable", "dry breadcrumbs keep in the pantry", "breadcrumb.n.01"),
+        # A cereal grass met in a kitchen (spelt) is its grain, not a plant.
+        *_rules("nonperishable", "a cereal crop in a kitchen is its dry grain", "cereal.n.01"),
         # Any other food: the fridge, where a food WordNet cannot place cannot spoil.
         *_general("perishable", "a food; the fridge is safe for any food", "food.n.02",
                   "food.n.01", "foodstuff.n.02", "nutriment.n.01"),
@@ -121,6 +128,12 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "coffee_maker.n.01", "espresso_maker.n.01", "blender.n.01",
                 "food_processor.n.01", "toaster.n.02", "stove.n.01", "stove.n.02",
                 "electric_mixer.n.01", "dishwasher.n.01", "microwave.n.02", "oven.n.01"),
+        # Heating: a radiator, convector or water heater is plumbed or fixed to
+        # the wall (structure); any other heater is an appliance (a space heater).
+        *_rules("not_an_item", "a heating fixture, fixed to the wall or plumbed in",
+                "radiator.n.02", "convector.n.01", "water_heater.n.01"),
+        *_rules("device", "a heater is an appliance, switched off where it stands",
+                "heater.n.01"),
         *_general("device", "a machine, switched off where it stands", "machine.n.01"),
         # Things that hold things: put away with what they contain.
         *_rules("vessel", "holds things", "pan.n.01", "pot.n.01", "pot.n.04", "dish.n.01",
@@ -130,7 +143,7 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "teapot.n.01", "vase.n.01", "bucket.n.01", "colander.n.01",
                 "cookie_sheet.n.01", "casserole.n.02", "vessel.n.03", "box.n.01",
                 "can.n.01", "bag.n.01",
-                "measuring_cup.n.01", "shaker.n.03"),
+                "measuring_cup.n.01", "shaker.n.03", "flatware.n.01"),
         *_general("vessel", "holds things", "container.n.01"),
         # Tools and gadgets: put away in a drawer or cabinet.
         *_rules("utensil", "a tool, put away in a drawer", "kitchen_utensil.n.01",
@@ -152,6 +165,10 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "furniture.n.01", "plumbing_fixture.n.01", "fixture.n.01",
                 "structure.n.01", "surface.n.01", "countertop.n.01", "door.n.01",
                 "building.n.01", "room.n.01"),
+        # Parts of the building WordNet files as devices or coverings: structural
+        # members (a sill, a beam, a post) and the exhaust hood over a range.
+        *_rules("not_an_item", "a part of the building stays where it is",
+                "structural_member.n.01", "hood.n.06"),
         *_rules("not_an_item", "furnishings (curtains, rugs) stay where they are",
                 "furnishing.n.02"),
         *_rules("not_an_item", "a zone of a room (a kitchen island) is part of the room",
