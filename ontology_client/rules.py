@@ -278,6 +278,12 @@ def choose_sense(senses: Sequence[Synset], ancestry: Mapping[str, Synset]) -> Se
         # A dish named after the vessel it is cooked or served in (casserole,
         # ramekin): the kitchen's object is the vessel.
         typed.sort(key=lambda it: it[1].rule.type != "vessel" or _generality(it[1].rule) > 0)
+    if typed and PREPARED_DISH in typed[0][1].chain and PASTA_DISH not in typed[0][1].chain:
+        # A dish named after the dry staple it is cooked from (couscous): the
+        # kitchen's stock is the packet; a cooked one is named so
+        # (`cooked_couscous` spoils). Not one WordNet files among its pasta
+        # dishes (lasagna, cannelloni): that word is the baked or sauced dish.
+        typed.sort(key=lambda it: not DRY_STAPLES.intersection(it[1].chain))
     for i, typing in typed:
         return SenseChoice(senses[i], typing, i + 1, len(senses), tuple(senses[:i]))
     return None
@@ -285,6 +291,11 @@ def choose_sense(senses: Sequence[Synset], ancestry: Mapping[str, Synset]) -> Se
 
 #: WordNet's class of prepared dishes, the food sense of words that also name a vessel.
 PREPARED_DISH: Final = "dish.n.02"
+PASTA_DISH: Final = "pasta.n.01"
+#: Dry staples a dish may be named after: pasta, grain, cereal, flour, dried legumes.
+DRY_STAPLES: Final = frozenset(
+    {"pasta.n.02", "grain.n.02", "cereal.n.03", "flour.n.01", "legume.n.03"}
+)
 
 
 def _generality(rule: Rule) -> int:
