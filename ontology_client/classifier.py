@@ -632,6 +632,9 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     serving = _serving(kind, words, knowledge, remark)
     if serving is not None:
         return _adjust(_worded(words, serving, knowledge, remark), movable)
+    named = _agent_or_aid(kind, knowledge, remark)
+    if named is not None:
+        return _adjust(_worded(words, named, knowledge, remark), movable)
     packed = len(words) > 1 and any(w in names.PACKAGING_WORDS for w in words)
     sold_in = len(words) > 1 and words[-1] in names.SOLD_IN_WORDS
     ordered = list(knowledge.lemmas)
@@ -678,6 +681,90 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     else:
         why = f"no WordNet noun for {tried}"
     return Classification(kind=kind, type=UNKNOWN, source="default", evidence=why + remark)
+
+
+def _agent_or_aid(kind: str, knowledge: _Knowledge, remark: str) -> _Reading | None:
+    """A tool or appliance named by an agent noun, or a supply named as an aid.
+
+    Only where WordNet lacks the whole name (it knows a coffee mill, an ice
+    maker). A compound whose head is an -er/-or noun is what does the work,
+    never the food its modifier names: the head's typed artifact sense when
+    its first kitchen sense is a food (a spice grinder is the mill, not the
+    sandwich; a rice steamer the pot, not the clam); with no typed sense of
+    the head and a food before it, the tool (a melon baller, a cherry
+    pitter), or the appliance for a maker (a bread maker). A word WordNet
+    lacks made of a kitchen action and -er is the tool (a zester). A compound
+    whose head is aid after a word WordNet knows as an act (rinsing) is a
+    household supply (a rinse aid).
+    """
+    kept = names.kept_words(kind)
+    head = kept[-1]
+    forms = [head, *names._noun_singulars(head, {})]
+    lemma = next((f for f in forms if knowledge.senses.get(f)), None)
+    if lemma is None:  # WordNet lacks it: the form an agent noun would have
+        lemma = next((f for f in forms if f.endswith(names.AGENT_ENDINGS)), head)
+    agent = len(lemma) >= 5 and lemma.endswith(names.AGENT_ENDINGS)
+    if not agent and (len(kept) == 1 or head not in names.AID_WORDS):
+        return None  # the common case, decided without reading anything
+    whole = [
+        c for c in knowledge.lemmas
+        if "dropped" not in c.rule
+        and not c.rule.startswith((names.MODIFIER_RULE, names.CONTAINER_RULE))
+    ]  # fmt: skip
+    if any(_read(kind, c, knowledge, "", []) is not None for c in whole):
+        return None
+    senses = knowledge.senses.get(lemma, ())
+    if len(kept) == 1:
+        if senses or not any(s in names.KITCHEN_ACTIONS for s in names.agent_stems(lemma)):
+            return None
+        return _named(kind, "utensil", f"{lemma}: a word for what a hand tool does to food, "
+                      f"and -er: the tool{remark}")
+    modifier = "_".join(kept[:-1])
+    if head in names.AID_WORDS:
+        acts = [s for s in knowledge.senses.get(modifier, ()) if s.lexname == "noun.act"]
+        if not acts:
+            return None
+        return _named(kind, "nonperishable", f"{modifier} is an act ({acts[0].name}), and an "
+                      f"aid to it is a household supply, kept in a cabinet{remark}")
+    if not agent:
+        return None
+    default = _read(kind, Candidate(lemma, "head"), knowledge, "", [])
+    if default is not None and not default.food:
+        return None  # the head is already a tool or appliance (a cheese slicer)
+    tools = [s for s in senses if s.lexname == "noun.artifact"]
+    choice = rules.choose_sense(tools, knowledge.ancestry) if tools else None
+    if choice is not None and default is not None:
+        typing = choice.typing
+        return _Reading(
+            Classification(
+                kind=kind,
+                type=typing.rule.type,
+                source=knowledge.provenance,
+                evidence=f"{typing.evidence}; the -er noun {lemma} names the tool, not a "
+                f"food{remark}",
+                resource=f"wn:{choice.synset.name}",
+                rule=f"head noun {lemma!r}",
+            ),
+            _classes(choice.synset, knowledge.ancestry),
+        )
+    if default is not None:
+        return None  # a food named after another (a rice cracker)
+    food = _modifier(kind, knowledge)
+    if food is None:
+        return None
+    what = f"{food[0]} is a food ({food[1].result.resource or food[1].result.evidence})"
+    if lemma in names.MAKER_WORDS:
+        return _named(kind, "device", f"{what}, and a {lemma} of it is an appliance, switched "
+                      f"off where it stands{remark}", f"head noun {lemma!r}")
+    how = "WordNet lacks it" if not senses else "WordNet knows no such thing"
+    return _named(kind, "utensil", f"{what}; the -er noun {lemma} after it ({how}) is the "
+                  f"tool that works it, not the food{remark}", f"head noun {lemma!r}")
+
+
+def _named(kind: str, kind_type: KindType, why: str, rule: str | None = None) -> _Reading:
+    return _Reading(
+        Classification(kind=kind, type=kind_type, source="ontology", evidence=why, rule=rule)
+    )
 
 
 def _modifier(kind: str, knowledge: _Knowledge) -> tuple[str, _Reading] | None:

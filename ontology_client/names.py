@@ -120,6 +120,40 @@ REUSABLE_WORDS: Final = frozenset(
 SIZE_WORDS: Final = frozenset(
     {"small", "medium", "large", "big", "little", "mini", "tiny", "huge", "jumbo", "extra"}
 )
+#: Endings of agent nouns: a compound whose head is one (a melon baller, a cherry
+#: pitter, a spice grinder) is the tool that works the food, never the food.
+AGENT_ENDINGS: Final = ("er", "or")
+#: Agent heads naming an appliance that makes its modifier (a bread maker).
+MAKER_WORDS: Final = frozenset({"maker", "makers"})
+#: What a hand tool does to food: a word WordNet lacks made of one and -er
+#: (zester, huller, pitter, spiralizer) is that tool.
+KITCHEN_ACTIONS: Final = frozenset(
+    {
+        "zest", "pit", "hull", "core", "stone", "peel", "slice", "dice", "chop", "mince",
+        "grate", "shred", "spiral", "ball", "juice", "froth", "infuse", "whisk", "mash",
+        "rice", "sift", "skim", "strain", "crush", "press", "grind", "crack", "shuck",
+        "scoop", "baste", "separate", "tenderize", "julienne", "devein", "scale",
+    }
+)  # fmt: skip
+#: Heads of products that help a household task: an aid to an act (a rinse aid)
+#: is a supply kept in a cabinet.
+AID_WORDS: Final = frozenset({"aid", "aids"})
+
+
+def agent_stems(word: str) -> list[str]:
+    """What an -er noun may be made of: `zester` -> zest, `pitter` -> pit,
+    `infuser` -> infuse, `spiralizer` -> spiral; [] for other words."""
+    if len(word) < 5 or not word.endswith(AGENT_ENDINGS):
+        return []
+    base = word[:-2]
+    stems = [base, word[:-1]]
+    if len(base) > 2 and base[-1] == base[-2]:
+        stems.append(base[:-1])
+    if word.endswith("izer"):
+        stems.append(word[:-4])
+    return stems
+
+
 #: Glue words in "bag of sugar", dropped with the packaging word before them.
 _OF_WORDS: Final = frozenset({"of"})
 
