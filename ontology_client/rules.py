@@ -112,7 +112,8 @@ RULES: Final[tuple[Rule, ...]] = tuple(
         # Household chemicals and supplies go to the cabinet with pantry goods.
         *_rules("nonperishable", "a household supply, kept in a cabinet",
                 "cleansing_agent.n.01", "detergent.n.01", "soap.n.01", "wax.n.01",
-                "bleaching_agent.n.01", "disinfectant.n.01"),
+                "bleaching_agent.n.01", "disinfectant.n.01", "polish.n.03", "softener.n.01",
+                "remover.n.01"),
         # Waste and things made to be thrown away.
         *_rules("disposable", "waste, or made to be thrown away", "garbage.n.01",
                 "waste.n.01", "paper_towel.n.01", "bin_liner.n.01", "tissue.n.02"),
