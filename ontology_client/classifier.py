@@ -717,15 +717,24 @@ def _agent_or_aid(kind: str, knowledge: _Knowledge, remark: str) -> _Reading | N
     if len(kept) == 1:
         if senses or not any(s in names.KITCHEN_ACTIONS for s in names.agent_stems(lemma)):
             return None
-        return _named(kind, "utensil", f"{lemma}: a word for what a hand tool does to food, "
-                      f"and -er: the tool{remark}")
+        return _named(
+            kind,
+            knowledge.provenance,
+            "utensil",
+            f"{lemma}: a word for what a hand tool does to food, and -er: the tool{remark}",
+        )
     modifier = "_".join(kept[:-1])
     if head in names.AID_WORDS:
         acts = [s for s in knowledge.senses.get(modifier, ()) if s.lexname == "noun.act"]
         if not acts:
             return None
-        return _named(kind, "nonperishable", f"{modifier} is an act ({acts[0].name}), and an "
-                      f"aid to it is a household supply, kept in a cabinet{remark}")
+        return _named(
+            kind,
+            knowledge.provenance,
+            "nonperishable",
+            f"{modifier} is an act ({acts[0].name}), and an "
+            f"aid to it is a household supply, kept in a cabinet{remark}",
+        )
     if not agent:
         return None
     default = _read(kind, Candidate(lemma, "head"), knowledge, "", [])
@@ -754,16 +763,30 @@ def _agent_or_aid(kind: str, knowledge: _Knowledge, remark: str) -> _Reading | N
         return None
     what = f"{food[0]} is a food ({food[1].result.resource or food[1].result.evidence})"
     if lemma in names.MAKER_WORDS:
-        return _named(kind, "device", f"{what}, and a {lemma} of it is an appliance, switched "
-                      f"off where it stands{remark}", f"head noun {lemma!r}")
+        return _named(
+            kind,
+            knowledge.provenance,
+            "device",
+            f"{what}, and a {lemma} of it is an appliance, switched off where it stands{remark}",
+            f"head noun {lemma!r}",
+        )
     how = "WordNet lacks it" if not senses else "WordNet knows no such thing"
-    return _named(kind, "utensil", f"{what}; the -er noun {lemma} after it ({how}) is the "
-                  f"tool that works it, not the food{remark}", f"head noun {lemma!r}")
+    return _named(
+        kind,
+        knowledge.provenance,
+        "utensil",
+        f"{what}; the -er noun {lemma} after it ({how}) is the "
+        f"tool that works it, not the food{remark}",
+        f"head noun {lemma!r}",
+    )
 
 
-def _named(kind: str, kind_type: KindType, why: str, rule: str | None = None) -> _Reading:
+def _named(
+    kind: str, source: Source, kind_type: KindType, why: str, rule: str | None = None
+) -> _Reading:
+    """A reading the agent and aid rules decided from what WordNet says of the name's words."""
     return _Reading(
-        Classification(kind=kind, type=kind_type, source="ontology", evidence=why, rule=rule)
+        Classification(kind=kind, type=kind_type, source=source, evidence=why, rule=rule)
     )
 
 
