@@ -758,11 +758,13 @@ def _agent_or_aid(kind: str, knowledge: _Knowledge, remark: str) -> _Reading | N
         )
     if default is not None:
         return None  # a food named after another (a rice cracker)
-    food = _modifier(kind, knowledge)
-    if food is None:
+    worked = _modifier(kind, knowledge, food=False)
+    if worked is None:
         return None
-    what = f"{food[0]} is a food ({food[1].result.resource or food[1].result.evidence})"
-    if lemma in names.MAKER_WORDS:
+    read = worked[1].result
+    known = read.resource or read.evidence
+    what = f"{worked[0]} is {'a food' if worked[1].food else 'what it works'} ({known})"
+    if lemma in names.MAKER_WORDS and worked[1].food:
         return _named(
             kind,
             knowledge.provenance,
@@ -776,7 +778,7 @@ def _agent_or_aid(kind: str, knowledge: _Knowledge, remark: str) -> _Reading | N
         knowledge.provenance,
         "utensil",
         f"{what}; the -er noun {lemma} after it ({how}) is the "
-        f"tool that works it, not the food{remark}",
+        f"tool that works it, not what it works{remark}",
         f"head noun {lemma!r}",
     )
 
@@ -790,14 +792,15 @@ def _named(
     )
 
 
-def _modifier(kind: str, knowledge: _Knowledge) -> tuple[str, _Reading] | None:
-    """The longest modifier of a name WordNet types as a food (`apple` of `apple_core`)."""
+def _modifier(kind: str, knowledge: _Knowledge, food: bool = True) -> tuple[str, _Reading] | None:
+    """The longest modifier of a name WordNet types as a food (`apple` of `apple_core`),
+    or as anything with `food=False` (`trash` of `trash_compactor`)."""
     kept = names.kept_words(kind)
     for i in range(len(kept) - 1, 0, -1):
         lemma = "_".join(kept[:i])
         reading = _read(kind, Candidate(lemma, names.MODIFIER_RULE), knowledge, "", [])
         if reading is not None:
-            return (lemma, reading) if reading.food else None
+            return (lemma, reading) if reading.food or not food else None
     return None
 
 
