@@ -120,3 +120,48 @@ def test_wordnet_classes_of_waste_and_fixtures(
     result = classifier.classify(kind)
     assert result.type == expected, result.evidence
     assert said in result.evidence, result.evidence
+
+
+@pytest.mark.parametrize(
+    ("kind", "expected", "said"),
+    [
+        # An agent noun is the tool or appliance, never the food its modifier names.
+        ("melon_baller", "utensil", "tool that works it"),
+        ("cherry_pitters", "utensil", "tool that works it"),
+        ("trash_compactor", "utensil", "tool that works it"),  # not the trash
+        ("spice_grinder", "utensil", "names the tool"),  # the mill, not the sandwich
+        ("rice_steamer", "utensil", "names the tool"),  # the pot, not the clam
+        ("bread_maker", "device", "appliance"),
+        ("zester", "utensil", "hand tool"),
+        ("rice_cracker", "nonperishable", "cracker"),  # a food named after a food
+        ("almond_butter", "perishable", "butter"),
+        ("ice_maker", "device", "ice_maker"),  # WordNet's compound first
+        # An aid to an act is a household supply; so are polishes and removers.
+        ("rinse_aid", "nonperishable", "household supply"),
+        ("stain_remover", "nonperishable", "household supply"),
+        # Building parts and heating fixtures are not items; a heater is an appliance.
+        ("window_sill", "not_an_item", "part of the building"),
+        ("range_hood", "not_an_item", "part of the building"),
+        ("radiator", "not_an_item", "heating fixture"),
+        ("space_heater", "device", "heater"),
+        # Tableware: the saucer under a cup, not the satellite dish.
+        ("saucer", "vessel", "flatware"),
+        # Dry tea, breadcrumbs, a cereal crop's grain, a dish named for its staple.
+        ("green_tea_bags", "nonperishable", "tea leaves"),
+        ("panko_breadcrumbs", "nonperishable", "breadcrumbs"),
+        ("spelt", "nonperishable", "grain"),
+        ("couscous", "nonperishable", "pasta.n.02"),
+        ("cooked_couscous", "perishable", "cooked"),
+        ("lasagna", "perishable", "pasta.n.01"),  # one of WordNet's pasta dishes
+        # Common foods WordNet 3.0 lacks (the override file's list).
+        ("kefir", "perishable", "WordNet 3.0 has no kefir"),
+        ("quinoa", "nonperishable", "WordNet 3.0 has no quinoa"),
+        ("arugula", "perishable", "salad_green"),
+    ],
+)
+def test_agent_nouns_building_parts_and_kitchen_senses(
+    classifier: Classifier, kind: str, expected: str, said: str
+) -> None:
+    result = classifier.classify(kind)
+    assert result.type == expected, result.evidence
+    assert said in result.evidence, result.evidence
