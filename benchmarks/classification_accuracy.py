@@ -13,7 +13,10 @@ with the compound rules and checked against while they were made
 (`dev_more.tsv`: its figure is a fit, not a held-out measure), and
 `held_out_3.tsv`, written blind (without the code or the other lists) and
 measured once before and once after the compound rules, whose misses then
-made the waste and fixture rules (so its figure is now a fit too). Each kind is
+made the waste and fixture rules (so its figure is now a fit too), and
+`held_out_4.tsv`, written blind and measured twice, whose misses then made the
+agent-noun, building-part, staple and newer-food rules (a fit now too; its
+`coffee_grinder` says device where `held_out.tsv` says utensil). Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).
