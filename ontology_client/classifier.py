@@ -632,7 +632,7 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     serving = _serving(kind, words, knowledge, remark)
     if serving is not None:
         return _adjust(_worded(words, serving, knowledge, remark), movable)
-    named = _agent_or_aid(kind, knowledge, remark)
+    named = _agent_or_aid(kind, words, knowledge, remark)
     if named is not None:
         return _adjust(_worded(words, named, knowledge, remark), movable)
     packed = len(words) > 1 and any(w in names.PACKAGING_WORDS for w in words)
@@ -683,7 +683,9 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     return Classification(kind=kind, type=UNKNOWN, source="default", evidence=why + remark)
 
 
-def _agent_or_aid(kind: str, knowledge: _Knowledge, remark: str) -> _Reading | None:
+def _agent_or_aid(
+    kind: str, words: list[str], knowledge: _Knowledge, remark: str
+) -> _Reading | None:
     """A tool or appliance named by an agent noun, or a supply named as an aid.
 
     Only where WordNet lacks the whole name (it knows a coffee mill, an ice
@@ -697,46 +699,63 @@ def _agent_or_aid(kind: str, knowledge: _Knowledge, remark: str) -> _Reading | N
     whose head is aid after a word WordNet knows as an act (rinsing) is a
     household supply (a rinse aid).
     """
+    if not any(w.endswith(_AGENT_FORMS) or w in names.AID_WORDS for w in words):
+        return None  # the common case, decided without reading anything
     kept = names.kept_words(kind)
     head = kept[-1]
-    forms = [head, *names._noun_singulars(head, {})]
+    forms = [head] if head in knowledge.senses else [head, *names.noun_singulars(head)]
     lemma = next((f for f in forms if knowledge.senses.get(f)), None)
     if lemma is None:  # WordNet lacks it: the form an agent noun would have
         lemma = next((f for f in forms if f.endswith(names.AGENT_ENDINGS)), head)
+    senses = knowledge.senses.get(lemma, ())
     agent = len(lemma) >= 5 and lemma.endswith(names.AGENT_ENDINGS)
-    if not agent and (len(kept) == 1 or head not in names.AID_WORDS):
-        return None  # the common case, decided without reading anything
-    whole = [
+    # Cheap tests first: most names are no agent noun or aid, or a head already a tool.
+    reading: _Reading | None = None
+    if len(kept) == 1:
+        if (
+            agent
+            and not senses
+            and any(s in names.KITCHEN_ACTIONS for s in names.agent_stems(lemma))
+        ):
+            reading = _named(
+                kind,
+                knowledge.provenance,
+                "utensil",
+                f"{lemma}: a word for what a hand tool does to food, and -er: the tool{remark}",
+            )
+    elif head in names.AID_WORDS:
+        modifier = "_".join(kept[:-1])
+        acts = [s for s in knowledge.senses.get(modifier, ()) if s.lexname == "noun.act"]
+        if acts:
+            reading = _named(
+                kind,
+                knowledge.provenance,
+                "nonperishable",
+                f"{modifier} is an act ({acts[0].name}), and an "
+                f"aid to it is a household supply, kept in a cabinet{remark}",
+            )
+    elif agent:
+        reading = _agent(kind, lemma, senses, knowledge, remark)
+    if reading is None:
+        return None
+    whole = (
         c for c in knowledge.lemmas
         if "dropped" not in c.rule
         and not c.rule.startswith((names.MODIFIER_RULE, names.CONTAINER_RULE))
-    ]  # fmt: skip
+    )  # fmt: skip
     if any(_read(kind, c, knowledge, "", []) is not None for c in whole):
-        return None
-    senses = knowledge.senses.get(lemma, ())
-    if len(kept) == 1:
-        if senses or not any(s in names.KITCHEN_ACTIONS for s in names.agent_stems(lemma)):
-            return None
-        return _named(
-            kind,
-            knowledge.provenance,
-            "utensil",
-            f"{lemma}: a word for what a hand tool does to food, and -er: the tool{remark}",
-        )
-    modifier = "_".join(kept[:-1])
-    if head in names.AID_WORDS:
-        acts = [s for s in knowledge.senses.get(modifier, ()) if s.lexname == "noun.act"]
-        if not acts:
-            return None
-        return _named(
-            kind,
-            knowledge.provenance,
-            "nonperishable",
-            f"{modifier} is an act ({acts[0].name}), and an "
-            f"aid to it is a household supply, kept in a cabinet{remark}",
-        )
-    if not agent:
-        return None
+        return None  # WordNet knows the whole name (a coffee mill, an ice maker)
+    return reading
+
+
+#: Word endings of agent nouns and their plurals: a cheap test before reading a name.
+_AGENT_FORMS: Final = tuple(e + s for e in names.AGENT_ENDINGS for s in ("", "s"))
+
+
+def _agent(
+    kind: str, lemma: str, senses: tuple[Synset, ...], knowledge: _Knowledge, remark: str
+) -> _Reading | None:
+    """A compound headed by the agent noun `lemma`: the tool or appliance (see above)."""
     default = _read(kind, Candidate(lemma, "head"), knowledge, "", [])
     if default is not None and not default.food:
         return None  # the head is already a tool or appliance (a cheese slicer)

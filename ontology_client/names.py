@@ -350,6 +350,11 @@ MODIFIER_RULE: Final = "head unknown; modifier"
 CONTAINER_RULE: Final = "the container"
 
 
+def noun_singulars(word: str) -> list[str]:
+    """Regular singulars of a noun (`pitters` -> `pitter`), without WordNet's exceptions."""
+    return _noun_singulars(word, {})
+
+
 def _noun_singulars(word: str, exceptions: Mapping[str, tuple[str, ...]]) -> list[str]:
     """Possible singulars of a noun, WordNet's exceptions first; none for short words."""
     forms = list(exceptions.get(word, ()))
