@@ -20,6 +20,9 @@ a sense typed only as some portable artifact comes after both, so
 `canister` is the container, not the case shot. A word that names both a
 vessel and a dish cooked in it (`casserole`, `ramekin`) is the vessel: the
 dish is named after the vessel, and a kitchen's inventory holds the vessel.
+Likewise a word naming a dish and the dry staple it is cooked from
+(`couscous`) is the staple, unless WordNet files it among its pasta dishes
+(`lasagna`): a kitchen stocks the packet, and a cooked one is named so.
 
 `data/overrides.toml` holds what WordNet gets wrong for a kitchen, each with
 why: classes it files wrongly (a rule before the table's, so the class's
