@@ -632,6 +632,9 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     serving = _serving(kind, words, knowledge, remark)
     if serving is not None:
         return _adjust(_worded(words, serving, knowledge, remark), movable)
+    named = _agent_or_aid(kind, words, knowledge, remark)
+    if named is not None:
+        return _adjust(_worded(words, named, knowledge, remark), movable)
     packed = len(words) > 1 and any(w in names.PACKAGING_WORDS for w in words)
     sold_in = len(words) > 1 and words[-1] in names.SOLD_IN_WORDS
     ordered = list(knowledge.lemmas)
@@ -680,14 +683,143 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     return Classification(kind=kind, type=UNKNOWN, source="default", evidence=why + remark)
 
 
-def _modifier(kind: str, knowledge: _Knowledge) -> tuple[str, _Reading] | None:
-    """The longest modifier of a name WordNet types as a food (`apple` of `apple_core`)."""
+def _agent_or_aid(
+    kind: str, words: list[str], knowledge: _Knowledge, remark: str
+) -> _Reading | None:
+    """A tool or appliance named by an agent noun, or a supply named as an aid.
+
+    Only where WordNet lacks the whole name (it knows a coffee mill, an ice
+    maker). A compound whose head is an -er/-or noun is what does the work,
+    never the food its modifier names: the head's typed artifact sense when
+    its first kitchen sense is a food (a spice grinder is the mill, not the
+    sandwich; a rice steamer the pot, not the clam); with no typed sense of
+    the head and a food before it, the tool (a melon baller, a cherry
+    pitter), or the appliance for a maker (a bread maker). A word WordNet
+    lacks made of a kitchen action and -er is the tool (a zester). A compound
+    whose head is aid after a word WordNet knows as an act (rinsing) is a
+    household supply (a rinse aid).
+    """
+    if not any(w.endswith(_AGENT_FORMS) or w in names.AID_WORDS for w in words):
+        return None  # the common case, decided without reading anything
+    kept = names.kept_words(kind)
+    head = kept[-1]
+    forms = [head] if head in knowledge.senses else [head, *names.noun_singulars(head)]
+    lemma = next((f for f in forms if knowledge.senses.get(f)), None)
+    if lemma is None:  # WordNet lacks it: the form an agent noun would have
+        lemma = next((f for f in forms if f.endswith(names.AGENT_ENDINGS)), head)
+    senses = knowledge.senses.get(lemma, ())
+    agent = len(lemma) >= 5 and lemma.endswith(names.AGENT_ENDINGS)
+    # Cheap tests first: most names are no agent noun or aid, or a head already a tool.
+    reading: _Reading | None = None
+    if len(kept) == 1:
+        if (
+            agent
+            and not senses
+            and any(s in names.KITCHEN_ACTIONS for s in names.agent_stems(lemma))
+        ):
+            reading = _named(
+                kind,
+                knowledge.provenance,
+                "utensil",
+                f"{lemma}: a word for what a hand tool does to food, and -er: the tool{remark}",
+            )
+    elif head in names.AID_WORDS:
+        modifier = "_".join(kept[:-1])
+        acts = [s for s in knowledge.senses.get(modifier, ()) if s.lexname == "noun.act"]
+        if acts:
+            reading = _named(
+                kind,
+                knowledge.provenance,
+                "nonperishable",
+                f"{modifier} is an act ({acts[0].name}), and an "
+                f"aid to it is a household supply, kept in a cabinet{remark}",
+            )
+    elif agent:
+        reading = _agent(kind, lemma, senses, knowledge, remark)
+    if reading is None:
+        return None
+    whole = (
+        c for c in knowledge.lemmas
+        if "dropped" not in c.rule
+        and not c.rule.startswith((names.MODIFIER_RULE, names.CONTAINER_RULE))
+    )  # fmt: skip
+    if any(_read(kind, c, knowledge, "", []) is not None for c in whole):
+        return None  # WordNet knows the whole name (a coffee mill, an ice maker)
+    return reading
+
+
+#: Word endings of agent nouns and their plurals: a cheap test before reading a name.
+_AGENT_FORMS: Final = tuple(e + s for e in names.AGENT_ENDINGS for s in ("", "s"))
+
+
+def _agent(
+    kind: str, lemma: str, senses: tuple[Synset, ...], knowledge: _Knowledge, remark: str
+) -> _Reading | None:
+    """A compound headed by the agent noun `lemma`: the tool or appliance (see above)."""
+    default = _read(kind, Candidate(lemma, "head"), knowledge, "", [])
+    if default is not None and not default.food:
+        return None  # the head is already a tool or appliance (a cheese slicer)
+    tools = [s for s in senses if s.lexname == "noun.artifact"]
+    choice = rules.choose_sense(tools, knowledge.ancestry) if tools else None
+    if choice is not None and default is not None:
+        typing = choice.typing
+        return _Reading(
+            Classification(
+                kind=kind,
+                type=typing.rule.type,
+                source=knowledge.provenance,
+                evidence=f"{typing.evidence}; the -er noun {lemma} names the tool, not a "
+                f"food{remark}",
+                resource=f"wn:{choice.synset.name}",
+                rule=f"head noun {lemma!r}",
+            ),
+            _classes(choice.synset, knowledge.ancestry),
+        )
+    if default is not None:
+        return None  # a food named after another (a rice cracker)
+    worked = _modifier(kind, knowledge, food=False)
+    if worked is None:
+        return None
+    read = worked[1].result
+    known = read.resource or read.evidence
+    what = f"{worked[0]} is {'a food' if worked[1].food else 'what it works'} ({known})"
+    if lemma in names.MAKER_WORDS and worked[1].food:
+        return _named(
+            kind,
+            knowledge.provenance,
+            "device",
+            f"{what}, and a {lemma} of it is an appliance, switched off where it stands{remark}",
+            f"head noun {lemma!r}",
+        )
+    how = "WordNet lacks it" if not senses else "WordNet knows no such thing"
+    return _named(
+        kind,
+        knowledge.provenance,
+        "utensil",
+        f"{what}; the -er noun {lemma} after it ({how}) is the "
+        f"tool that works it, not what it works{remark}",
+        f"head noun {lemma!r}",
+    )
+
+
+def _named(
+    kind: str, source: Source, kind_type: KindType, why: str, rule: str | None = None
+) -> _Reading:
+    """A reading the agent and aid rules decided from what WordNet says of the name's words."""
+    return _Reading(
+        Classification(kind=kind, type=kind_type, source=source, evidence=why, rule=rule)
+    )
+
+
+def _modifier(kind: str, knowledge: _Knowledge, food: bool = True) -> tuple[str, _Reading] | None:
+    """The longest modifier of a name WordNet types as a food (`apple` of `apple_core`),
+    or as anything with `food=False` (`trash` of `trash_compactor`)."""
     kept = names.kept_words(kind)
     for i in range(len(kept) - 1, 0, -1):
         lemma = "_".join(kept[:i])
         reading = _read(kind, Candidate(lemma, names.MODIFIER_RULE), knowledge, "", [])
         if reading is not None:
-            return (lemma, reading) if reading.food else None
+            return (lemma, reading) if reading.food or not food else None
     return None
 
 

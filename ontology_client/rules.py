@@ -20,6 +20,9 @@ a sense typed only as some portable artifact comes after both, so
 `canister` is the container, not the case shot. A word that names both a
 vessel and a dish cooked in it (`casserole`, `ramekin`) is the vessel: the
 dish is named after the vessel, and a kitchen's inventory holds the vessel.
+Likewise a word naming a dish and the dry staple it is cooked from
+(`couscous`) is the staple, unless WordNet files it among its pasta dishes
+(`lasagna`): a kitchen stocks the packet, and a cooked one is named so.
 
 `data/overrides.toml` holds what WordNet gets wrong for a kitchen, each with
 why: classes it files wrongly (a rule before the table's, so the class's
@@ -99,13 +102,21 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "vegetable_oil.n.01", "cooking_oil.n.01", "beverage.n.01",
                 "drinking_water.n.01", "water.n.06", "coffee.n.01", "tea.n.01",
                 "mix.n.01", "peanut_butter.n.01", "oatmeal.n.01", "coconut.n.01"),
+        # Dry tea leaves (loose or in bags) keep like coffee; WordNet files tea
+        # leaves beside the fresh herbs. Breadcrumbs are dry; WordNet files a
+        # crumb as a small quantity, not a food class.
+        *_rules("nonperishable", "dry tea leaves keep in the pantry", "tea.n.05"),
+        *_rules("nonperishable", "dry breadcrumbs keep in the pantry", "breadcrumb.n.01"),
+        # A cereal grass met in a kitchen (spelt) is its grain, not a plant.
+        *_rules("nonperishable", "a cereal crop in a kitchen is its dry grain", "cereal.n.01"),
         # Any other food: the fridge, where a food WordNet cannot place cannot spoil.
         *_general("perishable", "a food; the fridge is safe for any food", "food.n.02",
                   "food.n.01", "foodstuff.n.02", "nutriment.n.01"),
         # Household chemicals and supplies go to the cabinet with pantry goods.
         *_rules("nonperishable", "a household supply, kept in a cabinet",
                 "cleansing_agent.n.01", "detergent.n.01", "soap.n.01", "wax.n.01",
-                "bleaching_agent.n.01", "disinfectant.n.01"),
+                "bleaching_agent.n.01", "disinfectant.n.01", "polish.n.03", "softener.n.01",
+                "remover.n.01"),
         # Waste and things made to be thrown away.
         *_rules("disposable", "waste, or made to be thrown away", "garbage.n.01",
                 "waste.n.01", "paper_towel.n.01", "bin_liner.n.01", "tissue.n.02"),
@@ -121,6 +132,12 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "coffee_maker.n.01", "espresso_maker.n.01", "blender.n.01",
                 "food_processor.n.01", "toaster.n.02", "stove.n.01", "stove.n.02",
                 "electric_mixer.n.01", "dishwasher.n.01", "microwave.n.02", "oven.n.01"),
+        # Heating: a radiator, convector or water heater is plumbed or fixed to
+        # the wall (structure); any other heater is an appliance (a space heater).
+        *_rules("not_an_item", "a heating fixture, fixed to the wall or plumbed in",
+                "radiator.n.02", "convector.n.01", "water_heater.n.01"),
+        *_rules("device", "a heater is an appliance, switched off where it stands",
+                "heater.n.01"),
         *_general("device", "a machine, switched off where it stands", "machine.n.01"),
         # Things that hold things: put away with what they contain.
         *_rules("vessel", "holds things", "pan.n.01", "pot.n.01", "pot.n.04", "dish.n.01",
@@ -130,7 +147,7 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "teapot.n.01", "vase.n.01", "bucket.n.01", "colander.n.01",
                 "cookie_sheet.n.01", "casserole.n.02", "vessel.n.03", "box.n.01",
                 "can.n.01", "bag.n.01",
-                "measuring_cup.n.01", "shaker.n.03"),
+                "measuring_cup.n.01", "shaker.n.03", "flatware.n.01"),
         *_general("vessel", "holds things", "container.n.01"),
         # Tools and gadgets: put away in a drawer or cabinet.
         *_rules("utensil", "a tool, put away in a drawer", "kitchen_utensil.n.01",
@@ -152,6 +169,10 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "furniture.n.01", "plumbing_fixture.n.01", "fixture.n.01",
                 "structure.n.01", "surface.n.01", "countertop.n.01", "door.n.01",
                 "building.n.01", "room.n.01"),
+        # Parts of the building WordNet files as devices or coverings: structural
+        # members (a sill, a beam, a post) and the exhaust hood over a range.
+        *_rules("not_an_item", "a part of the building stays where it is",
+                "structural_member.n.01", "hood.n.06"),
         *_rules("not_an_item", "furnishings (curtains, rugs) stay where they are",
                 "furnishing.n.02"),
         *_rules("not_an_item", "a zone of a room (a kitchen island) is part of the room",
@@ -261,6 +282,12 @@ def choose_sense(senses: Sequence[Synset], ancestry: Mapping[str, Synset]) -> Se
         # A dish named after the vessel it is cooked or served in (casserole,
         # ramekin): the kitchen's object is the vessel.
         typed.sort(key=lambda it: it[1].rule.type != "vessel" or _generality(it[1].rule) > 0)
+    if typed and PREPARED_DISH in typed[0][1].chain and PASTA_DISH not in typed[0][1].chain:
+        # A dish named after the dry staple it is cooked from (couscous): the
+        # kitchen's stock is the packet; a cooked one is named so
+        # (`cooked_couscous` spoils). Not one WordNet files among its pasta
+        # dishes (lasagna, cannelloni): that word is the baked or sauced dish.
+        typed.sort(key=lambda it: not DRY_STAPLES.intersection(it[1].chain))
     for i, typing in typed:
         return SenseChoice(senses[i], typing, i + 1, len(senses), tuple(senses[:i]))
     return None
@@ -268,6 +295,11 @@ def choose_sense(senses: Sequence[Synset], ancestry: Mapping[str, Synset]) -> Se
 
 #: WordNet's class of prepared dishes, the food sense of words that also name a vessel.
 PREPARED_DISH: Final = "dish.n.02"
+PASTA_DISH: Final = "pasta.n.01"
+#: Dry staples a dish may be named after: pasta, grain, cereal, flour, dried legumes.
+DRY_STAPLES: Final = frozenset(
+    {"pasta.n.02", "grain.n.02", "cereal.n.03", "flour.n.01", "legume.n.03"}
+)
 
 
 def _generality(rule: Rule) -> int:
