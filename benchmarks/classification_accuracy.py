@@ -16,7 +16,9 @@ measured once before and once after the compound rules, whose misses then
 made the waste and fixture rules (so its figure is now a fit too), and
 `held_out_4.tsv`, written blind and measured twice, whose misses then made the
 agent-noun, building-part, staple and newer-food rules (a fit now too; its
-`coffee_grinder` says device where `held_out.tsv` says utensil). Each kind is
+`coffee_grinder` says device where `held_out.tsv` says utensil), and
+`held_out_5.tsv`, written blind and measured once before and once after
+those rules (79.5% and 87.2%: the honest figure for the rules as they are). Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).
@@ -42,6 +44,7 @@ LISTS = {
     "held_out_2": DATA / "held_out_2.tsv",
     "held_out_3": DATA / "held_out_3.tsv",
     "held_out_4": DATA / "held_out_4.tsv",
+    "held_out_5": DATA / "held_out_5.tsv",
     "dev_more": DATA / "dev_more.tsv",
 }
 
