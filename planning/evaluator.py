@@ -144,9 +144,10 @@ def ground_str(formula: object, binding: Binding) -> str:
 class _Query:
     """Evaluation of formulas over one set of facts and one problem's objects."""
 
-    def __init__(self, facts: _Facts, objects: _Objects) -> None:
+    def __init__(self, facts: _Facts, objects: _Objects, lazy: _Lazy | None = None) -> None:
         self.facts = facts
         self.objects = objects
+        self.lazy = lazy  # derived atoms decided on demand (else: they are in `facts`)
 
     def value(self, term: Term, b: Binding) -> str:
         if isinstance(term, Constant):
@@ -155,7 +156,10 @@ class _Query:
 
     def holds(self, f: object, b: Binding) -> bool:
         if isinstance(f, Predicate):
-            return (str(f.name), *(self.value(t, b) for t in f.terms)) in self.facts.atoms
+            atom = (str(f.name), *(self.value(t, b) for t in f.terms))
+            if self.lazy is not None and atom[0] in self.lazy.rules:
+                return self.lazy.derived(atom)
+            return atom in self.facts.atoms
         if isinstance(f, EqualTo):
             return self.value(f.left, b) == self.value(f.right, b)
         if isinstance(f, Not):
@@ -236,6 +240,14 @@ class _Query:
         self, free: tuple[Variable, ...], f: Predicate, b: Binding
     ) -> Iterator[Binding]:
         free_names = {str(v.name): v for v in free}
+        if self.lazy is not None and str(f.name) in self.lazy.rules:
+            # not materialised: enumerate its variables and decide each atom
+            mine = tuple(v for n, v in free_names.items() if n in _variables(f))
+            rest_vars = tuple(v for v in free if v not in mine)
+            for nb in self._enumerate(mine, b):
+                if self.holds(f, nb):
+                    yield from self._enumerate(rest_vars, nb)
+            return
         pattern: list[str | None] = []
         for t in f.terms:
             if isinstance(t, Variable) and str(t.name) in free_names:
@@ -293,7 +305,8 @@ class _Query:
                 yield b
             return
         names = {str(v.name) for v in free}
-        pick = self._generator(conjuncts, names)
+        pick = self._generator(conjuncts, names,
+                               self.lazy.rules if self.lazy is not None else None)
         if pick is None:
             # Nothing binds a variable cheaply: enumerate one and go on.
             first, rest_free = free[0], free[1:]
@@ -308,20 +321,71 @@ class _Query:
             yield from self._solve_and(rest_free, others, nb)
 
     @staticmethod
-    def _generator(conjuncts: list[Formula], free: set[str]) -> int | None:
+    def _generator(conjuncts: list[Formula], free: set[str],
+                   lazy: Mapping[str, object] | None = None) -> int | None:
         """The conjunct best used to bind free variables: an atom, an equality, then a
-        quantifier or disjunction; None when only negative or universal parts mention them."""
+        quantifier or disjunction; None when only negative or universal parts mention them.
+        A derived atom decided on demand (`lazy`) binds last: it enumerates."""
         ranked: list[tuple[int, int]] = []
         for i, c in enumerate(conjuncts):
             if not (_variables(c) & free):
                 continue
             if isinstance(c, Predicate):
-                ranked.append((0, i))
+                ranked.append((3 if lazy is not None and str(c.name) in lazy else 0, i))
             elif isinstance(c, EqualTo):
                 ranked.append((1, i))
             elif isinstance(c, ExistsCondition | Or):
                 ranked.append((2, i))
         return min(ranked)[1] if ranked else None
+
+
+class _Cyclic(Exception):
+    """A derived atom needed itself (facts with a cycle, e.g. two things each in the
+    other): demand-driven evaluation cannot decide it, the fixpoint can."""
+
+
+class _Lazy:
+    """Derived atoms decided one at a time, top-down from the rules, memoised.
+
+    A plan step or a goal needs a few derived atoms about a few objects; closing
+    every derived predicate over every object to read them cost most of a plan
+    check. Stratified rules without a cycle through the facts give the same
+    truth values top-down as the least fixpoint; an atom that needs itself
+    raises `_Cyclic`, and the caller falls back to the fixpoint."""
+
+    def __init__(self, rules: Mapping[str, list[_Rule]], facts: _Facts,
+                 objects: _Objects) -> None:
+        self.rules = rules
+        self.objects = objects
+        self.query = _Query(facts, objects, self)
+        self._memo: dict[Atom, bool] = {}
+        self._busy: set[Atom] = set()
+
+    def derived(self, atom: Atom) -> bool:
+        hit = self._memo.get(atom)
+        if hit is not None:
+            return hit
+        if atom in self._busy:
+            raise _Cyclic(atom)
+        self._busy.add(atom)
+        try:
+            result = any(self._rule_holds(params, body, atom[1:])
+                         for params, body in self.rules[atom[0]])
+        finally:
+            self._busy.discard(atom)
+        self._memo[atom] = result
+        return result
+
+    def _rule_holds(self, params: tuple[Variable, ...], body: Formula,
+                    args: tuple[str, ...]) -> bool:
+        if len(params) != len(args):
+            return False
+        b: Binding = {}
+        for p, value in zip(params, args, strict=True):
+            if not self.objects.has_type(value, _tags(p)):
+                return False  # the fixpoint binds each parameter within its type
+            b[str(p.name)] = value
+        return self.query.holds(body, b)
 
 
 def _dependencies(f: object, positive: bool, out: set[tuple[str, bool]]) -> None:
@@ -410,6 +474,10 @@ class Evaluator:
             str(c.name): sorted(str(t) for t in c.type_tags) for c in domain.constants
         }
         self.components, self._recursive = self._stratify()
+        # top-down evaluation reads a head's arguments as its parameters
+        self._lazy_ok = all(len(dp.predicate.terms) == len({str(t.name) for t in dp.predicate.terms
+                                                               if isinstance(t, Variable)})
+                            for dp in domain.derived_predicates)
         self._needed_cache: dict[frozenset[str], frozenset[str]] = {}
 
     @property
@@ -493,6 +561,24 @@ class Evaluator:
         needed = None if only is None else self.needed(only)
         return frozenset(self._closed(facts, self._objects(objects), needed).atoms)
 
+    def decide(self, atoms: Iterable[Atom], facts: Iterable[Atom],
+               objects: Mapping[str, str]) -> frozenset[Atom]:
+        """Which of `atoms` (basic or derived, ground) hold in the state `facts`: each
+        decided from what it needs only, not from the closure of the whole state."""
+        basic = [a for a in facts if a[0] not in self.rules]
+        atoms = list(atoms)
+        objs = self._objects(objects)
+        index = _Facts(basic)
+        if self._lazy_ok:
+            lazy = _Lazy(self.rules, index, objs)
+            try:
+                return frozenset(a for a in atoms if (lazy.derived(a) if a[0] in self.rules
+                                                      else a in index.atoms))
+            except _Cyclic:
+                pass
+        closed = self._closed(basic, objs, self.needed(a[0] for a in atoms)).atoms
+        return frozenset(a for a in atoms if a in closed)
+
     def holds(self, atom: Atom, facts: Iterable[Atom], objects: Mapping[str, str]) -> bool:
         """Whether a ground atom (basic or derived) holds in the state `facts`."""
         return atom in self.closure(facts, objects)
@@ -536,7 +622,13 @@ class Evaluator:
         empty when the action is applicable. Raises ValueError for a bad action."""
         objs = self._objects(objects)
         action, binding = self._bind(name, args, objs)
-        closed = self._closed(facts, objs, self._action_needs(action))
+        basic = [a for a in facts if a[0] not in self.rules]
+        if self._lazy_ok:
+            try:
+                return self._unmet(action, binding, _Lazy(self.rules, _Facts(basic), objs).query)
+            except _Cyclic:
+                pass
+        closed = self._closed(basic, objs, self._action_needs(action))
         return self._unmet(action, binding, _Query(closed, objs))
 
     def apply(
@@ -547,12 +639,25 @@ class Evaluator:
         basic = frozenset(a for a in facts if a[0] not in self.rules)
         objs = self._objects(objects)
         action, binding = self._bind(name, args, objs)
+        adds: set[Atom] = set()
+        dels: set[Atom] = set()
+        if self._lazy_ok:
+            try:
+                query = _Lazy(self.rules, _Facts(basic), objs).query
+                unmet = self._unmet(action, binding, query)
+                if not unmet:
+                    self._effects(action.effect, binding, query, adds, dels)
+            except _Cyclic:
+                adds.clear()
+                dels.clear()
+            else:
+                if unmet:
+                    raise ValueError("unmet precondition " + ", ".join(unmet))
+                return frozenset((basic - dels) | adds)
         query = _Query(self._closed(basic, objs, self._action_needs(action)), objs)
         unmet = self._unmet(action, binding, query)
         if unmet:
             raise ValueError("unmet precondition " + ", ".join(unmet))
-        adds: set[Atom] = set()
-        dels: set[Atom] = set()
         self._effects(action.effect, binding, query, adds, dels)
         return frozenset((basic - dels) | adds)
 

@@ -249,3 +249,54 @@ def test_evaluator_rejects_unstratifiable_negation():
     )
     with pytest.raises(DomainError, match="not stratifiable"):
         Evaluator(DomainParser()(text))
+
+
+def test_derived_atoms_decided_on_demand_agree_with_the_fixpoint():
+    """Plan steps and goals are decided top-down from the rules (planning.evaluator):
+    every step of a real plan and every goal, with nested vessels, slots and doors,
+    against the closure of every derived predicate."""
+    from benchmarks.scaling import relevant_scope, scaling_scene
+    from planning.cleanup import plan_cleanup
+    from planning.evaluator import evaluator
+
+    scene = scaling_scene(25)
+    problem = map_world(scene.world, scene.types, relevant_scope(scene) | set(
+        sorted(scene.world.items)[:6]))
+    result = plan_cleanup(problem, 60, improve_s=0.0)
+    assert result.solved, result.notes
+    ev = evaluator()
+    fixpoint = Evaluator(ev.domain)
+    fixpoint._lazy_ok = False  # the closure of every derived predicate, step by step
+    lazy_state = fixpoint_state = frozenset(
+        a for a in result.problem.init if a[0] not in ev.derived_predicates)
+    objects = result.problem.objects
+    probes = [(name, *args) for name, rules in ev.rules.items() for params, _ in rules[:1]
+              for args in [tuple(sorted(o for o in objects)[:len(params)])]]
+    for action in result.actions:
+        lazy_state = ev.apply(action.name, tuple(action.args), lazy_state, objects)
+        fixpoint_state = fixpoint.apply(action.name, tuple(action.args), fixpoint_state, objects)
+        assert lazy_state == fixpoint_state, action
+        closed = ev.closure(lazy_state, objects)
+        derived = [a for a in closed if a[0] in ev.derived_predicates]
+        wanted = derived[:200] + result.problem.goal + probes
+        assert ev.decide(wanted, lazy_state, objects) == frozenset(
+            a for a in wanted if a in closed)
+
+
+def test_a_cycle_in_the_facts_falls_back_to_the_fixpoint():
+    """Two vessels each resting in the other: the demand-driven evaluation meets an
+    atom needing itself and the fixpoint decides instead."""
+    from planning.evaluator import _Cyclic, _Facts, _Lazy, evaluator
+
+    ev = evaluator()
+    objects = {"a": "vessel", "b": "vessel", "counter": "notclopenablestorage",
+               "shelf": "notclopenablestorage"}
+    facts = [("at", "a", "b"), ("at", "b", "a"), ("at", "a", "counter")]
+    wanted = [("transitive-at", "b", "counter"), ("transitive-at", "a", "a"),
+              ("transitive-at", "a", "shelf"), ("in-storage", "b")]
+    lazy = _Lazy(ev.rules, _Facts(facts), ev._objects(objects))
+    with pytest.raises(_Cyclic):
+        lazy.derived(("transitive-at", "a", "shelf"))
+    closed = ev.closure(facts, objects)
+    assert ev.decide(wanted, facts, objects) == frozenset(a for a in wanted if a in closed)
+    assert ("transitive-at", "b", "counter") in closed
