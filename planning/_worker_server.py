@@ -27,6 +27,7 @@ import gc
 import json
 import math
 import os
+import re
 import resource
 import select
 import signal
@@ -221,15 +222,27 @@ def _first_plan_complete(workdir: str) -> bool:
         return False
 
 
+def _plan_cost(path: str) -> int | None:
+    try:
+        with open(path, "rb") as f:
+            found = re.search(rb"; cost = (\d+)", f.read())
+    except OSError:
+        return None
+    return int(found.group(1)) if found else None
+
+
 def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | None,
-          first_seen: list[float]) -> tuple[int | None, str | None, int]:
-    """Wait for `pid`; SIGKILL it at the deadline or `improve_s` after the first plan.
+          first_seen: list[float], bound: int | None = None
+          ) -> tuple[int | None, str | None, int]:
+    """Wait for `pid`; SIGKILL it at the deadline, `improve_s` after the first plan, or
+    once a plan costs no more than `bound` (a lower bound: no better plan exists).
     Returns (exit code or None when killed, why it was killed, its max RSS in kB).
 
     Wakes the moment the child exits (a pidfd), not at the next poll: on a small
     problem the translator and the search take tens of milliseconds each, and a
     poll interval is paid twice per request. Plan files are still polled for."""
     fd = _pidfd(pid)
+    judged = 0  # plan files whose cost was read
     try:
         while True:
             done, status, usage = os.wait4(pid, os.WNOHANG)
@@ -239,7 +252,17 @@ def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | Non
             if done:
                 return _exit_code(status), None, usage.ru_maxrss
             why = None
-            if now >= deadline:
+            if bound is not None and first_seen and workdir is not None:
+                files = _plan_files(workdir)
+                if len(files) > judged:
+                    cost = _plan_cost(files[-1])
+                    if cost is not None:  # (complete: its cost line is written last)
+                        judged = len(files)
+                        if cost <= bound:
+                            why = "bound"
+            if why is not None:
+                pass
+            elif now >= deadline:
                 why = "deadline"
             elif improve_s is not None and first_seen and now >= first_seen[0] + improve_s:
                 why = "improve_s"
@@ -247,7 +270,8 @@ def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | Non
                 os.kill(pid, signal.SIGKILL)
                 _, _, usage = os.wait4(pid, 0)
                 return None, why, usage.ru_maxrss
-            watching = workdir is not None and (not first_seen or improve_s is not None)
+            watching = workdir is not None and (not first_seen or improve_s is not None
+                                                 or bound is not None)
             timeout = deadline - now
             if watching:
                 timeout = min(timeout, _POLL_S)
@@ -301,7 +325,8 @@ def _serve_one(req: dict, aliases, search_bin: str) -> dict:
         spid = os.posix_spawn(search_bin, args, os.environ, file_actions=actions,
                               setsigdef=(signal.SIGTERM, signal.SIGINT, signal.SIGPIPE))
         first_seen: list[float] = []
-        code, stopped, rss = _wait(spid, deadline, workdir, req.get("improve_s"), first_seen)
+        code, stopped, rss = _wait(spid, deadline, workdir, req.get("improve_s"), first_seen,
+                                   req.get("bound"))
         out["search_rss_kb"] = rss
         out["search_ms"] = (time.perf_counter() - search_start) * 1000
         log.write(f"INFO     search exit code: {code}\n".encode())

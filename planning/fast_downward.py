@@ -137,6 +137,7 @@ def plan(
     driver: Path | str | None = None,
     improve_s: float | None = None,
     use_worker: bool | None = None,
+    bound: int | None = None,
 ) -> PlanResult:
     """Plan with Fast Downward, killing it (and its children) after `timeout_s` seconds.
 
@@ -144,10 +145,11 @@ def plan(
     component's own arguments); `driver` runs another `fast-downward.py`
     (default: $KITCHEN_FD_DRIVER, else the bundled one); `improve_s` stops an
     anytime search that long after its first plan, whose best plan is then the
-    result. The call goes to the warm worker (planning.worker: the same answer
-    without the driver's start-up) when it can take it, unless `use_worker` is
-    False; `result.via` says which ran. The temporary directory goes under
-    `tmp_parent` and is removed before returning.
+    result; `bound` (a lower bound on any plan's cost) stops it as soon as a plan
+    costs no more (`stopped` is then "bound"). The call goes to the warm worker
+    (planning.worker: the same answer without the driver's start-up) when it can
+    take it, unless `use_worker` is False; `result.via` says which ran. The
+    temporary directory goes under `tmp_parent` and is removed before returning.
     """
     if timeout_s <= 0:
         raise ValueError(f"timeout_s must be positive, got {timeout_s}")
@@ -157,6 +159,7 @@ def plan(
         result = worker.try_plan(
             domain_path, problem_text, timeout_s, alias, search=search,
             translate_options=translate_options, improve_s=improve_s, tmp_parent=tmp_parent,
+            bound=bound,
         )
         if result is not None:
             return result
@@ -180,7 +183,7 @@ def plan(
                 start_new_session=True,  # its own process group: one kill reaches every child
             )
             try:
-                stopped, first_seen = _wait(proc, workdir, start, timeout_s, improve_s)
+                stopped, first_seen = _wait(proc, workdir, start, timeout_s, improve_s, bound)
             except BaseException:
                 _kill_group(proc)
                 proc.wait()
@@ -236,10 +239,13 @@ def _wait(
     start: float,
     timeout_s: float,
     improve_s: float | None,
+    bound: int | None = None,
 ) -> tuple[str | None, float | None]:
-    """Wait for the planner to end; kill it at the deadline, or `improve_s` after its
-    first plan. Returns why it was killed (None: it ended) and when a plan was first seen."""
+    """Wait for the planner to end; kill it at the deadline, `improve_s` after its
+    first plan, or at a plan costing no more than `bound`. Returns why it was killed
+    (None: it ended) and when a plan was first seen."""
     first_seen: float | None = None
+    judged = 0  # plan files whose cost was read
     deadline = start + timeout_s
     while True:
         try:
@@ -252,6 +258,16 @@ def _wait(
         now = time.perf_counter()
         if first_seen is None and _first_plan_complete(workdir):
             first_seen = now
+        if bound is not None and first_seen is not None:
+            files = _plan_files(workdir)
+            if len(files) > judged:
+                cost = parse_plan(files[-1].read_text())[1]
+                if cost is not None:  # (complete: the cost line comes last)
+                    judged = len(files)
+                    if cost <= bound:
+                        _kill_group(proc)
+                        proc.wait()
+                        return "bound", first_seen
         if now >= deadline:
             _kill_group(proc)
             proc.wait()

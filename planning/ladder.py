@@ -23,6 +23,7 @@ from dataclasses import dataclass, field
 from pathlib import Path
 
 from planning import fast_downward
+from planning.bound import lower_bound
 from planning.check import check_plan, plan_cost
 from planning.domain import DOMAIN_PATH
 from planning.explain import explain, placement_notes
@@ -30,6 +31,7 @@ from planning.mapper import recount
 from planning.plan import PlanAction
 from planning.planner_result import PlanResult, PlanStatus
 from planning.problem import MappedProblem
+from planning.safety import unmet
 
 
 @dataclass(frozen=True)
@@ -190,11 +192,15 @@ def _run_rung(
     overfilled); the checked plan, or None."""
     rung_start = time.perf_counter()
     current = problem
+    bound = None
+    if config.anytime and improve_s != 0:  # only a search that improves can stop early
+        bound = lower_bound(problem, {v.atom[1] for v in unmet(problem, domain_path=domain_path)
+                                      if len(v.atom) > 1})
     for _ in range(2):
         left = budget_s - (time.perf_counter() - rung_start)
         if left < _MIN_RUNG_S:
             break
-        result = _call(current, config, left, improve_s, domain_path, use_worker)
+        result = _call(current, config, left, improve_s, domain_path, use_worker, bound)
         mem = {"peak_rss_kb": result.peak_rss_kb, "via": result.via}
         if not result.solved:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms,
@@ -223,6 +229,7 @@ def _call(
     improve_s: float | None,
     domain_path: Path | str,
     use_worker: bool | None = None,
+    bound: int | None = None,
 ) -> PlanResult:
     try:
         return fast_downward.plan(
@@ -235,6 +242,7 @@ def _call(
             driver=config.driver,
             improve_s=improve_s if config.anytime else None,
             use_worker=use_worker,
+            bound=bound if config.anytime else None,
         )
     except OSError as err:  # the driver could not be started
         return PlanResult(PlanStatus.CRASHED, stdout_tail=f"{err}")

@@ -85,7 +85,7 @@ class PlanResult:
     stdout_tail: str = ""  # the end of the driver's output (stdout and stderr), for diagnosis
     plans_found: int = 0  # plan files written (an anytime search writes several)
     first_plan_ms: float | None = None  # when the first plan file was seen
-    stopped: str | None = None  # "deadline" or "improve_s" when killed with a plan in hand
+    stopped: str | None = None  # "deadline", "improve_s" or "bound" when killed with a plan in hand
     peak_rss_kb: int | None = None  # the translator's or search's max RSS (warm worker only)
     via: str = "driver"  # "driver" (the fast-downward.py subprocess) or "worker" (planning.worker)
 

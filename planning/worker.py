@@ -184,6 +184,7 @@ class PlanningWorker:
         improve_s: float | None = None,
         tmp_parent: Path | str | None = None,
         blocking: bool = False,
+        bound: int | None = None,
     ) -> PlanResult | None:
         """Plan like `fast_downward.plan`; None when the worker cannot take the call
         (busy with another thread and not `blocking`, a portfolio alias, no worker)."""
@@ -195,7 +196,7 @@ class PlanningWorker:
             return None
         try:
             return self._plan_locked(domain_path, domain_text, problem_text, timeout_s, alias,
-                                     search, translate_options, improve_s, tmp_parent)
+                                     search, translate_options, improve_s, tmp_parent, bound)
         finally:
             self._lock.release()
 
@@ -210,7 +211,7 @@ class PlanningWorker:
         return result
 
     def _plan_locked(self, domain_path, domain_text, problem_text, timeout_s, alias, search,
-                     translate_options, improve_s, tmp_parent) -> PlanResult | None:
+                     translate_options, improve_s, tmp_parent, bound=None) -> PlanResult | None:
         try:
             self._ensure_started()
         except (OSError, WorkerError):
@@ -230,6 +231,7 @@ class PlanningWorker:
                 "timeout_s": timeout_s, "alias": alias,
                 "search": list(search) if search is not None else None,
                 "translate_options": list(translate_options), "improve_s": improve_s,
+                "bound": bound,
             }
             self.requests += 1
             resp = self._request(req, start + timeout_s + GRACE_S)
