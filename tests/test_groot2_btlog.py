@@ -162,7 +162,7 @@ def test_a_run_shows_in_groot2_with_its_cleanup_and_leaves_a_btlog(tmp_path: Pat
     port, btlog = free_port(pairs=2), tmp_path / "run.btlog"
     offline = build_tree(load_recipe(Path(recipe)), AbortQueue())
     started = time.time()
-    proc = Proc(["run", recipe, "--quiet", "--speed", "1", "--groot2", str(port),
+    proc = Proc(["run", recipe, "--quiet", "--speed", "4", "--groot2", str(port),
                  "--btlog", str(btlog)])
     seen: dict[bytes, ET.Element] = {}
     checked = 0

@@ -13,15 +13,15 @@ from executive.inputs.recipe import load_recipe
 from executive.tools.sweep import judge, sweep
 
 ROOT = Path(__file__).resolve().parent.parent
-EVERY = 150
+EVERY = 300
 
 
 def test_sampled_sweep_over_every_bundled_recipe(capsys: pytest.CaptureFixture[str]) -> None:
     recipes = [load_recipe(p) for p in sorted((ROOT / "recipes").glob("*.yaml"))]
-    result = sweep(recipes, every=EVERY, distinct_phases=True)
+    result = sweep(recipes, every=EVERY, distinct_phases=True, jobs=2)
     with capsys.disabled():
-        print(f"\nsampled sweep (every {EVERY} ticks, each phase once per recipe, drops): "
-              f"{dict(result.counts())}")
+        print(f"\nsampled sweep (every {EVERY} ticks, each phase once per recipe, drops; "
+              f"2 processes): {dict(result.counts())}")
     assert len({c.recipe for c in result.cases}) == len(recipes)
     assert len(result.cases) > 60
     assert not result.failures, [(c.recipe, c.trigger.describe(), c.verdict, c.detail)

@@ -19,7 +19,10 @@ from conftest import assert_valid_report
 from proc_helpers import PY, ROOT, Proc, free_port
 from rosbags.typesys import Stores, get_types_from_msg, get_typestore
 
-RECIPE = "recipes/onion_salad.yaml"  # long enough to be aborted from outside
+# Long enough to be aborted from outside, in a kitchen that places no robots, so a
+# run may take any robot name (the default AbeSim kitchen places Abe and Bea, and
+# --robot picks one of them there).
+RECIPE = "tests/fixtures/recipes/yaml_kitchen_salad.yaml"
 
 
 def endpoint() -> str:

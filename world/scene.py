@@ -90,14 +90,15 @@ class Scene:
 
 def with_robot(scene: Scene, name: str | None) -> Scene:
     """The scene with robot `name` as ours (None: the first), starting in front of
-    the fixture nearest to where the scene places it. ValueError for a name the
-    scene does not place."""
+    the fixture nearest to where the scene places it. Names match without regard
+    to case (AbeSim writes `Abe`, its scenes name it `abe`). ValueError for a name
+    the scene does not place."""
     if not scene.robots:
         if name is None:
             return scene
         raise ValueError(f"scene {scene.name!r} places no robots, so there is no {name!r}")
     chosen = scene.robots[0] if name is None else next(
-        (r for r in scene.robots if r.name == name), None)
+        (r for r in scene.robots if r.name.lower() == name.lower()), None)
     if chosen is None:
         names = ", ".join(r.name for r in scene.robots)
         raise ValueError(f"scene {scene.name!r} has no robot {name!r} (its robots: {names})")

@@ -6,6 +6,7 @@ object a world dump; anything else is read as YAML."""
 
 from __future__ import annotations
 
+import functools
 from pathlib import Path
 from typing import Any
 
@@ -35,7 +36,22 @@ def bundled_scene_path(name: str) -> Path | None:
 
 def load_scene_file(path: Path) -> Scene:
     """Read and validate a scene file (YAML, an AbeSim scene file or world dump in
-    JSON); raise InputError listing every problem."""
+    JSON); raise InputError listing every problem. A file read before and unchanged
+    since gives the same (immutable) Scene again: an AbeSim scene file is laid out
+    in the simulation once to read what holds what, which costs 0.1-0.2 s."""
+    try:
+        stat = path.stat()
+    except OSError:
+        return _load_scene_file(path)
+    return _cached_scene(str(path.resolve()), stat.st_mtime_ns, stat.st_size, str(path))
+
+
+@functools.lru_cache(maxsize=32)
+def _cached_scene(resolved: str, mtime_ns: int, size: int, shown: str) -> Scene:
+    return _load_scene_file(Path(shown))
+
+
+def _load_scene_file(path: Path) -> Scene:
     shown = str(path)
     if path.suffix.lower() == ".json":
         try:
