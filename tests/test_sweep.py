@@ -10,7 +10,7 @@ from pathlib import Path
 import pytest
 
 from executive.inputs.recipe import load_recipe
-from executive.tools.sweep import judge, sweep
+from executive.tools.sweep import PAUSE_FOR_S, judge, plan_cases, run_case, sweep
 
 ROOT = Path(__file__).resolve().parent.parent
 EVERY = 300
@@ -56,15 +56,16 @@ def test_sweep_verdicts(report: dict, code: int, kind: str, verdict: str) -> Non
     assert judge(report, code, kind)[0] == verdict
 
 
-def test_the_pause_sweep_resumes_every_phase_of_a_recipe_as_if_never_paused() -> None:
+def test_the_pause_sweep_pauses_at_every_phase_and_judges_a_resumed_run() -> None:
+    # every phase's pause-and-resume run itself is in tests/test_pause_resume.py
     fetch = load_recipe(ROOT / "recipes" / "paper_fetch_bowl.yaml")
-    result = sweep([fetch], every=10**6, drops=False, distinct_phases=True, pauses=True)
-    pauses = [c for c in result.cases if c.trigger.kind == "pause"]
-    assert {c.trigger.phase for c in pauses} == {"approach", "open", "grasp", "close", "carry",
-                                                 "place"}
-    assert not result.failures, [(c.trigger.describe(), c.verdict, c.detail)
-                                 for c in result.failures]
-    assert {c.verdict for c in pauses} == {"resumed-same"}
+    triggers, expected = plan_cases(fetch, every=10**6, drops=False, distinct_phases=True,
+                                    pauses=True)
+    pauses = [t for t in triggers if t.kind == "pause"]
+    assert {t.phase for t in pauses} == {"approach", "open", "grasp", "close", "carry", "place"}
+    assert all(t.for_s == PAUSE_FOR_S for t in pauses)
+    case = run_case(fetch, next(t for t in pauses if t.phase == "carry"), expected=expected)
+    assert case.passed and case.verdict == "resumed-same", case.detail
 
 
 @pytest.mark.parametrize(("report", "verdict"), [

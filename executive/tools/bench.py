@@ -1,7 +1,7 @@
 """`python -m executive.tools.bench`: how fast abort-to-plan, planning at scale and the sim are.
 
     python -m executive.tools.bench [--runs 5] [--sizes 10 25 50 100 200 400] [--json out.json]
-    python -m executive.tools.bench --quick          # CI: paper scenarios, 10 and 50 items, 2 runs
+    python -m executive.tools.bench --quick          # CI: paper scenarios, 10 and 50 items, 1 run
 
 Three sections, printed as tables and written as JSON with `--json`:
 
@@ -356,7 +356,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="seconds per size and scope before it counts as a timeout")
     parser.add_argument("--ticks", type=int, default=500)
     parser.add_argument("--quick", action="store_true",
-                        help="paper scenarios, 10 and 50 items, 2 runs (for CI)")
+                        help="paper scenarios, 10 and 50 items, 1 run (for CI)")
     parser.add_argument("--only", choices=("paper", "scaling", "sim", "remote"), action="append",
                         help="run only these sections (repeatable)")
     parser.add_argument("--driver", action="store_true",
@@ -365,7 +365,7 @@ def main(argv: list[str] | None = None) -> int:
                         help="map every item, also those already stowed")
     parser.add_argument("--json", type=Path, metavar="PATH")
     args = parser.parse_args(argv)
-    runs = args.runs if args.runs is not None else (2 if args.quick else 5)
+    runs = args.runs if args.runs is not None else (1 if args.quick else 5)
     sizes = args.sizes if args.sizes is not None else list(
         QUICK_SIZES if args.quick else DEFAULT_SIZES)
     sections = set(args.only or ("paper", "scaling", "sim", "remote"))
