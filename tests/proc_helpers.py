@@ -50,6 +50,11 @@ class Proc:
                 return match
         raise AssertionError(f"never saw {pattern!r}; output:\n{''.join(self.seen)}")
 
+    def listening(self) -> tuple[str, int]:
+        """The host and port a `run --listen` says it listens on."""
+        match = self.wait_for(r"listening for abort commands on ([\d.]+):(\d+)")
+        return match.group(1), int(match.group(2))
+
     def finish(self, timeout: float = 120.0) -> str:
         """Wait for the exit; all output, including what was already read."""
         self.popen.wait(timeout=timeout)

@@ -24,8 +24,7 @@ def test_socket_abort_and_malformed_line(tmp_path: Path) -> None:
     proc = Proc(["run", "recipes/onion_salad.yaml", "--listen", "127.0.0.1:0", "--quiet",
                    "--speed", "10", "--report", str(report_path)])
     try:
-        match = proc.wait_for(r"listening for abort commands on ([\d.]+):(\d+)")
-        host, port = match.group(1), int(match.group(2))
+        host, port = proc.listening()
         proc.wait_for(r"step 1 begins")
         import socket
 

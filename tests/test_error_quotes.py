@@ -55,8 +55,7 @@ def test_a_long_unknown_socket_command_is_quoted_short() -> None:
     proc = Proc(["run", "recipes/onion_salad.yaml", "--listen", "127.0.0.1:0", "--quiet",
                  "--speed", "1"])
     try:
-        match = proc.wait_for(r"listening for abort commands on ([\d.]+):(\d+)")
-        with socket.create_connection((match.group(1), int(match.group(2))), timeout=5) as conn:
+        with socket.create_connection(proc.listening(), timeout=5) as conn:
             conn.sendall(json.dumps({"cmd": "z" * 3000}).encode() + b"\n")
             reply = json.loads(conn.makefile().readline())
         assert reply["ok"] is False and reply["error"].startswith("unknown cmd 'zzz")

@@ -183,8 +183,7 @@ def test_pause_and_resume_over_the_socket_with_the_cli_clients(tmp_path: Path) -
     proc = Proc(["run", "recipes/paper_fetch_bowl.yaml", "--listen", "127.0.0.1:0", "--quiet",
                  "--speed", "5", "--report", str(report_path)])
     try:
-        match = proc.wait_for(r"listening for abort commands on ([\d.]+):(\d+)")
-        host, port = match.group(1), int(match.group(2))
+        host, port = proc.listening()
         # the recipe's own abort trigger is in the carry phase: pause before it
         proc.wait_for(r"step 1 begins")
         assert _client("pause", f"{host}:{port}")["accepted"] is True

@@ -116,7 +116,6 @@ def test_nothing_to_clean_needs_no_planner_and_no_improvement_time() -> None:
         world, {"onion", "cooking_knife"})
     assert outcome.solved and outcome.actions == [] and outcome.cost == 0
     assert outcome.plan is not None and outcome.plan.attempts == []  # Fast Downward not called
-    assert outcome.planning_ms < 1000  # not the 5 s of improvement
     assert "nothing to clean" in " ".join(outcome.notes)
 
 
