@@ -5,9 +5,8 @@ collision shape), a door or drawer is link 0 on a revolute or prismatic
 joint, a knob is the next link on a revolute joint. Doors and knobs are held
 by position motors so that they stay where a skill leaves them. Items are
 free rigid bodies built from primitives; shapes are cached per geometry so
-many items of one kind cost one shape. The robot's base and hands have no
-collision shape at all: they are moved kinematically and can never knock
-anything over.
+many items of one kind cost one shape. The robot is AbeSim's model, loaded
+by `sim/robot.py`.
 """
 
 from __future__ import annotations
@@ -269,29 +268,6 @@ class BodyBuilder:
                                        localInertiaDiagonal=[2e-4, 2e-4, 2e-4])
             self._p.changeDynamics(body, j, jointDamping=0.5)
             self.hold_joint(body, j, value, DOOR_FORCE)
-
-    # ------------------------------------------------------------ robot
-
-    def robot_base(self, pose: Pose) -> int:
-        """A visual-only column with a head and a nose showing its heading (+x)."""
-        vis = self._p.createVisualShapeArray(
-            [p.GEOM_CYLINDER, p.GEOM_SPHERE, p.GEOM_BOX],
-            radii=[0.25, 0.14, 0.0],
-            lengths=[1.1, 0.0, 0.0],
-            halfExtents=[[0, 0, 0], [0, 0, 0], [0.06, 0.05, 0.03]],
-            visualFramePositions=[[0, 0, 0.55], [0, 0, 1.25], [0.14, 0, 1.27]],
-        )
-        body = int(self._p.createMultiBody(0, -1, vis, basePosition=list(pose.pos),
-                                           baseOrientation=list(pose.orn)))
-        self._color(body, -1, (0.3, 0.45, 0.75, 1.0))
-        return body
-
-    def hand(self, pose: Pose, color: RGBA) -> int:
-        """A visual-only gripper; grasps are constraints to it, not contacts."""
-        vis = self._p.createVisualShape(p.GEOM_BOX, halfExtents=[0.035, 0.05, 0.02],
-                                        rgbaColor=list(color))
-        return int(self._p.createMultiBody(0, -1, vis, basePosition=list(pose.pos),
-                                           baseOrientation=list(pose.orn)))
 
 
 def body_aabb(client: Any, body: int) -> tuple[Vec3, Vec3]:

@@ -30,7 +30,7 @@ from sim.geometry import Vec3, rotate
 _folder: Path | None = None
 
 
-def _scratch() -> Path:
+def scratch_folder() -> Path:
     global _folder
     if _folder is None or not _folder.is_dir():
         _folder = Path(tempfile.mkdtemp(prefix="kitchen-boxed-models-"))
@@ -100,7 +100,7 @@ def boxed_urdf(path: Path) -> Path:
         mesh = geometry.find("mesh") if geometry is not None else None
         if mesh is not None:
             _box_for(collision, mesh)
-    out = _scratch() / f"{folder.name}-{path.stem}.urdf"
+    out = scratch_folder() / f"{folder.name}-{path.stem}.urdf"
     tree.write(out, encoding="unicode")
     return out
 
@@ -139,6 +139,6 @@ def frozen_urdf(path: Path, joints: tuple[tuple[str, float], ...] = ()) -> Path:
             _frozen_origin(joint, values.get(str(joint.get("name")), 0.0))
             joint.set("type", "fixed")
     key = abs(hash(joints)) % 10**8
-    out = _scratch() / f"{path.resolve().parent.name}-{path.stem}-frozen-{key}.urdf"
+    out = scratch_folder() / f"{path.resolve().parent.name}-{path.stem}-frozen-{key}.urdf"
     tree.write(out, encoding="unicode")
     return out

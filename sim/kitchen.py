@@ -38,7 +38,7 @@ from sim.camera import camera_image as _camera_image
 from sim.camera import write_png
 from sim.faults import Faults
 from sim.geometry import Pose, Vec3, quat_yaw, wrap_angle, yaw_quat
-from sim.handles import HAND_COLORS, HAND_REST, HANDS, PHYSICS_HZ, FixtureBody, Hand, ItemBody
+from sim.handles import HAND_REST, HANDS, PHYSICS_HZ, FixtureBody, Hand, ItemBody
 from sim.layout import (
     ROOM,
     FixtureGeometry,
@@ -49,6 +49,7 @@ from sim.layout import (
 )
 from sim.models import type_knowledge
 from sim.quiet import quiet_native_output
+from sim.robot import BASE_FORCE, HAND_FORCE, HELD_MASS, base_reading, link_pose, load_robot
 from sim.skill import Skill, SkillStatus
 from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, TurnKnob, Wait
 from sim.urdf_geometry import Visual, joint_index, load_model, measure_fixture, measure_item
@@ -78,6 +79,8 @@ class Kitchen:
         self._grasps: dict[str, int] = {}  # how often each item was grasped
         self._grasped_tick: dict[str, int] = {}
         self._jam_armed: set[str] = set()
+        self._held_dynamics: dict[str, tuple[float, tuple[float, ...]]] = {}
+        self._hand_working: dict[str, str | None] = {}
         self._substeps = max(1, round(tick_seconds * PHYSICS_HZ))
         self._closed = False
         self._wall_start: float | None = None
@@ -143,14 +146,17 @@ class Kitchen:
             raise ValueError(f"robot starts at unknown fixture {start!r}")
         x, y, yaw = self.fixtures[start].standing
         self._base = (x, y, yaw)
-        self._base_drawn = self._base
-        self.robot = builder.robot_base(Pose.planar(x, y, yaw))
+        self._model = load_robot(c, self._robot_kind())
+        self.robot = self._model.body
         self.hands: dict[str, Hand] = {}
         for name in ("left", "right"):
-            h = Hand(name, 0, HAND_REST[name])
-            h.body = builder.hand(self.hand_pose(h), HAND_COLORS[name])
-            self.hands[name] = h
-        self._hand_drawn = {n: self.hand_pose(h) for n, h in self.hands.items()}
+            self.hands[name] = Hand(name, self.robot, HAND_REST[name],
+                                    link=self._model.hand_links[name])
+        targets = self._joint_targets()
+        for joint, value in zip(self._model.joints, targets, strict=True):
+            c.resetJointState(self.robot, joint, value, 0.0)  # building: the start pose
+        self._drawn_targets = targets
+        self._drive(targets, [0.0] * len(targets))
         self._robot_seen = self._robot_points()
         self.robot_speed = 0.0  # m/s of the fastest of base and hands over the last tick
         for _ in range(int(self._settle_s * PHYSICS_HZ)):  # let resting contacts settle
@@ -307,25 +313,20 @@ class Kitchen:
         if self._closed:
             raise RuntimeError("kitchen is closed")
         c = self._p
-        reset = c.resetBasePositionAndOrientation
         step = c.stepSimulation
         n = self._substeps
-        b0, b1 = self._base_drawn, self._base
-        moving: list[tuple[int, Pose, Pose]] = []
-        if b0 != b1:
-            moving.append((self.robot, Pose.planar(*b0), Pose.planar(*b1)))
-        for name, h in self.hands.items():
-            target = self.hand_pose(h)
-            drawn = self._hand_drawn[name]
-            if target != drawn:
-                moving.append((h.body, drawn, target))
-            self._hand_drawn[name] = target
-        self._base_drawn = b1
-        for k in range(1, n + 1):
-            f = k / n
-            for body, a, b in moving:
-                reset(body, _lerp(a.pos, b.pos, f), _slerp_yaw(a.orn, b.orn, f))
-            step()
+        start, goal = self._drawn_targets, self._joint_targets()
+        if goal != start:
+            speeds = [(b - a) / self.tick_seconds for a, b in zip(start, goal, strict=True)]
+            for k in range(1, n + 1):
+                f = k / n
+                self._drive([a + (b - a) * f for a, b in zip(start, goal, strict=True)], speeds)
+                step()
+            self._drive(goal, [0.0] * len(goal))
+            self._drawn_targets = goal
+        else:
+            for _ in range(n):
+                step()
         self.sim_time += self.tick_seconds
         seen = self._robot_points()
         self.robot_speed = max(math.dist(a, b) for a, b in zip(seen, self._robot_seen,
@@ -358,15 +359,50 @@ class Kitchen:
 
     # ---------------------------------------------------------------- robot state
 
+    def _robot_kind(self) -> str:
+        """The AbeSim robot type our robot is built as (the scene's, else `Abe`)."""
+        ours = next((r for r in self.scene.robots if r.name == self.scene.robot.name), None)
+        return ours.kind if ours is not None else "Abe"
+
+    def _joint_targets(self) -> list[float]:
+        """Motor targets for the commanded base and hand poses, in `RobotModel.joints`
+        order. Yaw joints are continuous: each target is the commanded heading
+        nearest the joint's last target, so a motor never turns the long way round."""
+        last = getattr(self, "_drawn_targets", None)
+        x, y, yaw = self._base
+        values = [x, y, yaw]
+        for name in ("left", "right"):
+            h = self.hands[name]
+            ox, oy, oz = self._model.hand_origins[name]
+            values += [h.local[0] - ox, h.local[1] - oy, h.local[2] - oz, h.yaw, 0.0, 0.0]
+        if last is not None:
+            for i in (2, 6, 12):
+                values[i] = last[i] + wrap_angle(values[i] - last[i])
+        return values
+
+    def _drive(self, targets: list[float], speeds: list[float]) -> None:
+        joints = self._model.joints
+        forces = [BASE_FORCE] * 3 + [HAND_FORCE] * (len(joints) - 3)
+        self._p.setJointMotorControlArray(
+            self.robot, joints, p.POSITION_CONTROL, targetPositions=targets,
+            targetVelocities=speeds, forces=forces, positionGains=[0.3] * len(joints),
+            velocityGains=[1.0] * len(joints))
+
+    def hand_reading(self, hand: str) -> Pose:
+        """Where physics has a hand's grip frame now (the commanded pose is `hand_pose`)."""
+        return link_pose(self._p, self.robot, self.hands[hand].link)
+
+    def base_reading(self) -> Pose:
+        """Where physics has the base now (the commanded pose is `base_pose`)."""
+        x, y, yaw = base_reading(self._p, self._model)
+        return Pose.planar(x, y, yaw)
+
     def _robot_points(self) -> list[tuple[float, ...]]:
         """Where physics has the base and each hand (a point ahead of the base too, so a
         turn on the spot counts as motion)."""
-        c = self._p
-        pos, orn = c.getBasePositionAndOrientation(self.robot)
-        yaw = quat_yaw(orn)
-        ahead = (pos[0] + 0.3 * math.cos(yaw), pos[1] + 0.3 * math.sin(yaw), pos[2])
-        return [tuple(pos), ahead, *(tuple(c.getBasePositionAndOrientation(h.body)[0])
-                                     for h in self.hands.values())]
+        x, y, yaw = base_reading(self._p, self._model)
+        ahead = (x + 0.3 * math.cos(yaw), y + 0.3 * math.sin(yaw), 0.0)
+        return [(x, y, 0.0), ahead, *(self.hand_reading(h).pos for h in self.hands)]
 
     @property
     def base(self) -> tuple[float, float, float]:
@@ -431,6 +467,24 @@ class Kitchen:
         if value is not None:
             self.drive_joint(fixture, which, value)
 
+    def hand_works(self, hand: str, fixture: str | None) -> None:
+        """Let `hand` pass through `fixture` while the robot works its door or
+        knob, or through no fixture again (None). A gripper's fingers close
+        around a handle rather than bounce off the door, and the robot stands
+        where AbeSim stands it, closer to a fridge than its door is wide: the
+        door's sweep passes the idle hand as it would a person's shoulder."""
+        h = self.hands[hand]
+        old = self._hand_working.get(hand)
+        if old == fixture:
+            return
+        for name, enable in ((old, 1), (fixture, 0)):
+            if name is None:
+                continue
+            body = self.fixtures[name].body
+            for link in range(-1, self._p.getNumJoints(body)):
+                self._p.setCollisionFilterPair(self.robot, body, h.link, link, enable)
+        self._hand_working[hand] = fixture
+
     # ---------------------------------------------------------------- grasping
 
     def wake(self, items: Iterable[str]) -> None:
@@ -452,10 +506,10 @@ class Kitchen:
             raise RuntimeError(f"{hand} hand already holds {h.item}")
         it = self.items[item]
         c = self._p
-        hand_pose = body_pose(c, h.body)
+        hand_pose = self.hand_reading(hand)
         item_pose = body_pose(c, it.body)
         rel = hand_pose.inverse().compose(item_pose)
-        h.grasp = int(c.createConstraint(h.body, -1, it.body, -1, p.JOINT_FIXED, [0, 0, 0],
+        h.grasp = int(c.createConstraint(h.body, h.link, it.body, -1, p.JOINT_FIXED, [0, 0, 0],
                                          list(rel.pos), [0, 0, 0], list(rel.orn)))
         c.changeConstraint(h.grasp, maxForce=500.0)
         h.item = item
@@ -476,6 +530,14 @@ class Kitchen:
                 h.carried.append(inner)
         for name in h.carried:
             body = self.items[name].body
+            info = c.getDynamicsInfo(body, -1)
+            self._held_dynamics[name] = (info[0], tuple(info[2]))
+            # carried, an item weighs as little as the hand's links (AbeSim's are
+            # 0.1 kg): a constraint between bodies of very different masses is
+            # one the solver cannot keep, and the wrist would wobble under a bowl
+            scale = HELD_MASS / max(info[0], 1e-6)
+            c.changeDynamics(body, -1, mass=HELD_MASS,
+                             localInertiaDiagonal=[v * scale for v in info[2]])
             set_collisions(c, body, 0, 0)
             # a sleeping body ignores its constraint when the hand moves
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
@@ -517,6 +579,8 @@ class Kitchen:
             c.removeConstraint(cid)
         for name in h.carried:
             body = self.items[name].body
+            mass, inertia = self._held_dynamics.pop(name)
+            c.changeDynamics(body, -1, mass=mass, localInertiaDiagonal=list(inertia))
             set_collisions(c, body, ITEM_GROUP, ITEM_MASK)
             c.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0])
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING)
@@ -577,14 +641,3 @@ class Kitchen:
         if key not in factories:
             raise ValueError(f"unknown skill {action!r}")
         return factories[key](*args, **kwargs)
-
-
-def _lerp(a: Vec3, b: Vec3, f: float) -> list[float]:
-    return [a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f, a[2] + (b[2] - a[2]) * f]
-
-
-def _slerp_yaw(a: tuple[float, ...], b: tuple[float, ...], f: float) -> list[float]:
-    """Interpolate two yaw-only quaternions along the short way."""
-    ya = quat_yaw(a)  # type: ignore[arg-type]
-    yb = quat_yaw(b)  # type: ignore[arg-type]
-    return list(yaw_quat(ya + wrap_angle(yb - ya) * f))

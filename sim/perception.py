@@ -12,7 +12,7 @@ from __future__ import annotations
 from collections.abc import Sequence
 from typing import TYPE_CHECKING
 
-from sim.bodies import body_aabb, body_pose, link_frame
+from sim.bodies import body_aabb, link_frame
 from sim.geometry import (
     Pose,
     Quat,
@@ -55,12 +55,12 @@ def container_frame(k: KitchenHandles, name: str) -> Pose | None:
 def grasps(k: KitchenHandles) -> dict[str, str]:
     """item -> hand, from the constraints whose parent is a hand body."""
     c = k.client
-    hand_of = {h.body: n for n, h in k.hands.items()}
+    hand_of = {(h.body, h.link): n for n, h in k.hands.items()}
     item_of = {it.body: n for n, it in k.items.items()}
     held: dict[str, str] = {}
     for i in range(c.getNumConstraints()):
         info = c.getConstraintInfo(c.getConstraintUniqueId(i))
-        parent, child = info[0], info[2]
+        parent, child = (info[0], info[1]), info[2]
         if parent in hand_of and child in item_of:
             held[item_of[child]] = hand_of[parent]
     return held
@@ -144,7 +144,7 @@ def snapshot(k: KitchenHandles) -> WorldState:
             on=on, position=fb.pose.pos, door_joint=door, capacity=fb.spec.capacity,
             door_fraction=fraction,
         )
-    base = body_pose(c, k.robot)
+    base = k.base_reading()
     at_fixture: str | None = None
     nearest = AT_RADIUS
     for n, fb in k.fixtures.items():

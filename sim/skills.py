@@ -14,7 +14,6 @@ from __future__ import annotations
 import math
 from typing import TYPE_CHECKING
 
-from sim.bodies import body_pose
 from sim.geometry import (
     Pose,
     Quat,
@@ -247,6 +246,8 @@ class Navigate(SkillBase):
         yaw, done = step_angle(yaw, gyaw, BASE_TURN * dt)
         k.set_base(gx, gy, yaw)
         if done and hands_home:
+            for hand in k.hands:  # back at rest, clear of any handle a cancelled skill held
+                k.hand_works(hand, None)
             return self._succeed()
         return SkillStatus.RUNNING
 
@@ -320,6 +321,8 @@ class _JointSkill(SkillBase):
         if self.hand is None:
             return self._fail(self.failure or "no free hand")
         self._command = value
+        for hand in k.hands:  # the door's sweep passes the idle hand too (see hand_works)
+            k.hand_works(hand, self.fixture)
         grip = self._grip_point(value)
         self._set_path((self._approach(grip), k.base[2]), (grip, k.base[2]))
         return None
@@ -358,6 +361,8 @@ class _JointSkill(SkillBase):
                     return self._fail(f"{self.fixture} {self.which} is blocked at {value:.2f}")
             return SkillStatus.RUNNING
         if self._follow(self.hand):
+            for hand in k.hands:
+                k.hand_works(hand, None)
             return self._succeed()
         return SkillStatus.RUNNING
 
@@ -563,7 +568,7 @@ class Place(SkillBase):
         k = self.k
         assert self.hand is not None
         c = k.client
-        hand_pose = body_pose(c, k.hands[self.hand].body)
+        hand_pose = k.hand_reading(self.hand)
         rel = hand_pose.inverse().compose(k.items[self.item].pose(c))
         frame_yaw = self._frame_yaw()
         hand_yaw = quat_yaw(hand_pose.orn)
@@ -655,8 +660,7 @@ class Cut(SkillBase):
             return self._fail(f"{self.object} is not on a fixture")
         if not self._require_at(state, fixture) or not self._accessible(state, fixture):
             return self._fail(self.failure or "")
-        c = k.client
-        hand_pos = body_pose(c, k.hands[self.hand].body).pos
+        hand_pos = k.hand_reading(self.hand).pos
         tool_low = state.items[self.tool].aabb[0][2]
         hang = hand_pos[2] - tool_low  # hand height above the tool's lowest point
         ox, oy, _ = state.items[self.object].position
