@@ -28,6 +28,7 @@ from behaviours.lifecycle import LifecycleState
 from executive.errors import EXIT_OK, EXIT_UNSAFE
 from executive.inputs.knowledge import classify_scene
 from executive.inputs.recipe import Recipe
+from executive.inputs.scene_build import build_kitchen
 from executive.outcome import Outcome, reasons
 from executive.requests.abort_sources import AbortQueue, KeyboardSource, SignalSource, SocketSource
 from executive.requests.remote import remote_parts, robot_name
@@ -131,7 +132,9 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
     snapshots = TreeSnapshots(root, options.snapshots, echo)
-    kitchen = Kitchen(recipe.scene, gui=options.gui)
+    kitchen = build_kitchen(recipe.scene, gui=options.gui)
+    for note in kitchen.notes:
+        echo(f"scene: {note}")
     try:
         if options.on_kitchen is not None:
             options.on_kitchen(kitchen)
@@ -186,6 +189,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
                               reasons(ctx, outcome, stopped, violations))
         report["tree_snapshots"] = [label for label, _ in snapshots.taken]
         report["knowledge_notes"] = knowledge.notes
+        report["scene_notes"] = kitchen.notes
     finally:
         view.stop()
         kitchen.close()

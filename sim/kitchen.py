@@ -17,6 +17,7 @@ import contextlib
 import math
 import time
 from collections.abc import Callable, Iterable
+from dataclasses import replace
 from types import TracebackType
 from typing import Any, overload
 
@@ -48,6 +49,7 @@ from sim.layout import (
     resolve_fixture_poses,
 )
 from sim.models import type_knowledge
+from sim.nesting import NestingError, nest_scale, scale_note, scaled
 from sim.quiet import quiet_native_output
 from sim.skill import Skill, SkillStatus
 from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, TurnKnob, Wait
@@ -69,6 +71,8 @@ class Kitchen:
             raise ValueError("tick_seconds must be positive")
         self._settle_s = settle_s
         self._item_models: dict[str, tuple[ItemGeometry, tuple[Visual, ...]]] = {}
+        # items built smaller than their kind to fit the vessel they start in
+        self.scaled: dict[str, float] = {}
         self.scene = scene
         self.gui = gui
         self.tick_seconds = tick_seconds
@@ -217,12 +221,22 @@ class Kitchen:
             pos, orn = spec.pose
             placement = Pose(pos, orn).compose(Pose(geom.offset))
         else:
-            if spec.at in self.items and not self.items[spec.at].geom.vessel:
-                raise ValueError(f"{spec.name!r} is at {spec.at!r}, which is not a vessel")
+            vessel = self.items.get(spec.at)
+            if vessel is not None:
+                factor = nest_scale(spec.name, spec.kind, geom, spec.at, vessel.spec.kind,
+                                    vessel.geom)
+                if factor < 1.0:
+                    geom = scaled(geom, factor)
+                    visuals = tuple(replace(v, scale=tuple(s * factor for s in v.scale),
+                                            pos=tuple(c * factor for c in v.pos))
+                                    for v in visuals)
+                    self.scaled[spec.name] = factor
             found = perception.find_placement(self, spec.at, geom, (0.0, math.pi / 2),
                                               start=True)
             if found is None:
-                raise ValueError(f"no room for {spec.name!r} in {spec.at!r}")
+                held = sorted(i.spec.name for i in self.items.values() if i.spec.at == spec.at)
+                raise NestingError(spec.name, f"no room for {spec.name} in {spec.at}" + (
+                    f" beside {', '.join(held)}" if held else ""))
             placement = found
         body = self._builder.item(geom, placement, visuals)
         self.items[spec.name] = ItemBody(spec, geom, body)
@@ -242,6 +256,12 @@ class Kitchen:
         assert joint is not None
         self._p.resetJointState(fb.body, joint, value, 0.0)
         self.drive_joint(fb.spec.name, which, value)
+
+    @property
+    def notes(self) -> list[str]:
+        """What the kitchen built otherwise than the scene says (items scaled to fit)."""
+        return [scale_note(name, factor, self.items[name].spec.at)
+                for name, factor in self.scaled.items()]
 
     # ---------------------------------------------------------------- lifecycle
 

@@ -13,6 +13,7 @@ frame has its origin at the centre of its bounding box.
 from __future__ import annotations
 
 import math
+import re
 from collections.abc import Iterable, Iterator, Sequence
 from dataclasses import dataclass, field
 
@@ -489,6 +490,10 @@ def item_geometry(kind: str) -> ItemGeometry:
     """A primitive shape chosen from words in the kind name (see the module doc)."""
     k = kind.lower()
     f = _size_factor(kind)
+    words = re.split(r"[^a-z0-9]+", re.sub(r"(?<=[a-z0-9])(?=[A-Z])", " ", kind).lower())
+    if "cup" in words or "mug" in words:  # as words: a cupcake holds nothing
+        return ItemGeometry("vessel", (0.04 * f, 0.04 * f, 0.045 * f), 0.15 * f,
+                            (0.92, 0.9, 0.85, 1.0), wall=0.005, bottom=0.008)
     if any(w in k for w in ("bowl", "pot", "pan", "colander")):
         if "pot" in k:
             r, h = 0.12, 0.14
@@ -514,6 +519,7 @@ def item_geometry(kind: str) -> ItemGeometry:
         ("tomato", 0.035, (0.9, 0.2, 0.15, 1.0)),
         ("orange", 0.04, (1.0, 0.55, 0.0, 1.0)),
         ("egg", 0.025, (0.95, 0.92, 0.85, 1.0)),
+        ("berry", 0.015, (0.85, 0.1, 0.2, 1.0)),
     ):
         if word in k:
             rr = r * f

@@ -185,6 +185,18 @@ def obstacles(k: KitchenHandles, frame: Pose, exclude: set[str]) -> list[tuple[V
     return boxes
 
 
+def _holders(k: KitchenHandles, name: str) -> set[str]:
+    """The vessels an item stands in (a bowl in a bowl): their boxes enclose it, so
+    as obstacles they would leave no room in it."""
+    it = k.items.get(name)
+    if it is None:
+        return set()
+    c = k.client
+    pos = it.pose(c).pos
+    return {n for n, v in k.items.items() if n != name and v.geom.vessel
+            and v.geom.interior.contains(v.pose(c).inverse_apply(pos), margin=0.005)}
+
+
 def find_placement(
     k: KitchenHandles,
     destination: str,
@@ -208,6 +220,7 @@ def find_placement(
         return None  # a tipped-over vessel has no inside to put things in
     skip = set(exclude or ())
     skip.add(destination)
+    skip |= _holders(k, destination)
     boxes = obstacles(k, frame, skip)
     quats: list[Quat] = []
     for o in orientations:

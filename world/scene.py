@@ -41,6 +41,9 @@ class ItemSpec:
     # Where the item starts (position, quaternion x y z w), when the scene file
     # says so (AbeSim's); None: set down in `at` wherever there is room.
     pose: tuple[Vec3, Quat] | None = None
+    # Where the scene file wrote the item (`scene.yaml:12`, `scene.json: entry 3`),
+    # for messages about it that only the simulation can find; "" when unknown.
+    where: str = field(default="", compare=False)
 
 
 @dataclass(frozen=True)

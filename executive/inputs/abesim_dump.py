@@ -122,7 +122,7 @@ def parse_dump(data: Any, path: str, lines: dict[str, int] | None = None,
     problems.raise_if_any()
     robot_at = _nearest_fixture(fixtures, robot_pos or (0.0, 0.0))
     return parse_scene_records(name, tuple(fixtures), tuple(item_specs), RobotSpec(robot_at),
-                               path, fixture_names)
+                               path, fixture_names, lines)
 
 
 def _nearest_fixture(fixtures: list[FixtureSpec], xy: tuple[float, float]) -> str:

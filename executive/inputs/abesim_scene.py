@@ -166,7 +166,8 @@ def parse_scene_file(data: Any, path: str, name: str = "abesim") -> Scene:
                          f"{z:.2f}); place it above a counter, a shelf or a bowl")
             continue
         placed.append(ItemSpec(name=item.name, kind=item.kind, at=at,
-                               properties=item.properties, pose=found.poses[item.name]))
+                               properties=item.properties, pose=found.poses[item.name],
+                               where=f"{path}: entry {index_of[item.name]}"))
     problems.raise_if_any()
     kept = room_for_contents(kept, placed)
     scene = Scene(name=name, fixtures=kept, items=tuple(placed), robot=provisional.robot,

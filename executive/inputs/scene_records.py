@@ -1,5 +1,6 @@
 """Checks every scene format shares once its records are read: no item inside
-itself through a chain of vessels, and vessels built before what they hold."""
+itself through a chain of vessels, nothing in what holds nothing or is far too
+small for it, and vessels built before what they hold."""
 
 from __future__ import annotations
 
@@ -8,17 +9,25 @@ from dataclasses import replace
 
 from executive.inputs.validation import Problems
 from planning.places import fixture_capacity, role_of_kind
+from sim.layout import ItemGeometry, item_geometry
+from sim.nesting import NestingError, nest_scale, scaled
 from world.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
 
 
 def parse_scene_records(name: str, fixtures: tuple[FixtureSpec, ...],
                         items: tuple[ItemSpec, ...], robot: RobotSpec, path: str,
-                        fixture_names: set[str]) -> Scene:
+                        fixture_names: set[str], lines: dict[str, int] | None = None
+                        ) -> Scene:
     """A scene built from records another format produced (AbeSim dumps): the same
-    cycle check and containers-first order as a YAML scene."""
+    cycle and nesting checks and containers-first order as a YAML scene; `lines`
+    gives each item's line in the file."""
     problems = Problems(path)
-    check_cycles([(i, 1) for i in items], problems)
+    lines = lines or {}
+    numbered = [(i, lines.get(i.name, 1)) for i in items]
+    check_cycles(numbered, problems)
+    check_nesting(numbered, problems)
     problems.raise_if_any()
+    items = tuple(replace(i, where=f"{path}:{line}") for i, line in numbered)
     return Scene(name=name, fixtures=room_for_contents(fixtures, items),
                  items=containers_first(items), robot=robot, source=path)
 
@@ -52,6 +61,39 @@ def check_cycles(items: list[tuple[ItemSpec, int]], problems: Problems) -> None:
             reported.update(cycle)
             problems.add(lines[node], "items contain each other in a cycle: "
                          + " -> ".join([*cycle, node]))
+
+
+def check_nesting(items: list[tuple[ItemSpec, int]], problems: Problems) -> None:
+    """Every item the scene starts in another item: in a vessel it fits, or can be
+    built scaled down to fit (`sim.nesting`), as the simulation will build it from
+    its kind (scenes that name items' containers use the primitive shapes). Items in
+    a cycle or at an unknown name are other checks' to report."""
+    by_name = {i.name: (i, line) for i, line in items}
+    built: dict[str, ItemGeometry | None] = {}  # None: the item itself cannot be built
+
+    def geometry(name: str, trail: frozenset[str]) -> ItemGeometry | None:
+        if name in built:
+            return built[name]
+        item, line = by_name[name]
+        geom: ItemGeometry | None = item_geometry(item.kind)
+        if item.at in by_name and item.at not in trail:
+            vessel = geometry(item.at, trail | {name})
+            if vessel is None:
+                geom = None  # its vessel is reported already
+            else:
+                try:
+                    geom = scaled(geom, nest_scale(name, item.kind, geom, item.at,
+                                                   by_name[item.at][0].kind, vessel))
+                except NestingError as err:
+                    problems.add(line, err.message)
+                    geom = None
+        elif item.at in trail:
+            geom = None  # a cycle
+        built[name] = geom
+        return geom
+
+    for name in by_name:
+        geometry(name, frozenset({name}))
 
 
 def containers_first(items: tuple[ItemSpec, ...]) -> tuple[ItemSpec, ...]:

@@ -7,9 +7,10 @@ Everything wrong with a scene is collected and reported at once as
 from __future__ import annotations
 
 import re
+from dataclasses import replace
 from typing import Any
 
-from executive.inputs.scene_records import check_cycles, containers_first
+from executive.inputs.scene_records import check_cycles, check_nesting, containers_first
 from executive.inputs.validation import Problems, describe, line_of, own_line
 from world.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
 
@@ -64,6 +65,7 @@ def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
             problems.add(line, f"item {item.name!r} store_in {item.store_in!r} is not a fixture "
                          f"of this scene")
     check_cycles(items, problems)
+    check_nesting(items, problems)
     if robot is not None:
         spec, line = robot
         if spec.at not in fixture_names:
@@ -73,7 +75,7 @@ def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
     return Scene(
         name=name,
         fixtures=tuple(f for f, _ in fixtures),
-        items=containers_first(tuple(i for i, _ in items)),
+        items=containers_first(tuple(replace(i, where=f"{path}:{line}") for i, line in items)),
         robot=robot[0],
         source=path,
     )

@@ -12,11 +12,11 @@ from pathlib import Path
 
 from executive.errors import EXIT_OK, EXIT_UNSAFE, InputError
 from executive.inputs.knowledge import classify_scene
+from executive.inputs.scene_build import build_kitchen
 from executive.inputs.scenes import bundled_scene_path, load_scene_file
 from ontology_client import Classifier
 from planning.domain import DOMAIN_PATH
 from planning.planner import CleanupPlanner, PlannerSettings
-from sim.kitchen import Kitchen
 
 
 def _scene_path(ref: str) -> Path:
@@ -32,8 +32,9 @@ def main_plan(ref: str, pddl_out: Path | None, timeout: float, ontology: str,
               improve_s: float = 1.0) -> int:
     scene = load_scene_file(_scene_path(ref))
     knowledge = classify_scene(scene, Classifier(ontology))
-    with Kitchen(scene) as kitchen:
+    with build_kitchen(scene) as kitchen:
         world = kitchen.snapshot()
+        scene_notes = kitchen.notes
     planner = CleanupPlanner(  # as a run's planner: the same pruning, ladder and batches
         knowledge.types, store_in={i.name: i.store_in for i in scene.items if i.store_in},
         evidence={n: r["evidence"] for n, r in knowledge.records.items()},
@@ -44,6 +45,8 @@ def main_plan(ref: str, pddl_out: Path | None, timeout: float, ontology: str,
         print(f"  {name:<18} {record['type']:<22} {record['source']:<10} {record['evidence']}")
     for note in knowledge.notes:
         print(f"knowledge: {note}")
+    for note in scene_notes:
+        print(f"scene: {note}")
     print("unsafe now: " + ("; ".join(before.violations) if before.violations else "nothing"))
     t0 = time.perf_counter()
     result = planner.plan(world, None)
