@@ -609,6 +609,21 @@ DRINKS: Final = frozenset({"beverage.n.01", "juice.n.01"})
 #: Classes of supplies the rules type as tools but that are used up: used foil
 #: or paper is thrown away.
 SUPPLIES: Final = frozenset({"paper.n.01", "foil.n.01", "wrapping.n.01"})
+#: What a kitchen refills its own jars with, from packets: a spice jar, a herb
+#: jar, a cookie jar or a candy jar is the jar; other foods are bought in theirs
+#: (a jam jar is jam, a honey jar honey).
+KEPT_IN_JARS: Final = frozenset({"spice.n.02", "herb.n.02", "cookie.n.01", "candy.n.01"})
+#: What a shape word after which names the tool that cuts it: a pizza wheel, a
+#: pastry wheel, a cake ring (a brie wheel, a pineapple ring are the food).
+CUT_TO_SHAPE: Final = frozenset({"dish.n.02", BAKED_GOODS, "dough.n.01"})
+#: A living plant: the class of what WordNet names as the plant, not its food.
+LIVING_PLANT: Final = "plant.n.02"
+#: A sandwich: a press named for one is the heated contact grill (a panini press).
+SANDWICH: Final = "sandwich.n.01"
+#: Head nouns of presses: a press for a sandwich cooks it, one for produce squeezes it.
+PRESS_WORDS: Final = frozenset({"press", "presses"})
+#: Classes of a building's wired fittings: electric makes none of them an appliance.
+STRUCTURE: Final = "structure.n.01"
 
 
 def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
@@ -647,11 +662,27 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
         if cand.rule == names.MODIFIER_RULE and head_known:
             continue
         reading = _read(kind, cand, knowledge, remark, untyped)
+        if reading is None or (LIVING_PLANT in reading.classes and not reading.food):
+            reading = _plant_food(kind, cand, knowledge, remark) or reading
         if reading is None:
             continue
+        if (
+            packed
+            and _contents(cand)
+            and words[-1] in names.SHAPE_WORDS
+            and LIVING_PLANT in reading.classes
+            and not reading.food
+        ):
+            continue  # a cotton ball: the shape names the thing, not the cotton plant
         if packed and _contents(cand) and reading.food:
             if NO_PROVISION & reading.classes:
                 continue  # a water bottle, a lunch box: the container decides
+            if words[-1] in ("jar", "jars") and (
+                KEPT_IN_JARS & reading.classes or set(words) & names.EMPTY_WORDS
+            ):
+                continue  # a spice jar, a cookie jar, an empty jar: the jar, kept
+            if words[-1] in names.CUTTER_SHAPES and CUT_TO_SHAPE & reading.classes:
+                continue  # a pizza wheel, a cake ring: the tool that cuts it
             if words[-1] in ("tin", "tins") and BAKED_GOODS in reading.classes:
                 reading = _Reading(
                     replace(
@@ -675,12 +706,39 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
                     ),
                 )
         return _adjust(_worded(words, reading, knowledge, remark), movable)
-    tried = ", ".join(c.name for c in knowledge.lemmas[:6])
+    shown = [c for c in knowledge.lemmas if c.rule != names.PLURAL_RULE]  # a helper form
+    tried = ", ".join(c.name for c in shown[:6])
     if untyped:
         why = f"WordNet knows {'; '.join(untyped[:3])}, but no rule types it"
     else:
         why = f"no WordNet noun for {tried}"
     return Classification(kind=kind, type=UNKNOWN, source="default", evidence=why + remark)
+
+
+def _plant_food(kind: str, cand: Candidate, knowledge: _Knowledge, remark: str) -> _Reading | None:
+    """A word WordNet has only as the plant, whose plural it has as the food
+    (brussels sprout, chive, collard, juniper berry): in a kitchen, the food."""
+    senses = [s for s in knowledge.senses.get(cand.name, ()) if s.lexname in rules.SENSE_TIERS]
+    if not senses or any(s.lexname != "noun.plant" for s in senses):
+        return None
+    head, _, last = cand.name.rpartition("_")
+    name = f"{head}_{names.plural(last)}" if head else names.plural(last)
+    many = next(
+        (c for c in knowledge.lemmas if c.name == name and c.rule == names.PLURAL_RULE), None
+    )
+    if many is None:
+        return None
+    food = _read(kind, many, knowledge, "", [])
+    if food is None or not food.food:
+        return None
+    result = food.result
+    return replace(
+        food,
+        result=replace(
+            result,
+            evidence=f"{result.evidence}; {cand.name} is the plant, {name} its food{remark}",
+        ),
+    )
 
 
 def _agent_or_aid(
@@ -712,17 +770,8 @@ def _agent_or_aid(
     # Cheap tests first: most names are no agent noun or aid, or a head already a tool.
     reading: _Reading | None = None
     if len(kept) == 1:
-        if (
-            agent
-            and not senses
-            and any(s in names.KITCHEN_ACTIONS for s in names.agent_stems(lemma))
-        ):
-            reading = _named(
-                kind,
-                knowledge.provenance,
-                "utensil",
-                f"{lemma}: a word for what a hand tool does to food, and -er: the tool{remark}",
-            )
+        if agent and not senses:
+            reading = _by_action(kind, lemma, knowledge, remark)
     elif head in names.AID_WORDS:
         modifier = "_".join(kept[:-1])
         acts = [s for s in knowledge.senses.get(modifier, ()) if s.lexname == "noun.act"]
@@ -777,6 +826,9 @@ def _agent(
         )
     if default is not None:
         return None  # a food named after another (a rice cracker)
+    done = _by_action(kind, lemma, knowledge, remark, hand_tools=False)
+    if done is not None:
+        return done  # a food dehydrator, a trash compactor, a hand sanitizer
     worked = _modifier(kind, knowledge, food=False)
     if worked is None:
         return None
@@ -800,6 +852,37 @@ def _agent(
         f"tool that works it, not what it works{remark}",
         f"head noun {lemma!r}",
     )
+
+
+#: What an -er noun made of an action is, by the action's kind: a hand tool's
+#: work on food, a plug-in appliance's, a cleaning product's.
+_ACTIONS: Final[tuple[tuple[frozenset[str], KindType, str], ...]] = (
+    (names.KITCHEN_ACTIONS, "utensil", "a word for what a hand tool does to food, and -er: "
+     "the tool"),
+    (names.POWERED_ACTIONS, "device", "a word for what a plug-in appliance does, and -er: "
+     "the appliance, switched off where it stands"),
+    (names.CLEANING_ACTIONS, "nonperishable", "a word for what a cleaning product does, and "
+     "-er: a household supply, kept in a cabinet"),
+)  # fmt: skip
+
+
+def _by_action(
+    kind: str, lemma: str, knowledge: _Knowledge, remark: str, hand_tools: bool = True
+) -> _Reading | None:
+    """An -er noun WordNet lacks, typed by the action it is made of (see _ACTIONS);
+    a compound's hand-tool action is left to the agent rule (what it works)."""
+    stems = names.agent_stems(lemma)
+    for actions, kind_type, why in _ACTIONS[0 if hand_tools else 1 :]:
+        action = next((s for s in stems if s in actions), None)
+        if action is not None:
+            return _named(
+                kind,
+                knowledge.provenance,
+                kind_type,
+                f"{lemma} ({action}): {why}{remark}",
+                f"head noun {lemma!r}",
+            )
+    return None
 
 
 def _named(
@@ -841,6 +924,16 @@ def _leftover(
             source=knowledge.provenance,
             evidence=f"a {head} is thrown away once its contents are out{remark}",
             rule=f"head noun {head!r}",
+        )
+    sealed = next((w for w in words[:-1] if w in names.SEALED_PACKAGING), None)
+    if head in names.CLOSURE_WORDS and sealed is not None:
+        return Classification(
+            kind=kind,
+            type="disposable",
+            source=knowledge.provenance,
+            evidence=f"{head} of a {sealed} goods are sold in: thrown away once it is "
+            f"opened{remark}",
+            rule=f"head noun {head!r} of {sealed!r}",
         )
     if head not in names.WASTE_PARTS or len(words) < 2:
         return None
@@ -1004,12 +1097,44 @@ def _worded(
         change = ("perishable", "cooked, so it spoils like a dish")
     elif reading.food and result.type == "perishable" and said & names.DRIED_WORDS:
         change = ("nonperishable", "dried, so it keeps in the pantry")
+    elif (
+        reading.food
+        and result.type == "perishable"
+        and said & names.GROUND_WORDS
+        and not MEAT_AND_FISH & reading.classes
+    ):
+        change = ("nonperishable", "ground (a spice, a nut), so it keeps in the pantry")
+    elif (
+        LIVING_PLANT in reading.classes
+        and not reading.food
+        and said & (names.DRIED_WORDS | names.GROUND_WORDS)
+        and not any(w in (result.resource or "") for w in said & names.GROUND_WORDS)
+    ):
+        change = ("nonperishable", "dried or ground, so the plant's herb or spice, kept in "
+                  "the pantry")  # fmt: skip
     elif reading.food and result.type == "perishable" and said & names.CANNED_WORDS:
         change = ("nonperishable", "canned, so it keeps until opened")
     elif reading.food and result.type == "nonperishable" and said & names.FROZEN_WORDS:
         change = ("perishable", "frozen, so it belongs in the cold")
-    elif result.type in ("vessel", "utensil", NOT_AN_ITEM) and said & names.ELECTRIC_WORDS:
+    elif (
+        not reading.food
+        and result.type in ("vessel", "utensil")
+        and set(plain[:-1]) & names.MOUNTED_WORDS
+    ):
+        change = (NOT_AN_ITEM, "mounted on the ceiling or a wall, so part of the room")
+    elif (
+        result.type in ("vessel", "utensil")
+        or (result.type == NOT_AN_ITEM and STRUCTURE in reading.classes)
+    ) and said & names.ELECTRIC_WORDS:
+        # Not a wired fitting (an outlet, a switch): that is part of the building.
         change = ("device", "electric, so an appliance")
+    elif result.type == "utensil" and len(plain) > 1 and plain[-1] in PRESS_WORDS:
+        pressed = _read(
+            result.kind, Candidate("_".join(plain[:-1]), names.MODIFIER_RULE), knowledge, "", []
+        )
+        if pressed is not None and SANDWICH in pressed.classes:
+            change = ("device", f"a press for a sandwich ({plain[-2]}) is a heated contact "
+                      "grill, an appliance")  # fmt: skip
     elif (
         len(plain) == 2
         and plain[0] in names.THROWAWAY_WORDS

@@ -39,6 +39,19 @@ STATE_WORDS: Final = frozenset(
         "rotting", "spoiled", "spoilt", "moldy", "mouldy", "expired", "reheated",
     }
 )  # fmt: skip
+#: Shapes a food comes in whose word WordNet reads first as a tool, a machine
+#: part or a fastener: a brie wheel is brie, an asparagus spear asparagus,
+#: sausage links sausage, a goat cheese log goat cheese.
+SHAPE_WORDS: Final = frozenset(
+    {
+        "wheel", "wheels", "spear", "spears", "ring", "rings", "ball", "balls", "log", "logs",
+        "link", "links", "nugget", "nuggets", "medallion", "medallions", "round", "rounds",
+        "segment", "segments", "tender", "tenders", "coin", "coins", "chunk", "chunks",
+    }
+)  # fmt: skip
+#: Shapes that also name the tool cutting a dish, a baked good or dough to
+#: them: a pizza wheel, a pastry wheel, a cake ring are the tool.
+CUTTER_SHAPES: Final = frozenset({"wheel", "wheels", "ring", "rings"})
 #: Words for what an item comes in, or a portion or cut of it: a sugar bag is
 #: sugar, a chicken breast is chicken. Stripped only after the whole name was
 #: tried, so `Bay_leaf`, `Sunflower_seed` or `Pork_chop` are found first.
@@ -55,18 +68,22 @@ PACKAGING_WORDS: Final = frozenset(
         "wing", "wings", "loin", "chop", "chops", "rasher", "rashers", "strip", "strips",
         "florets", "floret", "kernels", "grains", "seeds", "half", "halves", "quarter",
         "quarters", "roll", "rolls", "sheet", "sheets",
+        # Shapes a food is sold or cut in that WordNet reads first as a tool or a
+        # machine part (a brie wheel, an asparagus spear, a mozzarella ball).
+        *SHAPE_WORDS,
     }
 )  # fmt: skip
 #: Containers goods are sold in and used up from: a beer bottle, a soda can, a
 #: milk carton or a tea bag is, in a kitchen, the goods it holds (even where
-#: WordNet has the compound, a bottle for beer), unless what it holds is no
-#: provision (a water bottle, a lunch box). Jars are not among them: a
-#: kitchen keeps jars to store things in (a cookie jar, a spice jar).
+#: WordNet has the compound, a bottle for beer; a jam jar is jam), unless what
+#: it holds is no provision (a water bottle, a lunch box), or, for a jar, what
+#: a kitchen refills its own jars with (the classifier's KEPT_IN_JARS: a
+#: spice jar, a cookie jar are the jar).
 SOLD_IN_WORDS: Final = frozenset(
     {
         "bottle", "bottles", "can", "cans", "carton", "cartons", "tin", "tins", "packet",
         "packets", "pack", "packs", "pouch", "sachet", "tube", "bag", "bags", "sack", "box",
-        "boxes", "jug", "jugs", "pod", "pods",
+        "boxes", "jug", "jugs", "pod", "pods", "jar", "jars",
     }
 )  # fmt: skip
 #: Words saying a food was dried or ground to a powder: it keeps in the pantry
@@ -74,6 +91,9 @@ SOLD_IN_WORDS: Final = frozenset(
 DRIED_WORDS: Final = frozenset(
     {"dried", "dehydrated", "dry", "powdered", "powder", "flakes", "flake", "flaked", "granules"}
 )
+#: Words saying a food was ground: a ground spice or nut keeps in the pantry
+#: (ground cloves, ground almonds); ground meat or fish still spoils.
+GROUND_WORDS: Final = frozenset({"ground", "milled"})
 #: Words saying a food was canned: it keeps unopened (canned tuna, a tin of tomatoes).
 CANNED_WORDS: Final = frozenset({"canned", "tinned", "can", "cans", "tin", "tins"})
 #: Words saying a food is kept frozen: it belongs in the cold whatever it is.
@@ -110,6 +130,18 @@ WASTE_PARTS: Final = frozenset(
 )  # fmt: skip
 #: Head nouns for what a food came wrapped in: waste once the food is out.
 WRAPPING_WORDS: Final = frozenset({"wrapper", "wrappers", "packaging"})
+#: Head nouns for what closes a container: a bottle cap or a can lid is thrown
+#: away once the goods are opened; a pot lid or a jar lid is kept with its vessel.
+CLOSURE_WORDS: Final = frozenset(
+    {"cap", "caps", "lid", "lids", "top", "tops", "cork", "corks", "seal", "seals"}
+)
+#: Packaging a closure is thrown away from: sealed once, opened, then emptied.
+SEALED_PACKAGING: Final = SINGLE_USE_PACKAGING | {"bottle", "bottles"}
+#: Modifiers saying a thing is fixed to the building: a ceiling fan, a pendant
+#: light, a recessed light or a wall clock stays where it is.
+MOUNTED_WORDS: Final = frozenset(
+    {"ceiling", "wall", "pendant", "recessed", "overhead", "track", "mounted"}
+)
 #: A single serving sold in a cup is the food (a yogurt cup, a pudding cup).
 SERVING_WORDS: Final = frozenset({"cup", "cups"})
 #: Lasting materials: a metal straw is washed and kept, not thrown away.
@@ -135,6 +167,18 @@ KITCHEN_ACTIONS: Final = frozenset(
         "scoop", "baste", "separate", "tenderize", "julienne", "devein", "scale",
     }
 )  # fmt: skip
+#: What a plug-in appliance does: a word WordNet lacks made of one and -er/-or
+#: (dehydrator, compactor, humidifier, vacuum sealer) is an appliance.
+POWERED_ACTIONS: Final = frozenset(
+    {"dehydrate", "compact", "humidify", "dehumidify", "seal", "circulate", "carbonate",
+     "ionize"}
+)  # fmt: skip
+#: What a cleaning product does: a word WordNet lacks made of one and -er
+#: (sanitizer, degreaser, descaler, deodorizer) is a household supply.
+CLEANING_ACTIONS: Final = frozenset(
+    {"sanitize", "sanitise", "disinfect", "degrease", "descale", "deodorize", "deodorise",
+     "freshen", "clean", "cleanse", "polish", "bleach", "unclog", "scour"}
+)  # fmt: skip
 #: Heads of products that help a household task: an aid to an act (a rinse aid)
 #: is a supply kept in a cabinet.
 AID_WORDS: Final = frozenset({"aid", "aids"})
@@ -151,6 +195,10 @@ def agent_stems(word: str) -> list[str]:
         stems.append(base[:-1])
     if word.endswith("izer"):
         stems.append(word[:-4])
+    if word.endswith("or"):  # dehydrator -> dehydrate
+        stems.append(base + "e")
+    if word.endswith("ifier"):  # humidifier -> humidify
+        stems.append(word[:-5] + "ify")
     return stems
 
 
@@ -328,7 +376,20 @@ def lemmas(
         add_forms(held_in[-1], CONTAINER_RULE)
     for i in range(len(kept) - 1, 0, -1):
         add_forms("_".join(kept[:i]), MODIFIER_RULE)
+    # Some produce WordNet names as food only in the plural (brussels sprouts,
+    # chives, collards); the singular is the plant.
+    if kept and not kept[-1].endswith("s"):
+        add("_".join([*kept[:-1], plural(kept[-1])]), PLURAL_RULE)
     return tuple(out.values())
+
+
+def plural(word: str) -> str:
+    """The regular English plural of a noun: `sprout` -> sprouts, `berry` -> berries."""
+    if word.endswith(("s", "x", "z", "ch", "sh")):
+        return word + "es"
+    if len(word) > 1 and word.endswith("y") and word[-2] not in "aeiou":
+        return word[:-1] + "ies"
+    return word + "s"
 
 
 def kept_words(kind: str) -> list[str]:
@@ -348,6 +409,8 @@ def words_of(kind: str) -> list[str]:
 MODIFIER_RULE: Final = "head unknown; modifier"
 #: The naming rule of a compound's packaging word, tried after what it holds.
 CONTAINER_RULE: Final = "the container"
+#: The naming rule of a name's plural, tried last (and for a plant's food).
+PLURAL_RULE: Final = "plural"
 
 
 def noun_singulars(word: str) -> list[str]:

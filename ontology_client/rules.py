@@ -107,6 +107,9 @@ RULES: Final[tuple[Rule, ...]] = tuple(
         # crumb as a small quantity, not a food class.
         *_rules("nonperishable", "dry tea leaves keep in the pantry", "tea.n.05"),
         *_rules("nonperishable", "dry breadcrumbs keep in the pantry", "breadcrumb.n.01"),
+        # Edible seeds (cumin, sunflower and pumpkin seeds) are sold dry; WordNet
+        # files them as plant parts, beside the fresh fruit, not as a food class.
+        *_rules("nonperishable", "dry seeds keep in the pantry", "edible_seed.n.01"),
         # A cereal grass met in a kitchen (spelt) is its grain, not a plant.
         *_rules("nonperishable", "a cereal crop in a kitchen is its dry grain", "cereal.n.01"),
         # Any other food: the fridge, where a food WordNet cannot place cannot spoil.
@@ -117,6 +120,8 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "cleansing_agent.n.01", "detergent.n.01", "soap.n.01", "wax.n.01",
                 "bleaching_agent.n.01", "disinfectant.n.01", "polish.n.03", "softener.n.01",
                 "remover.n.01"),
+        *_rules("nonperishable", "an air freshener or insect repellent is a household "
+                "supply, kept in a cabinet", "freshener.n.01", "repellent.n.02"),
         # Waste and things made to be thrown away.
         *_rules("disposable", "waste, or made to be thrown away", "garbage.n.01",
                 "waste.n.01", "paper_towel.n.01", "bin_liner.n.01", "tissue.n.02"),
@@ -138,6 +143,10 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "radiator.n.02", "convector.n.01", "water_heater.n.01"),
         *_rules("device", "a heater is an appliance, switched off where it stands",
                 "heater.n.01"),
+        # A kitchen or bathroom scale is electronic; WordNet files it with the
+        # measuring instruments, beside the rulers and thermometers.
+        *_rules("device", "a weighing scale is an electronic appliance, switched off where "
+                "it stands", "scale.n.07"),
         *_general("device", "a machine, switched off where it stands", "machine.n.01"),
         # Things that hold things: put away with what they contain.
         *_rules("vessel", "holds things", "pan.n.01", "pot.n.01", "pot.n.04", "dish.n.01",
@@ -155,8 +164,11 @@ RULES: Final[tuple[Rule, ...]] = tuple(
                 "spoon.n.01", "fork.n.01", "chopstick.n.01", "utensil.n.01",
                 "implement.n.01", "tool.n.01", "board.n.03", "chopping_board.n.01",
                 "rack.n.05", "strainer.n.01", "sieve.n.01", "grater.n.01",
-                "opener.n.03", "lid.n.02", "cap.n.05", "paper.n.01", "foil.n.01",
+                "opener.n.03", "lid.n.02", "top.n.09", "paper.n.01", "foil.n.01",
                 "wrapping.n.01", "mill.n.04"),
+        # A stopper (a cork, a sink plug): WordNet files it as an obstruction,
+        # beside the barriers of a building.
+        *_rules("utensil", "a stopper, put away with what it closes", "plug.n.01"),
         *_general("utensil", "a gadget, put away in a drawer", "device.n.01",
                   "equipment.n.01"),
         # Kitchen linen, mats and mitts go to a drawer too.
@@ -173,6 +185,19 @@ RULES: Final[tuple[Rule, ...]] = tuple(
         # members (a sill, a beam, a post) and the exhaust hood over a range.
         *_rules("not_an_item", "a part of the building stays where it is",
                 "structural_member.n.01", "hood.n.06"),
+        # Fittings of the building WordNet files as parts, openings, devices or
+        # coverings: electric outlets and sockets, vents and ducts, moldings
+        # (baseboards), detectors and alarms, window blinds and shutters.
+        *_rules("not_an_item", "an electric outlet or socket is wired into the wall",
+                "receptacle.n.03"),
+        *_rules("not_an_item", "a vent or duct is part of the building", "hole.n.02",
+                "duct.n.03"),
+        *_rules("not_an_item", "a molding (a baseboard, a cornice) is trim fixed to the wall",
+                "molding.n.02"),
+        *_rules("not_an_item", "a detector or alarm is mounted on the ceiling or a wall",
+                "detector.n.01", "alarm.n.02"),
+        *_rules("not_an_item", "a window blind or shutter is fixed to the window",
+                "blind.n.02", "blind.n.03"),
         *_rules("not_an_item", "furnishings (curtains, rugs) stay where they are",
                 "furnishing.n.02"),
         *_rules("not_an_item", "a zone of a room (a kitchen island) is part of the room",
@@ -184,6 +209,11 @@ RULES: Final[tuple[Rule, ...]] = tuple(
         *_rules("not_an_item", "a living plant stays where it is", "plant.n.02",
                 "pot_plant.n.01", "houseplant.n.01"),
         *_rules("not_an_item", "a robot is not an item", "automaton.n.02"),
+        # A shop, an office or a factory is no thing a kitchen holds: a word's
+        # other senses say what it is (an outlet is the wall socket, a mill the
+        # grinder), so these are the broadest catch-all.
+        *_broadest("not_an_item", "a place of business or a factory stays where it is",
+                   "establishment.n.04", "building_complex.n.01"),
         # The broad class of portable artifacts last: put away like a tool.
         *_broadest("utensil", "a portable artifact, put away like a tool",
                    "instrumentality.n.03", "commodity.n.01"),

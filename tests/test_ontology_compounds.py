@@ -128,7 +128,7 @@ def test_wordnet_classes_of_waste_and_fixtures(
         # An agent noun is the tool or appliance, never the food its modifier names.
         ("melon_baller", "utensil", "tool that works it"),
         ("cherry_pitters", "utensil", "tool that works it"),
-        ("trash_compactor", "utensil", "tool that works it"),  # not the trash
+        ("trash_compactor", "device", "plug-in appliance"),  # not the trash, nor a hand tool
         ("spice_grinder", "utensil", "names the tool"),  # the mill, not the sandwich
         ("rice_steamer", "utensil", "names the tool"),  # the pot, not the clam
         ("bread_maker", "device", "appliance"),

@@ -57,7 +57,7 @@ def test_real_names_are_typed_as_common_sense_says(
     [
         ("masher", "masher.n.02", "utensil", "not wolf.n.04 (noun.person)"),
         ("tabasco", "tabasco.n.02", "nonperishable", "not tabasco.n.01 (noun.location)"),
-        ("scale", "scale.n.07", "utensil", "not scale.n.01 (noun.relation)"),
+        ("scale", "scale.n.07", "device", "not scale.n.01 (noun.relation)"),  # weighing scale
         ("pepper", "pepper.n.03", "nonperishable", "not pepper.n.01 (noun.plant)"),
         ("plate", "plate.n.04", "vessel", "not home_plate.n.01 (noun.artifact)"),
         ("pan", "pan.n.01", "vessel", ""),
