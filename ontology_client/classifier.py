@@ -659,13 +659,20 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     head_known = any(knowledge.senses.get(c.name) for c in ordered if c.rule != names.MODIFIER_RULE)
     untyped: list[str] = []
     for cand in ordered:
-        if cand.rule == names.MODIFIER_RULE and head_known:
-            continue
+        if (cand.rule == names.MODIFIER_RULE and head_known) or cand.rule == names.PLURAL_RULE:
+            continue  # a plural is read only for a plant's food (`bones` is an instrument)
         reading = _read(kind, cand, knowledge, remark, untyped)
         if reading is None or (LIVING_PLANT in reading.classes and not reading.food):
             reading = _plant_food(kind, cand, knowledge, remark) or reading
         if reading is None:
             continue
+        if (
+            LIVING_PLANT in reading.classes
+            and not reading.food
+            and cand.name.split("_")[0] in names.STATE_WORDS
+            and not cand.rule.startswith("stripped")
+        ):
+            continue  # ground almonds: not the plant WordNet names so (the chufa), the almonds
         if (
             packed
             and _contents(cand)
@@ -674,6 +681,8 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
             and not reading.food
         ):
             continue  # a cotton ball: the shape names the thing, not the cotton plant
+        if sold_in and words[-1] in ("jar", "jars") and _contents(cand) and not reading.food:
+            continue  # an earthenware jar: what it is made of, not what it holds
         if packed and _contents(cand) and reading.food:
             if NO_PROVISION & reading.classes:
                 continue  # a water bottle, a lunch box: the container decides
@@ -1108,7 +1117,7 @@ def _worded(
         LIVING_PLANT in reading.classes
         and not reading.food
         and said & (names.DRIED_WORDS | names.GROUND_WORDS)
-        and not any(w in (result.resource or "") for w in said & names.GROUND_WORDS)
+        and (result.rule or "").startswith("stripped")  # not WordNet's ground cherry
     ):
         change = ("nonperishable", "dried or ground, so the plant's herb or spice, kept in "
                   "the pantry")  # fmt: skip

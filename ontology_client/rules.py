@@ -189,7 +189,7 @@ RULES: Final[tuple[Rule, ...]] = tuple(
         # coverings: electric outlets and sockets, vents and ducts, moldings
         # (baseboards), detectors and alarms, window blinds and shutters.
         *_rules("not_an_item", "an electric outlet or socket is wired into the wall",
-                "receptacle.n.03"),
+                "wall_socket.n.01", "socket.n.03", "outlet_box.n.01"),
         *_rules("not_an_item", "a vent or duct is part of the building", "hole.n.02",
                 "duct.n.03"),
         *_rules("not_an_item", "a molding (a baseboard, a cornice) is trim fixed to the wall",
