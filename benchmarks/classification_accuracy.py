@@ -18,7 +18,10 @@ made the waste and fixture rules (so its figure is now a fit too), and
 agent-noun, building-part, staple and newer-food rules (a fit now too; its
 `coffee_grinder` says device where `held_out.tsv` says utensil), and
 `held_out_5.tsv`, written blind and measured once before and once after
-those rules (79.5% and 87.2%: the honest figure for the rules as they are). Each kind is
+those rules (79.5% and 87.2%), whose misses then made the fifth round of rules
+(food shapes, dry seeds and ground spices, plant-only produce, appliance and
+cleaning -er nouns, presses, scales, building fittings, jars, closures), so its
+figure is now a fit too, not a measure of names never seen. Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).

@@ -635,9 +635,13 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
     no provision (water, a meal) is the container. A modifier is read only
     when WordNet knows no head noun of the kind. What is left of a food (a
     wrapper, a core) and a single serving in a cup are read first; a box a
-    ready meal came in is waste. The words of the name then adjust the type:
-    spoiled, used, empty, damaged, lasting, cooked, dried, canned, frozen,
-    electric, paper.
+    ready meal came in is waste. A jar of what a kitchen refills its jars
+    with (spices, herbs, cookies, sweets) is the jar, and so is an empty one;
+    a wheel or ring after a dish, a baked good or dough is the cutting tool; a
+    word WordNet has only as a plant is its food when WordNet has the food in
+    the plural (`brussels_sprout`). The words of the name then adjust the type:
+    spoiled, used, empty, damaged, lasting, cooked, dried, ground, canned,
+    frozen, mounted, electric, paper, a press for a sandwich.
     """
     remark = f"; {knowledge.remark}" if knowledge.remark else ""
     words = names.words_of(kind)
@@ -681,7 +685,13 @@ def _decide(kind: str, knowledge: _Knowledge, movable: bool) -> Classification:
             and not reading.food
         ):
             continue  # a cotton ball: the shape names the thing, not the cotton plant
-        if sold_in and words[-1] in ("jar", "jars") and _contents(cand) and not reading.food:
+        if (
+            sold_in
+            and words[-1] in ("jar", "jars")
+            and _contents(cand)
+            and cand.name.rpartition("_")[2] not in ("jar", "jars")
+            and not reading.food
+        ):
             continue  # an earthenware jar: what it is made of, not what it holds
         if packed and _contents(cand) and reading.food:
             if NO_PROVISION & reading.classes:
@@ -762,7 +772,9 @@ def _agent_or_aid(
     sandwich; a rice steamer the pot, not the clam); with no typed sense of
     the head and a food before it, the tool (a melon baller, a cherry
     pitter), or the appliance for a maker (a bread maker). A word WordNet
-    lacks made of a kitchen action and -er is the tool (a zester). A compound
+    lacks made of a kitchen action and -er is the tool (a zester); one made
+    of a plug-in appliance's work the appliance (a food dehydrator, a trash
+    compactor), of a cleaning product's a supply (a hand sanitizer). A compound
     whose head is aid after a word WordNet knows as an act (rinsing) is a
     household supply (a rinse aid).
     """
@@ -918,7 +930,8 @@ def _modifier(kind: str, knowledge: _Knowledge, food: bool = True) -> tuple[str,
 def _leftover(
     kind: str, words: list[str], knowledge: _Knowledge, remark: str
 ) -> Classification | None:
-    """What is left of a food: its wrapper, or the inedible part of a raw food.
+    """What is left of a food: its wrapper, the closure of sealed packaging (a
+    bottle cap, a can lid), or the inedible part of a raw food.
 
     A candy wrapper or food packaging is waste whatever it held; an apple
     core, a banana peel, an avocado pit or chicken bones are thrown away,

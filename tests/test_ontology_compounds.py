@@ -165,3 +165,75 @@ def test_agent_nouns_building_parts_and_kitchen_senses(
     result = classifier.classify(kind)
     assert result.type == expected, result.evidence
     assert said in result.evidence, result.evidence
+
+
+@pytest.mark.parametrize(
+    ("kind", "expected", "said"),
+    [
+        # A food named with a shape WordNet reads as a tool is the food; a shape
+        # after a dish, a baked good or dough is the tool that cuts it.
+        ("cheese_wheel", "perishable", "cheese"),
+        ("broccoli_spears", "perishable", "broccoli"),
+        ("sausage_links", "perishable", "sausage"),
+        ("goat_cheese_log", "perishable", "goat_cheese"),
+        ("pineapple_rings", "perishable", "pineapple"),
+        ("pizza_wheel", "utensil", "wheel.n.01"),
+        ("cotton_ball", "utensil", "ball.n.01"),  # the shape, not the cotton plant
+        # Dry seeds keep; a ground spice or nut keeps, ground meat spoils; a plant
+        # named dried or ground is its herb or spice.
+        ("cumin", "nonperishable", "edible_seed"),
+        ("pumpkin_seeds", "nonperishable", "edible_seed"),
+        ("ground_cloves", "nonperishable", "ground"),
+        ("ground_turkey", "perishable", "poultry"),
+        ("ground_almonds", "nonperishable", "almond.n.02"),  # not the chufa sedge
+        ("dried_chamomile", "nonperishable", "the plant's herb or spice"),
+        ("bay_leaves", "nonperishable", "sold and kept dried"),
+        # Produce WordNet names as food only in the plural.
+        ("chive", "perishable", "chive is the plant, chives its food"),
+        ("juniper_berry", "nonperishable", "juniper_berries"),
+        ("sweet_pea", "not_an_item", "plant"),  # a flower: no food of that name
+        # -er nouns WordNet lacks: a plug-in appliance's or a cleaning product's work.
+        ("dehumidifier", "device", "plug-in appliance"),
+        ("vacuum_sealer", "device", "plug-in appliance"),
+        ("degreaser", "nonperishable", "cleaning product"),
+        ("surface_sanitizer", "nonperishable", "cleaning product"),
+        ("air_freshener", "nonperishable", "household supply"),
+        # Presses: the press, not the wardrobe; a press for a sandwich is a grill.
+        ("tortilla_press", "utensil", "press.n.07"),
+        ("sandwich_press", "device", "contact grill"),
+        ("bathroom_scale", "device", "weighing scale"),
+        # Building fittings, and what the name says is mounted on the building.
+        ("power_outlet", "not_an_item", "wall_socket.n.01"),  # not the shop
+        ("electric_socket", "not_an_item", "wired into the wall"),  # electric: still wired in
+        ("heating_vent", "not_an_item", "vent"),
+        ("crown_molding", "not_an_item", "molding"),
+        ("carbon_monoxide_detector", "not_an_item", "mounted"),
+        ("smoke_alarm", "not_an_item", "mounted"),
+        ("venetian_blind", "not_an_item", "window blind"),
+        ("recessed_light", "not_an_item", "mounted on the ceiling"),
+        ("wall_clock", "not_an_item", "mounted on the ceiling or a wall"),
+        ("wall_oven", "device", "oven"),  # an appliance stays an appliance
+        ("grain_mill", "utensil", "mill.n.04"),  # the grinder, not the factory
+        # Jars: a jar of goods is the goods; a jar a kitchen refills is the jar.
+        ("jam_jar", "perishable", "jam"),
+        ("herb_jar", "vessel", "jar"),
+        ("empty_jam_jar", "vessel", "jar"),
+        ("earthenware_jar", "vessel", "jar"),
+        # Closures: of sold-in packaging, thrown away; of a kept vessel, kept.
+        ("soda_bottle_cap", "disposable", "thrown away once it is opened"),
+        ("can_lid", "disposable", "thrown away once it is opened"),
+        ("jar_lid", "utensil", "lid.n.02"),
+        ("wine_cork", "utensil", "stopper"),
+    ],
+)
+def test_round_five_rules(classifier: Classifier, kind: str, expected: str, said: str) -> None:
+    result = classifier.classify(kind)
+    assert result.type == expected, result.evidence
+    assert said in result.evidence, result.evidence
+
+
+def test_a_plural_is_read_only_for_a_plants_food(classifier: Classifier) -> None:
+    # `bones` is a percussion instrument in WordNet: never the reading of a bone.
+    bone = classifier.classify("bone")
+    assert bone.rule != "plural" and not (bone.resource or "").startswith("wn:bones"), bone
+    assert classifier.classify("Zorblax").evidence == "no WordNet noun for zorblax"
