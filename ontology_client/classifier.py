@@ -613,8 +613,9 @@ SUPPLIES: Final = frozenset({"paper.n.01", "foil.n.01", "wrapping.n.01"})
 #: jar, a cookie jar or a candy jar is the jar; other foods are bought in theirs
 #: (a jam jar is jam, a honey jar honey).
 KEPT_IN_JARS: Final = frozenset({"spice.n.02", "herb.n.02", "cookie.n.01", "candy.n.01"})
-#: What a shape word after which names the tool that cuts it: a pizza wheel, a
-#: pastry wheel, a cake ring (a brie wheel, a pineapple ring are the food).
+#: Classes of food after which a wheel or ring names the tool that cuts it: a
+#: pizza wheel, a pastry wheel, a cake ring (a brie wheel, a pineapple ring are
+#: the food).
 CUT_TO_SHAPE: Final = frozenset({"dish.n.02", BAKED_GOODS, "dough.n.01"})
 #: A living plant: the class of what WordNet names as the plant, not its food.
 LIVING_PLANT: Final = "plant.n.02"
@@ -622,7 +623,9 @@ LIVING_PLANT: Final = "plant.n.02"
 SANDWICH: Final = "sandwich.n.01"
 #: Head nouns of presses: a press for a sandwich cooks it, one for produce squeezes it.
 PRESS_WORDS: Final = frozenset({"press", "presses"})
-#: Classes of a building's wired fittings: electric makes none of them an appliance.
+#: WordNet's structures: electric makes a thing typed not an item an appliance
+#: only when WordNet files it as one (an electric grill, read as a gridiron),
+#: never a wired fitting (an outlet, a switch: part of the building).
 STRUCTURE: Final = "structure.n.01"
 
 
@@ -1148,7 +1151,6 @@ def _worded(
         result.type in ("vessel", "utensil")
         or (result.type == NOT_AN_ITEM and STRUCTURE in reading.classes)
     ) and said & names.ELECTRIC_WORDS:
-        # Not a wired fitting (an outlet, a switch): that is part of the building.
         change = ("device", "electric, so an appliance")
     elif result.type == "utensil" and len(plain) > 1 and plain[-1] in PRESS_WORDS:
         pressed = _read(
