@@ -21,7 +21,10 @@ agent-noun, building-part, staple and newer-food rules (a fit now too; its
 those rules (79.5% and 87.2%), whose misses then made the fifth round of rules
 (food shapes, dry seeds and ground spices, plant-only produce, appliance and
 cleaning -er nouns, presses, scales, building fittings, jars, closures), so its
-figure is now a fit too, not a measure of names never seen. Each kind is
+figure is now a fit too, not a measure of names never seen, and
+`held_out_6.tsv`, written blind (its writer saw neither the code nor the
+lists, and the fifth round's writer never saw it) and measured once with
+those rules: 96.9% (155/160), the honest figure for names never seen. Each kind is
 classified as a kind (`Classifier.classify`, no scene properties), in a
 fresh process for the cold start-up figure. `measure()` returns the figures
 for other tools (the executive's bench).
@@ -48,6 +51,7 @@ LISTS = {
     "held_out_3": DATA / "held_out_3.tsv",
     "held_out_4": DATA / "held_out_4.tsv",
     "held_out_5": DATA / "held_out_5.tsv",
+    "held_out_6": DATA / "held_out_6.tsv",
     "dev_more": DATA / "dev_more.tsv",
 }
 
