@@ -27,18 +27,15 @@ from pybullet_utils.bullet_client import BulletClient
 from sim import perception
 from sim.bodies import (
     DOOR_FORCE,
-    ITEM_GROUP,
-    ITEM_MASK,
     KNOB_FORCE,
     BodyBuilder,
     body_pose,
-    set_collisions,
 )
 from sim.boxed_models import boxed_urdf, frozen_urdf
 from sim.camera import camera_image as _camera_image
 from sim.camera import write_png
 from sim.faults import Faults
-from sim.geometry import Pose, Vec3, quat_yaw, wrap_angle, yaw_quat
+from sim.geometry import Pose, Vec3, quat_yaw, up_alignment, wrap_angle, yaw_quat
 from sim.handles import HAND_REST, HANDS, PHYSICS_HZ, FixtureBody, Hand, ItemBody
 from sim.layout import (
     ROOM,
@@ -62,6 +59,8 @@ __all__ = ["HANDS", "Kitchen", "write_png"]
 
 # The kitchen draws its own floor; AbeSim's ceiling would hide the room from the camera.
 SKIPPED_PROPS = frozenset({"Floor", "Ceiling"})
+GRIP_FORCE = 5000.0  # N the grasp constraint may exert: a held item does not turn in the hand
+SQUARE_UP = math.cos(math.radians(35))  # tilted less than this, a grasp squares the item
 
 class Kitchen:
     """A pybullet kitchen built from `scene`; see the module docstring."""
@@ -84,7 +83,7 @@ class Kitchen:
         self._grasped_tick: dict[str, int] = {}
         self._jam_armed: set[str] = set()
         self._held_dynamics: dict[str, tuple[float, tuple[float, ...]]] = {}
-        self._hand_working: dict[str, str | None] = {}
+        self._hand_working: dict[str, tuple[str, list[tuple[int, int]]]] = {}
         self._substeps = max(1, round(tick_seconds * PHYSICS_HZ))
         self._closed = False
         self._wall_start: float | None = None
@@ -488,22 +487,29 @@ class Kitchen:
             self.drive_joint(fixture, which, value)
 
     def hand_works(self, hand: str, fixture: str | None) -> None:
-        """Let `hand` pass through `fixture` while the robot works its door or
-        knob, or through no fixture again (None). A gripper's fingers close
-        around a handle rather than bounce off the door, and the robot stands
-        where AbeSim stands it, closer to a fridge than its door is wide: the
-        door's sweep passes the idle hand as it would a person's shoulder."""
+        """Let `hand`, and what it holds, pass through `fixture` while the robot
+        works its door or knob, or through no fixture again (None). A gripper's
+        fingers close around a handle rather than bounce off the door, and the
+        robot stands where AbeSim stands it, closer to a fridge than its door is
+        wide: the door's sweep passes the idle hand as it would a person's
+        shoulder."""
         h = self.hands[hand]
         old = self._hand_working.get(hand)
-        if old == fixture:
+        if old is not None and old[0] == fixture:
             return
-        for name, enable in ((old, 1), (fixture, 0)):
-            if name is None:
-                continue
-            body = self.fixtures[name].body
-            for link in range(-1, self._p.getNumJoints(body)):
-                self._p.setCollisionFilterPair(self.robot, body, h.link, link, enable)
-        self._hand_working[hand] = fixture
+        if old is not None:
+            self._filter_fixture(old[0], old[1], 1)
+            del self._hand_working[hand]
+        if fixture is not None:
+            parts = [(self.robot, h.link), *((self.items[n].body, -1) for n in h.carried)]
+            self._filter_fixture(fixture, parts, 0)
+            self._hand_working[hand] = (fixture, parts)
+
+    def _filter_fixture(self, fixture: str, parts: list[tuple[int, int]], enable: int) -> None:
+        body = self.fixtures[fixture].body
+        for link in range(-1, self._p.getNumJoints(body)):
+            for other, other_link in parts:
+                self._p.setCollisionFilterPair(other, body, other_link, link, enable)
 
     # ---------------------------------------------------------------- grasping
 
@@ -517,9 +523,11 @@ class Kitchen:
     def attach(self, hand: str, item: str) -> None:
         """Grasp: a fixed constraint hand->item at their current relative pose.
 
-        The held item's collisions are switched off so carrying never knocks
-        anything; if it is a vessel, what lies in it is tied to it the same way
-        (otherwise it would fall through the collision-less vessel).
+        A held item collides with fixtures and other items as it did on the
+        shelf (so a carried pan cannot sweep through a shelf: the hand is
+        stopped, see `hand_blockers`), but not with the robot's hands; if it is a
+        vessel, what lies in it is tied to it the same way, so a bowl carries its
+        onion without the two jostling.
         """
         h = self.hands[hand]
         if h.grasp is not None:
@@ -528,10 +536,13 @@ class Kitchen:
         c = self._p
         hand_pose = self.hand_reading(hand)
         item_pose = body_pose(c, it.body)
+        if up_alignment(item_pose.orn) > SQUARE_UP:
+            # a grip squares an item that a drawer's ride or a knock left tilted
+            item_pose = Pose(item_pose.pos, yaw_quat(quat_yaw(item_pose.orn)))
         rel = hand_pose.inverse().compose(item_pose)
         h.grasp = int(c.createConstraint(h.body, h.link, it.body, -1, p.JOINT_FIXED, [0, 0, 0],
                                          list(rel.pos), [0, 0, 0], list(rel.orn)))
-        c.changeConstraint(h.grasp, maxForce=500.0)
+        c.changeConstraint(h.grasp, maxForce=GRIP_FORCE)
         h.item = item
         h.carried = [item]
         self._grasps[item] = self._grasps.get(item, 0) + 1
@@ -558,10 +569,47 @@ class Kitchen:
             scale = HELD_MASS / max(info[0], 1e-6)
             c.changeDynamics(body, -1, mass=HELD_MASS,
                              localInertiaDiagonal=[v * scale for v in info[2]])
-            set_collisions(c, body, 0, 0)
+        self._carried_pairs(h, enable=0)
+        for name in h.carried:
+            body = self.items[name].body
             # a sleeping body ignores its constraint when the hand moves
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_DISABLE_SLEEPING)
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_WAKE_UP)
+
+    def _carried_pairs(self, h: Hand, enable: int) -> None:
+        """Switch off (or back on) contacts between what a hand carries and the
+        robot's hands, and among the carried items themselves."""
+        c = self._p
+        bodies = [self.items[n].body for n in h.carried]
+        for i, body in enumerate(bodies):
+            for other in self.hands.values():
+                c.setCollisionFilterPair(self.robot, body, other.link, -1, enable)
+            for inner in bodies[i + 1:]:
+                c.setCollisionFilterPair(body, inner, -1, -1, enable)
+
+    def pass_through(self, a: str, b: str, allowed: bool) -> None:
+        """Let two items overlap (a blade going through what it cuts) or not."""
+        self._p.setCollisionFilterPair(self.items[a].body, self.items[b].body, -1, -1,
+                                       0 if allowed else 1)
+
+    def hand_blockers(self, hand: str) -> list[str]:
+        """What the hand, or what it carries, is touching now (names, sorted)."""
+        c = self._p
+        h = self.hands[hand]
+        names = {it.body: n for n, it in self.items.items()}
+        names.update({fb.body: n for n, fb in self.fixtures.items()})
+        names.update({body: n for n, body in self.props.items()})
+        carried = {self.items[n].body for n in h.carried}
+        touching: set[str] = set()
+        contacts = list(c.getContactPoints(bodyA=self.robot, linkIndexA=h.link))
+        for body in carried:
+            contacts += c.getContactPoints(bodyA=body)
+        for contact in contacts:
+            other = contact[2]
+            if other in carried or other == self.robot:
+                continue
+            touching.add(names.get(other, "the floor" if other == self.floor else "something"))
+        return sorted(touching)
 
     def _apply_faults(self) -> None:
         for name, h in self.hands.items():
@@ -597,11 +645,11 @@ class Kitchen:
         c = self._p
         for cid in [h.grasp, *h.glue]:
             c.removeConstraint(cid)
+        self._carried_pairs(h, enable=1)
         for name in h.carried:
             body = self.items[name].body
             mass, inertia = self._held_dynamics.pop(name)
             c.changeDynamics(body, -1, mass=mass, localInertiaDiagonal=list(inertia))
-            set_collisions(c, body, ITEM_GROUP, ITEM_MASK)
             c.resetBaseVelocity(body, [0, 0, 0], [0, 0, 0])
             c.changeDynamics(body, -1, activationState=p.ACTIVATION_STATE_ENABLE_SLEEPING)
         self.wake(h.carried)

@@ -26,7 +26,7 @@ WALL = 0.02  # carcass wall thickness
 DOOR = 0.025  # door panel thickness
 STANDOFF = 0.55  # front face to the robot's base centre
 HINGE_OPEN = 1.5  # radians
-SLIDE_OPEN = 0.35  # metres
+SLIDE_OPEN = 0.5  # metres: full-extension slides, so a hand reaches the back from above
 KNOB_ON = math.pi / 2
 
 # The kitchen's floor plan, after AbeSim's default scene (x: north wall at -4.8).
@@ -143,6 +143,10 @@ class FixtureGeometry:
             return lo[0], hi[0], lo[1], hi[1]
         w, d, _ = self.size
         return -w / 2, w / 2, -d / 2, d / 2
+
+    def front(self) -> float:
+        """The y of the fixture's front face (its opening) in its frame."""
+        return self._extent()[3]
 
     def standing_pose(self, pose: Pose) -> tuple[float, float, float]:
         """(x, y, yaw) of the robot base in front of the fixture, facing it."""

@@ -10,6 +10,7 @@ as a mismatch instead of being papered over.
 from __future__ import annotations
 
 from collections.abc import Sequence
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from sim.bodies import body_aabb, link_frame
@@ -197,6 +198,17 @@ def _holders(k: KitchenHandles, name: str) -> set[str]:
             and v.geom.interior.contains(v.pose(c).inverse_apply(pos), margin=0.005)}
 
 
+PLACE_CLEARANCE = 0.05  # m a placed item keeps from a level's edges: a load lags its hand, and a
+# level's edge can be a wall's inner face (a drawer tray's front is inside its panel)
+
+
+def _inset(level: Level, by: float) -> Level:
+    """A level shrunk by `by` on every side (unchanged where that leaves no room)."""
+    if level.x1 - level.x0 <= 2 * by or level.y1 - level.y0 <= 2 * by:
+        return level
+    return replace(level, x0=level.x0 + by, x1=level.x1 - by, y0=level.y0 + by, y1=level.y1 - by)
+
+
 def find_placement(
     k: KitchenHandles,
     destination: str,
@@ -233,6 +245,8 @@ def find_placement(
     drop = 0.002 if start else 0.008
     fb = k.fixtures.get(destination)
     for level in container_levels(k, destination):
+        if not start and fb is not None:
+            level = _inset(level, PLACE_CLEARANCE)
         near = prefer
         if near is None and (fb is None or fb.geom.surface):
             # vessels fill from the middle; worktops from the front centre

@@ -10,9 +10,11 @@ where it is blocked rather than being set through a shelf.
 The URDF is used as AbeSim ships it except for two things, written into a
 copy: each hand's mesh is lifted so its underside is `PALM_GAP` above the
 hand's joint frame (the grip point, which skills put just above what they
-grasp, so an open hand approaching an item does not knock it), and the head
-and hands collide as the boxes of their meshes (see `sim/boxed_models.py`:
-the same surfaces for contacts at a fraction of the cost).
+grasp, so an open hand approaching an item does not knock it), and each hand
+collides as a palm box (`PALM`) there rather than as its mesh. Abe's hand is
+drawn as a 24 x 20 x 12 cm mitten; a box that size cannot reach an item at the
+back of a drawer pulled out to its stop, or pass between a cabinet's shelves
+above a bowl, where a gripper's palm does.
 
 The head does not collide: it floats above the base as AbeSim draws it, and
 what keeps the robot's body out of fixtures is its footprint on the floor,
@@ -36,7 +38,9 @@ from sim.geometry import Pose, Vec3, quat_yaw
 from sim.models import type_knowledge
 
 PALM_GAP = 0.01  # m between the grip point and the hand's underside
+PALM = (0.12, 0.10, 0.06)  # m: the box a hand collides as (see the module docstring)
 HELD_MASS = 0.05  # kg an item weighs while a hand holds it (see Kitchen.attach)
+WRIST_INERTIA = 2e-3  # kg m^2
 HAND_FORCE = 400.0  # N (and N m) a hand joint's motor may exert
 BASE_FORCE = 2000.0
 BASE_JOINTS = ("x", "y", "yaw")
@@ -61,13 +65,22 @@ class RobotModel:
 
 
 def _lift_hand(link: ET.Element, lift: float) -> None:
-    for tag in ("visual", "collision"):
-        for part in link.iter(tag):
-            origin = part.find("origin")
-            if origin is None:
-                origin = ET.SubElement(part, "origin", xyz="0 0 0", rpy="0 0 0")
-            x, y, z = (float(v) for v in (origin.get("xyz") or "0 0 0").split())
-            origin.set("xyz", f"{x:.6f} {y:.6f} {z + lift:.6f}")
+    """Lift the hand's mesh by `lift`, and make its collision the palm box."""
+    for part in link.iter("visual"):
+        origin = part.find("origin")
+        if origin is None:
+            origin = ET.SubElement(part, "origin", xyz="0 0 0", rpy="0 0 0")
+        x, y, z = (float(v) for v in (origin.get("xyz") or "0 0 0").split())
+        origin.set("xyz", f"{x:.6f} {y:.6f} {z + lift:.6f}")
+    for part in link.iter("collision"):
+        origin = part.find("origin")
+        if origin is None:
+            origin = ET.SubElement(part, "origin")
+        origin.set("xyz", f"0 0 {PALM_GAP + PALM[2] / 2:.6f}")
+        origin.set("rpy", "0 0 0")
+        box = part.find("geometry/box")
+        if box is not None:
+            box.set("size", " ".join(f"{v:.6f}" for v in PALM))
 
 
 @lru_cache(maxsize=4)
@@ -116,6 +129,14 @@ def load_robot(client: Any, kind: str) -> RobotModel:
                        {side: by_child[f"hand_{side}_{HAND_LINK}"] for side in hands}, origins)
     for link in range(-1, client.getNumJoints(body)):
         client.changeDynamics(body, link, linearDamping=0.0, angularDamping=0.0)
+    for side in hands:
+        for name in ("yaw", "pitch", "roll"):
+            # AbeSim's wrist links have 4e-6 kg m^2 of inertia, less than a held
+            # whisk's by a hundredfold: the grasp constraint then cannot keep the
+            # item square in the hand when it brushes anything. A hand's order of
+            # inertia keeps the wrist, not the load, in charge.
+            client.changeDynamics(body, by_child[f"hand_{side}_{name}"],
+                                  localInertiaDiagonal=[WRIST_INERTIA] * 3)
     client.setCollisionFilterGroupMask(body, by_child["head"], 0, 0)
     return model
 

@@ -12,6 +12,7 @@ fresh snapshot, so a skill can be created ahead of time.
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from typing import TYPE_CHECKING
 
 from sim.geometry import (
@@ -35,6 +36,7 @@ from world.state import WorldState
 
 if TYPE_CHECKING:
     from sim.handles import KitchenHandles
+    from sim.layout import ItemGeometry
 
 BASE_SPEED = 1.5  # m/s
 BASE_TURN = 2.5  # rad/s
@@ -45,6 +47,8 @@ SLIDE_RATE = 0.5  # m/s
 KNOB_RATE = 3.0  # rad/s
 FLOOR_REACH = 1.0  # how close the base must be to an item on the floor
 APPROACH = 0.1  # hands come in from this far above a target
+BLOCK_LAG = 0.03  # m a hand may trail where it was told to be before it counts as stopped
+BLOCK_TICKS = 3  # ticks in a row it must trail that far: a blocked motion
 
 
 class SkillBase:
@@ -60,6 +64,7 @@ class SkillBase:
         self._started = False
         self._cancelled = False
         self._path: list[tuple[Vec3, float]] = []
+        self._trailing: dict[str, int] = {}
 
     # -- the Skill protocol
 
@@ -74,7 +79,40 @@ class SkillBase:
             if early is not None:
                 return early
         self.ticks += 1
+        blocked = self._blocked_hand()
+        if blocked is not None:
+            return self._fail(blocked)
         return self._update()
+
+    def _blocked_hand(self) -> str | None:
+        """Why a hand (or what it holds) is stopped short of where it was told to
+        be, for BLOCK_TICKS ticks in a row; None while every hand keeps up.
+
+        A stopped hand is told to stay where physics holds it, so nothing is
+        pushed through a shelf; the skill then ends with the failure.
+        """
+        k = self.k
+        for hand in k.hands:
+            seen = k.hand_reading(hand)
+            told = k.hand_pose(hand)
+            if math.dist(seen.pos, told.pos) <= BLOCK_LAG:
+                self._trailing[hand] = 0
+                continue
+            self._trailing[hand] = self._trailing.get(hand, 0) + 1
+            if self._trailing[hand] < BLOCK_TICKS:
+                continue
+            k.set_hand_world(hand, seen.pos, quat_yaw(seen.orn))
+            self._path = []
+            held = k.hands[hand].item
+            what = f"the {hand} hand" + (f" (holding {held})" if held else "")
+            by = ", ".join(k.hand_blockers(hand)) or "something it cannot pass"
+            self._on_blocked()
+            return f"path blocked: {what} is stopped by {by}"
+        return None
+
+    def _on_blocked(self) -> None:
+        """Hook: leave what the skill drives (a door motor) in a defined state."""
+        self._on_cancel()
 
     def cancel(self) -> None:
         """Stop where we are; idempotent, and a no-op once the skill ended."""
@@ -171,6 +209,92 @@ class SkillBase:
 
 def _up(v: Vec3, dz: float) -> Vec3:
     return (v[0], v[1], v[2] + dz)
+
+
+SHELF_LIFT = 0.03  # m a hand rises at least inside a storage before it moves out or in
+HAND_TOP = 0.09  # m from a hand's grip point to its palm's top, with room (sim/robot.py)
+DOORWAY_MARGIN = 0.2  # m in front of a storage's front face: out of it, hand and load
+
+
+PALM_HALF = 0.065  # m: half the palm's footprint (sim/robot.py PALM), with room
+
+
+def room_for_palm(geom: ItemGeometry) -> ItemGeometry:
+    """An item's footprint grown to the palm's where it is smaller, so a spot
+    chosen for it leaves room for the hand that sets it down (a whisk set
+    against a drawer's front would leave the palm on the panel)."""
+    half = (max(geom.half[0], PALM_HALF), max(geom.half[1], PALM_HALF), geom.half[2])
+    return geom if half == geom.half else replace(geom, half=half)
+
+
+def _inside_storage(k: KitchenHandles, fixture: str | None) -> bool:
+    """Whether things in `fixture` sit inside it (shelves, a fridge, an oven),
+    where a hand must come in and go out through the front, rather than on top
+    of it or in a drawer that rides out to be reached from above."""
+    if fixture is None or fixture not in k.fixtures:
+        return False
+    geom = k.fixtures[fixture].geom
+    return not geom.surface and not (geom.door is not None and geom.door.carries_contents)
+
+
+def _doorway(k: KitchenHandles, fixture: str, point: Vec3) -> Vec3:
+    """`point` carried straight out of the fixture's front, at the same height."""
+    fb = k.fixtures[fixture]
+    front = fb.geom.front()
+    local = fb.pose.inverse_apply(point)
+    return fb.pose.apply((local[0], max(local[1], front + DOORWAY_MARGIN), local[2]))
+
+
+def _travel(k: KitchenHandles, fixture: str, point: Vec3) -> Vec3:
+    """`point` raised as high as a hand can travel on its level of the storage:
+    under the level above (or the storage's top), so it passes over what stands
+    in front of its target rather than through it."""
+    frame = container_frame(k, fixture) or k.fixtures[fixture].pose
+    local = frame.inverse_apply(point)
+    below = [lv for lv in k.fixtures[fixture].geom.levels
+             if lv.z - 0.02 <= local[2] and lv.x0 - 0.05 <= local[0] <= lv.x1 + 0.05
+             and lv.y0 - 0.05 <= local[1] <= lv.y1 + 0.05]
+    if not below:
+        return _up(point, SHELF_LIFT)
+    level = max(below, key=lambda lv: lv.z)
+    room = level.z + level.height - HAND_TOP - local[2]  # up to the hand's top under the ceiling
+    return _up(point, max(SHELF_LIFT, min(room, APPROACH * 4)))
+
+
+def way_in(k: KitchenHandles, fixture: str | None, here: Vec3, target: Vec3,
+           yaw: float) -> list[tuple[Vec3, float]]:
+    """Waypoints from a hand at `here` to a pose in or on a fixture: up first,
+    so what the hand carries clears worktops and what stands on them, then
+    through a storage's opening (in front of it as high as its level allows,
+    in, then down), or over the target and down."""
+    if _inside_storage(k, fixture):
+        assert fixture is not None
+        above = _travel(k, fixture, target)
+        path = [(_doorway(k, fixture, above), yaw), (above, yaw), (target, yaw)]
+    else:
+        above = _up(target, APPROACH)
+        path = [(above, yaw), (target, yaw)]
+    if path[0][0][2] > here[2]:
+        path.insert(0, ((here[0], here[1], path[0][0][2]), yaw))
+    return path
+
+
+def way_out(k: KitchenHandles, fixture: str | None, here: Vec3, yaw: float,
+            rest: tuple[Vec3, float]) -> list[tuple[Vec3, float]]:
+    """Waypoints from a hand pose in or on a fixture back to rest: the way in,
+    reversed (up, out through the opening, over to the rest pose, down)."""
+    if _inside_storage(k, fixture):
+        assert fixture is not None
+        above = _travel(k, fixture, here)
+        path = [(above, yaw), (_doorway(k, fixture, above), yaw)]
+    else:
+        path = [(_up(here, APPROACH), yaw)]
+    (rx, ry, rz), ryaw = rest
+    last = path[-1][0]
+    if last[2] > rz:
+        path.append(((rx, ry, last[2]), ryaw))
+    path.append(rest)
+    return path
 
 
 def _aligned_yaw(item_yaw: float, base_yaw: float) -> float:
@@ -460,6 +584,7 @@ class Grasp(SkillBase):
         self.item = item
         self.wanted_hand = hand
         self.hand: str | None = None
+        self.fixture: str | None = None  # where the item is, once started
         self._dwell = 0
 
     def _start(self) -> SkillStatus | None:
@@ -487,7 +612,8 @@ class Grasp(SkillBase):
         yaw = k.base[2]
         if k.items[item].geom.shape != "sphere":
             yaw = _aligned_yaw(quat_yaw(pose.orn), k.base[2])
-        self._set_path((_up(grip, APPROACH), yaw), (grip, yaw))
+        self.fixture = fixture
+        self._set_path(*way_in(k, fixture, self._hand_now(self.hand)[0], grip, yaw))
         return None
 
     def _update(self) -> SkillStatus:
@@ -501,7 +627,7 @@ class Grasp(SkillBase):
             if self._dwell >= self.CLOSE_TICKS:
                 self.k.attach(self.hand, self.item)
                 pos, yaw = self._hand_now(self.hand)
-                self._set_path((_up(pos, APPROACH), yaw), self._rest(self.hand))
+                self._set_path(*way_out(self.k, self.fixture, pos, yaw, self._rest(self.hand)))
                 self.phase = "lift"
             return SkillStatus.RUNNING
         if self._follow(self.hand):
@@ -520,6 +646,7 @@ class Place(SkillBase):
         self.item = item
         self.destination = destination
         self.hand: str | None = None
+        self.fixture: str | None = None  # the fixture the destination is in or is
         self._dwell = 0
 
     def _start(self) -> SkillStatus | None:
@@ -558,8 +685,10 @@ class Place(SkillBase):
         if target is None:
             return self._fail(f"no free space in {dest}")
         hand_pos, hand_yaw = target
-        self._set_path((_up(hand_pos, APPROACH + 0.02), hand_yaw),
-                       (hand_pos, hand_yaw))
+        self.fixture = fixture
+        self._set_path(*way_in(k, fixture, self._hand_now(self.hand)[0], _up(hand_pos, 0.02),
+                               hand_yaw))
+        self._path.append((hand_pos, hand_yaw))
         return None
 
     def _plan_spot(self) -> tuple[Vec3, float] | None:
@@ -581,13 +710,14 @@ class Place(SkillBase):
         carried = set(k.hands[self.hand].carried)
         prefer = None
         fb = k.fixtures.get(self.destination)
-        if fb is not None and fb.geom.surface:
-            # on a worktop, set things down near the robot rather than at the back
+        if fb is not None:
+            # set things down near the robot rather than at the back of a worktop
+            # or at the far end of a long cabinet, out of the hand's reach
             prefer_pt = frame.inverse_apply((k.base[0], k.base[1], 0.0))
             prefer = (prefer_pt[0], prefer_pt[1])
         for yaw in yaws:
             item_orn = quat_mul(yaw_quat(yaw), rel.orn)
-            pose = find_placement(k, self.destination, k.items[self.item].geom,
+            pose = find_placement(k, self.destination, room_for_palm(k.items[self.item].geom),
                                   [quat_mul(inv, item_orn)], exclude=carried, prefer=prefer)
             if pose is not None:
                 offset = rotate(yaw_quat(yaw), rel.pos)
@@ -612,7 +742,7 @@ class Place(SkillBase):
             self._dwell += 1
             if self._dwell >= self.SETTLE_TICKS:
                 pos, yaw = self._hand_now(self.hand)
-                self._set_path((_up(pos, APPROACH), yaw), self._rest(self.hand))
+                self._set_path(*way_out(k, self.fixture, pos, yaw, self._rest(self.hand)))
                 self.phase = "retract"
             return SkillStatus.RUNNING
         if self._follow(self.hand):
@@ -677,6 +807,7 @@ class Cut(SkillBase):
         if self.phase == "reach":
             if self._follow(self.hand):
                 self.phase = "cut"
+                k.pass_through(self.tool, self.object, True)  # the blade goes into it
                 if self.strokes == 0:
                     self._set_path(self._rest(self.hand))
                     self.phase = "retract"
@@ -692,6 +823,7 @@ class Cut(SkillBase):
                     if self.strokes_done >= self.strokes:
                         self._set_path((_up(self._above, APPROACH), yaw),
                                        self._rest(self.hand))
+                        k.pass_through(self.tool, self.object, False)
                         self.phase = "retract"
                 self._down = not self._down
             return SkillStatus.RUNNING

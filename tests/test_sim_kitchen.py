@@ -351,7 +351,7 @@ def test_drawer_contents_ride_along(kitchen: Kitchen) -> None:
     ok(k, k.navigate("drawer"))
     ok(k, k.open("drawer"))
     s = k.snapshot()
-    assert s.fixtures["drawer"].door_joint == pytest.approx(0.35, abs=0.01)
+    assert s.fixtures["drawer"].door_joint == pytest.approx(0.5, abs=0.01)
     assert s.items["cooking_knife"].at == "drawer" and s.items["whisk"].at == "drawer"
     assert math.dist(s.items["cooking_knife"].position, before) > 0.3
     ok(k, k.grasp("whisk"))
@@ -475,6 +475,8 @@ def test_abort_in_every_phase_leaves_a_consistent_world(which: str) -> None:
             ok(k, k.open("drawer"))
             if which == "place":
                 ok(k, k.grasp("whisk"))
+                for _ in range(20):  # the knife the whisk brushed on its way up settles
+                    k.tick()
             if which == "grasp":
                 skill = k.grasp("cooking_knife")
             elif which == "place":
