@@ -18,6 +18,7 @@ from typing import TYPE_CHECKING, Any
 from behaviours.interruptions import RequestInbox, RequestKind, RequestSource
 from behaviours.lifecycle import Lifecycle, LifecycleState
 from planning.planner import CleanupOutcome, CleanupPlanner, PlanSource, Verdict
+from sim.room import look
 
 if TYPE_CHECKING:
     from sim.kitchen import Kitchen
@@ -209,6 +210,13 @@ class RunContext:
     def covered(self, items: list[str]) -> None:
         """What a plan or verdict covered stays in scope for every later one."""
         self.scope.covered |= set(items)
+
+    def look(self) -> WorldState:
+        """A snapshot with each storage's room measured for what this cleanup may
+        bring (tick thread: it reads pybullet); what Replan plans from and
+        every verdict judges, so "full" means the simulation found no room."""
+        scope = self.scope_request()
+        return look(self.kitchen, lambda world: self.planner.room_wanted(world, scope))
 
     def judge(self, world: WorldState) -> Verdict:
         """The safety verdict on `world` over the run's scope, recorded."""

@@ -135,7 +135,7 @@ class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
             return
         ctx.enter(LifecycleState.PLANNING)
         t0 = now()
-        self.world = ctx.kitchen.snapshot()
+        self.world = ctx.look()
         ctx.timings_ms["snapshot"] = (now() - t0) * 1000
         if ctx.requests.escalated:
             self.feedback_message = "escalated: safe stop"
@@ -218,7 +218,7 @@ class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
     def _safe_stop(self, reason: str) -> Status:
         ctx = self.ctx
         ctx.say(f"{reason}: safe stop")
-        world = self.world if self.world is not None else ctx.kitchen.snapshot()
+        world = self.world if self.world is not None else ctx.look()
         self._taken(ctx, ctx.planner.safe_stop(world, reason, ctx.scope_request()))
         return self._install(ctx)
 

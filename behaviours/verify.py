@@ -26,9 +26,9 @@ class Verify(UsesRunContext, py_trees.behaviour.Behaviour):
 
 
     def update(self) -> Status:
-        """Once per attempt, after the cleanup ran: judge a fresh snapshot."""
+        """Once per attempt, after the cleanup ran: judge a fresh look (room measured)."""
         ctx = self.ctx
-        verdict = ctx.judge(ctx.kitchen.snapshot())
+        verdict = ctx.judge(ctx.look())
         violations = ctx.cleanup.violations = verdict.violations
         ctx.cleanup.ended_wall = now()
         request = self.blackboard.get(keys.ABORT_REQUEST)

@@ -146,6 +146,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         scope = CleanupScope(options.cleanup,
                              {s.index: s.named_items(recipe.scene) for s in recipe.steps})
         ctx = RunContext(kitchen=kitchen, inbox=inbox, planner=planner, scope=scope)
+        ctx.look()  # works out every item's places once (kept), so an abort's look is quick
         ctx.requests.pause_timeout_s = options.pause_timeout
         ctx.enter(LifecycleState.RUNNING)
         ctx.timings_ms["ontology"] = knowledge.elapsed_ms
@@ -173,7 +174,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
                 echo(f"groot2: publishing the tree on 127.0.0.1:{options.groot2}")
             ctx.timings_ms["run_start"] = (time.perf_counter() - started) * 1000
             stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo, view)
-        final_world = kitchen.snapshot()
+        final_world = ctx.look()
         violations = ctx.judge(final_world).violations
         snapshots.take("end", ctx.tick)
         if options.snapshots is not None:

@@ -46,7 +46,7 @@ def _ranks(problem: MappedProblem, item: str) -> list[list[str]]:
     hit = _RANK_INDEX.get(id(problem.init))
     if hit is None or hit[0] is not problem.init:
         index: dict[str, list[list[str]]] = {}
-        for a in problem.init:
+        for a in problem.init | problem.unfit:  # a place it did not fit is still a better one
             if a[0] in ("rank0", "rank1", "rank2", "rank3"):
                 index.setdefault(a[1], [[], [], [], []])[int(a[0][-1])].append(a[2])
         for ranks in index.values():
@@ -84,7 +84,10 @@ def _place_words(problem: MappedProblem, places: Sequence[str]) -> str:
     return " or ".join(roles) if roles else "nowhere in this kitchen"
 
 
-def _fullness(problem: MappedProblem, fixture: str, state: frozenset[Atom]) -> str:
+def _fullness(problem: MappedProblem, fixture: str, state: frozenset[Atom],
+              item: str | None = None) -> str:
+    if item is not None and any(a[1:] == (item, fixture) for a in problem.unfit):
+        return f"{fixture} full (no room for {item})"
     count = direct_contents([fixture], state)[fixture]
     cap = problem.capacity.get(fixture)
     return f"{fixture} full ({count}/{cap})" if cap is not None else f"{fixture} full"
@@ -108,7 +111,7 @@ def placement_reason(
         return f"{item} goes to {fixture}"
     better = [f for r in range(rank) for f in ranks[r]]
     if better:
-        reasons = [_fullness(problem, f, state) for f in better]
+        reasons = [_fullness(problem, f, state, item) for f in better]
         return f"{'; '.join(reasons)}: {item} goes to {fixture}"
     what = _what(problem, item, evidence)
     if rank == 1:
@@ -179,7 +182,7 @@ def placement_notes(
             continue
         better = [f for r in range(rank) for f in ranks[r]]
         if better:
-            full = "; ".join(_fullness(problem, f, trace[i]) for f in better)
+            full = "; ".join(_fullness(problem, f, trace[i], item) for f in better)
             notes.append(f"{full}: {item} goes to {fixture}")
         else:
             notes.append(f"no {_category_home(problem, item)}: {item} goes to {fixture}")

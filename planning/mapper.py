@@ -340,8 +340,9 @@ def capacities(
     capacity: Mapping[str, int] | None,
     domain: Domain,
 ) -> dict[str, int]:
-    """Every container's capacity: `capacity` where given, else the fixture's own,
-    else its role's default (planning.places); a vessel holds VESSEL_CAPACITY."""
+    """Every container's capacity: `capacity` where given, else the fixture's
+    measured room (measured_capacity), else its stated capacity or its role's
+    default (planning.places); a vessel holds VESSEL_CAPACITY."""
     given = dict(capacity or {})
     unknown = sorted(set(given) - set(objects))
     if unknown:
@@ -353,10 +354,91 @@ def capacities(
         if c in given:
             caps[c] = fixture_capacity("", given[c])
         elif c in world.fixtures:
-            caps[c] = fixture_capacity(roles[c], world.fixtures[c].capacity)
+            measured = measured_capacity(world, c)
+            caps[c] = (fixture_capacity(roles[c], world.fixtures[c].capacity)
+                       if measured is None else measured)
         else:
             caps[c] = VESSEL_CAPACITY
     return caps
+
+
+def measured_capacity(world: WorldState, fixture: str) -> int | None:
+    """What is in `fixture` plus the room the simulation measured for what may
+    come (world.state.FixtureState.room), never above the scene's stated
+    `capacity`; None when the room was not measured. When everything that may
+    come fits, SLOT_MARGIN more: the count then bounds the cleanup, not the
+    storage, and the fixture gets no slots (tight_fixtures)."""
+    state = world.fixtures[fixture]
+    if state.room is None:
+        return None
+    cap = len(world.contents(fixture)) + state.room + (SLOT_MARGIN if state.room_for_all else 0)
+    return cap if state.capacity is None else min(cap, state.capacity)
+
+
+def room_wanted(
+    world: WorldState,
+    types: Mapping[str, str],
+    scope: set[str] | None = None,
+    *,
+    domain: Domain | None = None,
+    store_in: Mapping[str, str] | None = None,
+    roles: Mapping[str, str] | None = None,
+    categories: Mapping[str, str] | None = None,
+) -> dict[str, list[str]]:
+    """For each fixture, the items a cleanup of `scope` may put there (one of
+    their places, rank0..rank3, names it) and that are not in it yet: what the
+    simulation packs to measure its room (sim/room.py), on the tick thread,
+    before the mapping. The same placement rules as map_world's."""
+    domain = domain or load_domain()
+    scoped = expand_scope(world, scope)
+    out: dict[str, set[str]] = {}
+    for a in _static_ranks(world, types, domain, store_in, roles, categories):
+        if a[1] in scoped and a[2] in world.fixtures and world.fixture_of(a[1]) != a[2]:
+            out.setdefault(a[2], set()).add(a[1])
+    return {f: sorted(xs) for f, xs in sorted(out.items())}
+
+
+_STATIC_RANKS: dict[tuple[object, ...], frozenset[Atom]] = {}
+
+
+def _static_ranks(world: WorldState, types: Mapping[str, str], domain: Domain,
+                  store_in: Mapping[str, str] | None, roles: Mapping[str, str] | None,
+                  categories: Mapping[str, str] | None) -> frozenset[Atom]:
+    """Every item's places (rank_facts on the static facts map_world states),
+    kept while what they depend on stays the same: names, types, kinds and
+    properties, the overrides. A run asks at every look, on the tick thread,
+    where working them out costs 5-15 ms and the answer seldom changes."""
+    key = (
+        frozenset((n, types.get(n), s.kind, frozenset(s.properties.items()))
+                  for n, s in world.items.items()),
+        frozenset((n, types.get(n), s.kind, s.opens) for n, s in world.fixtures.items()),
+        frozenset((store_in or {}).items()), frozenset((roles or {}).items()),
+        frozenset((categories or {}).items()), id(domain),
+    )
+    hit = _STATIC_RANKS.get(key)
+    if hit is not None:
+        return hit
+    _check_types(world, dict(types), domain)
+    objects = {n: types[n] for n in (*world.items, *world.fixtures)}
+    fixture_role = fixture_roles(world, types, roles)
+    init: set[Atom] = {("immobile", f) for f in world.fixtures}
+    init |= {(ROLE_PREFIX + r, f) for f, r in fixture_role.items() if r in STORAGE_ROLES}
+    category = _categories(world, types, categories, domain)
+    init |= {("cookware", n) for n, c in category.items() if c == "cookware"}
+    init |= _store_in_facts(world, store_in)[1]
+    if len(_STATIC_RANKS) > 8:
+        _STATIC_RANKS.clear()
+    hit = _STATIC_RANKS[key] = frozenset(rank_facts(objects, init, domain))
+    return hit
+
+
+def unfit_ranks(world: WorldState, init: Iterable[Atom]) -> set[Atom]:
+    """The rank0..rank2 facts naming a storage the item fits nowhere in (the
+    simulation found no free spot for it, FixtureState.unfit): the mapper takes
+    them out, so the plan takes the next best place, and keeps them
+    (MappedProblem.unfit) so the verdict can say the storage was full for it."""
+    unfit = {(x, f) for f, s in world.fixtures.items() for x in s.unfit}
+    return {a for a in init if a[0] in ("rank0", "rank1", "rank2") and (a[1], a[2]) in unfit}
 
 
 def direct_contents(containers: Iterable[str], facts: Iterable[Atom]) -> dict[str, int]:
@@ -686,6 +768,8 @@ def map_world(
     init |= facts
     held = {n for n, s in world.items.items() if s.held_by is not None}
     init |= rank_facts(objects, init, domain, scoped | held if prune_ranks else None)
+    unfit = unfit_ranks(world, init)
+    init -= unfit
     facts, notes = _robot_facts(world)
     init |= facts
 
@@ -748,4 +832,5 @@ def map_world(
         store_in=chosen,
         notes=notes,
         hidden=frozenset(hidden),
+        unfit=frozenset(unfit),
     )

@@ -65,7 +65,8 @@ class PddlNames:
         p = self.pddl
         items = {p(n): replace(s, name=p(n), at=None if s.at is None else p(s.at))
                  for n, s in world.items.items()}
-        fixtures = {p(n): replace(s, name=p(n)) for n, s in world.fixtures.items()}
+        fixtures = {p(n): replace(s, name=p(n), unfit=tuple(p(x) for x in s.unfit))
+                    for n, s in world.fixtures.items()}
         robot = replace(world.robot, at=_opt(p, world.robot.at), left=_opt(p, world.robot.left),
                         right=_opt(p, world.robot.right))
         return WorldState(world.sim_time, robot, items, fixtures)

@@ -1,4 +1,5 @@
-"""The planning face: what the executive asks of planning, in two calls.
+"""The planning face: what the executive asks of planning, in two calls (and a third
+that says what room the simulation should measure first).
 
     planner = CleanupPlanner(types, store_in=..., evidence=..., settings=...)
     outcome = planner.plan(world, scope)     # map, plan (one problem or batches), check,
@@ -6,6 +7,7 @@
     outcome = planner.plan(world, scope, on_batch=run, cancelled=stop.is_set)
                                              # the same, each batch handed over once checked
     verdict = planner.judge(world, scope)    # is this kitchen safe, and if not, why
+    wanted = planner.room_wanted(world, scope)  # what may go where: the sim measures room
 
 It is built once per run from what was decided at load time, so the replanning
 behaviour, the verifier, the `plan` command and the bench all plan and judge
@@ -178,6 +180,21 @@ class CleanupPlanner:
         return Verdict([v.message for v in found],
                        sorted(names.scene(n) for n in problem.scope),
                        mendable=any(not v.standing for v in found))
+
+    def room_wanted(self, world: WorldState, scope: Iterable[str] | None) -> dict[str, list[str]]:
+        """For each fixture, the items a cleanup of `scope` may put there (scene
+        names): what the simulation measures room for before planning or judging
+        (sim/room.py). Empty when the world cannot be mapped (the mapping that
+        follows says why)."""
+        names = PddlNames.of_world(world)
+        try:
+            wanted = mapper.room_wanted(
+                names.world(world), names.keys(self.types) or {},
+                None if scope is None else {names.pddl(n) for n in scope if n in world.items},
+                store_in=names.keys(self.store_in, values=True))
+        except MappingError:
+            return {}
+        return {names.scene(f): [names.scene(x) for x in xs] for f, xs in wanted.items()}
 
     def _map(self, world: WorldState, scope: Iterable[str] | None, names: PddlNames, *,
              prune: bool) -> MappedProblem:

@@ -58,6 +58,9 @@ class MappedProblem:
     # Objects stated in `objects`/`init` but left out of `text` (the mapper's
     # pruning): no plan for this cleanup needs them; check_plan replays on all.
     hidden: frozenset[str] = frozenset()
+    # Places (rank0..rank2 facts) left out of `init` because the simulation found
+    # no room for the item there: kept for the verdict's and explanations' words.
+    unfit: frozenset[Atom] = frozenset()
 
     @property
     def costed(self) -> bool:

@@ -137,7 +137,8 @@ def violations(
             message = f"{rename(atom[1])}: {UNCLASSIFIED} {place.removeprefix('at ')}"
             found.append(Violation(atom, message, place, standing=True))
         elif atom[0] in _HOME_ROLES and not _put_away(atom, basic, state):
-            found.append(_second_best(atom, basic, state, rename))
+            found.append(_second_best(atom, basic | problem.unfit, state, rename,
+                                      {a[2] for a in problem.unfit if a[1] == atom[1]}))
     return found
 
 
@@ -158,13 +159,15 @@ def _put_away(atom: Atom, basic: frozenset[Atom], state: frozenset[Atom]) -> boo
 
 
 def _second_best(atom: Atom, basic: frozenset[Atom], state: frozenset[Atom],
-                 rename: Callable[[str], str]) -> Violation:
-    """An item the cleanup could only leave in a next-best place, and why."""
+                 rename: Callable[[str], str], no_room: set[str]) -> Violation:
+    """An item the cleanup could only leave in a next-best place, and why.
+    `no_room`: its places the simulation found no room for it in (full for it,
+    whatever the count; their rank facts are in `basic` again for the words)."""
     item = atom[1]
     roles = _HOME_ROLES[atom[0]]
     homes = sorted(a[2] for a in basic if a[0] in ("rank0", "rank1") and a[1] == item)
     others = sorted(a[2] for a in basic if a[0] == "rank2" and a[1] == item)
-    full = [f for f in (*homes, *others) if ("room", f) not in state]
+    full = [f for f in (*homes, *others) if ("room", f) not in state or f in no_room]
     reasons = [] if homes else [f"no {' or '.join(roles)}"]
     reasons += [f"{rename(f)} full" for f in full]
     why = ", ".join(reasons) or "no room it could reach"

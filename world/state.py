@@ -39,11 +39,20 @@ class FixtureState:
     on: bool | None  # None when the fixture is not a device
     position: Vec3
     door_joint: float | None = None  # radians (hinge) or metres (slide)
-    capacity: int | None = None
+    capacity: int | None = None  # the scene's stated upper bound on its contents, if any
     # door_joint as a fraction of fully open (0 closed .. 1 open); None without a door.
     # `open` is True as soon as the door is ajar (fraction > 0.03), so a door left
     # half-open by an abort still counts as unsafe.
     door_fraction: float | None = None
+    # Room measured in the simulation's free space (sim/room.py) for the items a
+    # cleanup may bring here: `room` more of them fit, packed one after another
+    # (None: not measured, and the mapper falls back on its role's default count);
+    # `room_for_all` when every one of them fits, so the count bounds what may
+    # come rather than the storage; `unfit` the ones that fit nowhere in it even
+    # alone (the fridge is full for them whatever the count says).
+    room: int | None = None
+    room_for_all: bool = False
+    unfit: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

@@ -18,7 +18,6 @@ import math
 from typing import Any
 
 from executive.errors import InputError
-from executive.inputs.scene_records import room_for_contents
 from executive.inputs.validation import describe, did_you_mean
 from sim.models import ROBOT_KINDS, TypeKnowledge, knowledge
 from sim.survey import survey
@@ -168,7 +167,6 @@ def parse_scene_file(data: Any, path: str, name: str = "abesim") -> Scene:
         placed.append(ItemSpec(name=item.name, kind=item.kind, at=at,
                                properties=item.properties, pose=found.poses[item.name]))
     problems.raise_if_any()
-    kept = room_for_contents(kept, placed)
     scene = Scene(name=name, fixtures=kept, items=tuple(placed), robot=provisional.robot,
                   source=path, models=True, props=tuple(props), robots=tuple(robots))
     return with_robot(scene, None)

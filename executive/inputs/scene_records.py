@@ -3,11 +3,7 @@ itself through a chain of vessels, and vessels built before what they hold."""
 
 from __future__ import annotations
 
-from collections.abc import Iterable
-from dataclasses import replace
-
 from executive.inputs.validation import Problems
-from planning.places import fixture_capacity, role_of_kind
 from world.scene import FixtureSpec, ItemSpec, RobotSpec, Scene
 
 
@@ -19,22 +15,8 @@ def parse_scene_records(name: str, fixtures: tuple[FixtureSpec, ...],
     problems = Problems(path)
     check_cycles([(i, 1) for i in items], problems)
     problems.raise_if_any()
-    return Scene(name=name, fixtures=room_for_contents(fixtures, items),
+    return Scene(name=name, fixtures=fixtures,
                  items=containers_first(items), robot=robot, source=path)
-
-
-def room_for_contents(fixtures: Iterable[FixtureSpec], items: Iterable[ItemSpec]
-                      ) -> tuple[FixtureSpec, ...]:
-    """AbeSim's files fill a storage past our default count (16 things on the
-    cabinet's two long shelves): a fixture they state no capacity for has room for
-    what they put in it and its role's default count more (placement still checks
-    the real room)."""
-    items = list(items)
-    return tuple(
-        f if f.capacity is not None else replace(
-            f, capacity=sum(i.at == f.name for i in items)
-            + fixture_capacity(role_of_kind(f.kind) or "cabinet", None))
-        for f in fixtures)
 
 
 def check_cycles(items: list[tuple[ItemSpec, int]], problems: Problems) -> None:

@@ -17,6 +17,7 @@ from ontology_client import Classifier
 from planning.domain import DOMAIN_PATH
 from planning.planner import CleanupPlanner, PlannerSettings
 from sim.kitchen import Kitchen
+from sim.room import look
 
 
 def _scene_path(ref: str) -> Path:
@@ -32,12 +33,12 @@ def main_plan(ref: str, pddl_out: Path | None, timeout: float, ontology: str,
               improve_s: float = 1.0) -> int:
     scene = load_scene_file(_scene_path(ref))
     knowledge = classify_scene(scene, Classifier(ontology))
-    with Kitchen(scene) as kitchen:
-        world = kitchen.snapshot()
     planner = CleanupPlanner(  # as a run's planner: the same pruning, ladder and batches
         knowledge.types, store_in={i.name: i.store_in for i in scene.items if i.store_in},
         evidence={n: r["evidence"] for n, r in knowledge.records.items()},
         settings=PlannerSettings(timeout_s=timeout, improve_s=improve_s))
+    with Kitchen(scene) as kitchen:  # room measured as a run measures it
+        world = look(kitchen, lambda seen: planner.room_wanted(seen, None))
     before = planner.judge(world, None)
     print(f"scene {scene.name}: {len(scene.items)} items, {len(scene.fixtures)} fixtures")
     for name, record in knowledge.records.items():

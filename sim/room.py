@@ -1,0 +1,181 @@
+"""How many more things a storage can take, measured in its free space.
+
+A storage is full when the simulation cannot set the next thing down in it,
+not when a count says so: a fridge holds as many onions as its shelves have
+room for. At mapping time the planner needs that as a number per storage
+(pddl/kitchen.pddl counts slots), so `measure_room` packs the items a cleanup
+may bring into each storage, one after another, the largest first, on the
+same free-space search Place uses (sim.layout.find_spot over the levels and
+the other items' boxes, as perception.find_placement does). Each item packed
+becomes a virtual box the next must avoid; no body is created, nothing moves.
+
+It reads pybullet (frames, item poses), so it runs on the tick thread with
+the snapshot; the result rides in the WorldState (FixtureState.room,
+room_for_all, unfit), which planning reads off the tick thread.
+"""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Callable, Mapping, Sequence
+from dataclasses import dataclass, replace
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from sim.geometry import Vec3, yaw_quat
+from sim.layout import ItemGeometry, Level
+from sim.perception import container_frame, container_levels, local_half, obstacles
+from world.state import WorldState
+
+if TYPE_CHECKING:
+    from sim.handles import KitchenHandles
+
+Box3 = tuple[Vec3, Vec3]
+# The turns an item is tried in, square to the storage (as a scene is built).
+_YAWS = (0.0, math.pi / 2)
+
+
+@dataclass(frozen=True)
+class Room:
+    """One storage's measured room for the items that may come (see the module)."""
+
+    fits: int  # how many of them fit, packed largest first
+    every: bool  # all of them fit
+    unfit: tuple[str, ...]  # those that fit nowhere in it, even alone
+
+
+def _size(geom: ItemGeometry) -> tuple[float, float]:
+    """Footprint, then height: the packing order (largest first)."""
+    h = geom.half
+    return (h[0] * h[1], h[2])
+
+
+def first_spot(level: Level, half: Vec3, obstacles: Sequence[Box3],
+               gap: float = 0.01, step: float = 0.02) -> tuple[float, float] | None:
+    """What sim.layout.find_spot answers without `prefer` (the same grid, the
+    same order, the same test), over the whole grid at once: a full shelf is
+    where the room test spends its time (every grid point tried against every
+    box: 50-80 ms for a stuffed fridge in Python, under 2 ms here)."""
+    if 2 * half[2] > level.height + 1e-9:
+        return None
+    cx0, cx1 = level.x0 + half[0], level.x1 - half[0]
+    cy0, cy1 = level.y0 + half[1], level.y1 - half[1]
+    if cx0 > cx1 + 1e-9 or cy0 > cy1 + 1e-9:
+        return None
+    z0, z1 = level.z + 0.004, level.z + 2 * half[2]
+    relevant = [
+        (lo[0], lo[1], hi[0], hi[1]) for lo, hi in obstacles if lo[2] < z1 and hi[2] > z0
+        and hi[0] > level.x0 - gap and lo[0] < level.x1 + gap
+        and hi[1] > level.y0 - gap and lo[1] < level.y1 + gap
+    ]
+    nx = max(1, int((cx1 - cx0) / step) + 1)
+    ny = max(1, int((cy1 - cy0) / step) + 1)
+    xs = [cx0 + i * (cx1 - cx0) / (nx - 1) if nx > 1 else (cx0 + cx1) / 2 for i in range(nx)]
+    ys = [cy0 + j * (cy1 - cy0) / (ny - 1) if ny > 1 else (cy0 + cy1) / 2 for j in range(ny)]
+    if not relevant:
+        return xs[0], ys[0]
+    b = np.array(relevant)
+    x = np.array(xs)[None, :, None]
+    y = np.array(ys)[:, None, None]
+    lo_x, lo_y, hi_x, hi_y = (b[:, i][None, None, :] for i in range(4))
+    clear_x = (x + half[0] + gap <= lo_x) | (x - half[0] - gap >= hi_x)  # 1 x nx x m
+    clear_y = (y + half[1] + gap <= lo_y) | (y - half[1] - gap >= hi_y)  # ny x 1 x m
+    free = (clear_x | clear_y).all(axis=2)  # ny x nx, rows from the back
+    hits = np.flatnonzero(free)
+    if hits.size == 0:
+        return None
+    j, i = divmod(int(hits[0]), nx)
+    return xs[i], ys[j]
+
+
+def _spot(levels: Sequence[Level], halves: Sequence[Vec3],
+          boxes: Sequence[Box3]) -> Box3 | None:
+    """The box an item of one of `halves` would fill on the first level with room."""
+    for level in levels:
+        for half in halves:
+            xy = first_spot(level, half, boxes)
+            if xy is not None:
+                x, y = xy
+                return ((x - half[0], y - half[1], level.z),
+                        (x + half[0], y + half[1], level.z + 2 * half[2]))
+    return None
+
+
+def room_in(k: KitchenHandles, storage: str, items: Sequence[str],
+            ignore: set[str]) -> Room | None:
+    """`storage`'s room for `items` (None: not a storage the sim can place in).
+    `ignore`: no obstacles (held things and what they hold hang nowhere; far
+    things are in no storage of this one's)."""
+    frame = container_frame(k, storage)
+    levels = container_levels(k, storage)
+    if frame is None or not levels:
+        return None
+    fixed = obstacles(k, frame, ignore | {storage})
+    placed: list[Box3] = []
+    fits = 0
+    every = True
+    unfit: list[str] = []
+    ordered = sorted((n for n in items if n in k.items),
+                     key=lambda n: _size(k.items[n].geom), reverse=True)
+    for name in ordered:
+        geom = k.items[name].geom
+        halves = list(dict.fromkeys(local_half(geom, yaw_quat(y)) for y in _YAWS))
+        if placed:
+            box = _spot(levels, halves, placed + fixed)  # the newest first: they block most
+            if box is not None:
+                placed.insert(0, box)
+                fits += 1
+                continue
+        alone = _spot(levels, halves, fixed)
+        if alone is None:
+            unfit.append(name)
+            every = False
+        elif not placed:
+            placed.append(alone)
+            fits += 1
+        else:
+            every = False  # it fits, but not beside the larger ones before it
+    return Room(fits, every, tuple(sorted(unfit)))
+
+
+def _far(k: KitchenHandles, world: WorldState, storage: str) -> set[str]:
+    """Items too far from `storage` to stand in it (its frame's origin is within
+    its bounds, so twice its diagonal is a safe reach): left out of its obstacles,
+    which otherwise turns every item of the kitchen into its frame."""
+    fb = k.fixtures[storage]
+    w, d, h = fb.geom.size
+    reach = 2.0 * math.sqrt(w * w + d * d + h * h) + 0.3
+    x, y, _ = fb.pose.pos
+    return {n for n, s in world.items.items()
+            if math.hypot(s.position[0] - x, s.position[1] - y) > reach}
+
+
+def measure_room(k: KitchenHandles, world: WorldState,
+                 wanted: Mapping[str, Sequence[str]]) -> WorldState:
+    """`world` with each storage in `wanted` carrying its room for the items
+    `wanted` names for it (those already in it are left out)."""
+    carried: set[str] = set()
+    for name, item in world.items.items():
+        if item.held_by is not None:
+            carried |= {name, *world.inside_transitively(name)}
+    fixtures = dict(world.fixtures)
+    for storage, items in wanted.items():
+        state = fixtures.get(storage)
+        if state is None or storage not in k.fixtures:
+            continue
+        inside = world.inside_transitively(storage)
+        room = room_in(k, storage, [n for n in items if n not in inside],
+                       carried | _far(k, world, storage))
+        if room is not None:
+            fixtures[storage] = replace(state, room=room.fits, room_for_all=room.every,
+                                        unfit=room.unfit)
+    return replace(world, fixtures=fixtures)
+
+
+def look(k: KitchenHandles,
+         wanted: Callable[[WorldState], Mapping[str, Sequence[str]]]) -> WorldState:
+    """A snapshot with the room measured for what `wanted` (the planner's
+    placement rules, asked of this snapshot) says may go where."""
+    world = k.snapshot()
+    return measure_room(k, world, wanted(world))
