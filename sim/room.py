@@ -31,7 +31,7 @@ from world.state import WorldState
 if TYPE_CHECKING:
     from sim.handles import KitchenHandles
 
-Box3 = tuple[Vec3, Vec3]
+Box3 = tuple[Vec3, Vec3]  # lo, hi in a container's frame
 # The turns an item is tried in, square to the storage (as a scene is built).
 _YAWS = (0.0, math.pi / 2)
 
@@ -51,54 +51,68 @@ def _size(geom: ItemGeometry) -> tuple[float, float]:
     return (h[0] * h[1], h[2])
 
 
-def first_spot(level: Level, half: Vec3, obstacles: Sequence[Box3],
+def first_spot(level: Level, half: Vec3, obstacles: Sequence[Box3] | np.ndarray,
                gap: float = 0.01, step: float = 0.02) -> tuple[float, float] | None:
-    """What sim.layout.find_spot answers without `prefer` (the same grid, the
-    same order, the same test), over the whole grid at once: a full shelf is
-    where the room test spends its time (every grid point tried against every
-    box: 50-80 ms for a stuffed fridge in Python, under 2 ms here)."""
+    """What sim.layout.find_spot answers without `prefer`: the first free point
+    of the same grid in the same order (rows from the back, each left to
+    right), by the same test, found faster. A full shelf is where the room
+    test spends its time (find_spot tries every grid point against every box:
+    50-80 ms for a stuffed fridge, 20 ms for a long counter).
+
+    Only grid points that touch something on their left and behind need
+    trying: the first free point cannot move a step back (a box, or the back
+    row, stops it) nor a step left (the same), so its column is the first one
+    clear of some box's right side (or the first column) and its row the
+    first one clear of some box's front (or the first row). Those columns and
+    rows are found with find_spot's own comparisons, so the answer is the same."""
     if 2 * half[2] > level.height + 1e-9:
         return None
     cx0, cx1 = level.x0 + half[0], level.x1 - half[0]
     cy0, cy1 = level.y0 + half[1], level.y1 - half[1]
     if cx0 > cx1 + 1e-9 or cy0 > cy1 + 1e-9:
         return None
-    z0, z1 = level.z + 0.004, level.z + 2 * half[2]
-    relevant = [
-        (lo[0], lo[1], hi[0], hi[1]) for lo, hi in obstacles if lo[2] < z1 and hi[2] > z0
-        and hi[0] > level.x0 - gap and lo[0] < level.x1 + gap
-        and hi[1] > level.y0 - gap and lo[1] < level.y1 + gap
-    ]
     nx = max(1, int((cx1 - cx0) / step) + 1)
     ny = max(1, int((cy1 - cy0) / step) + 1)
-    xs = [cx0 + i * (cx1 - cx0) / (nx - 1) if nx > 1 else (cx0 + cx1) / 2 for i in range(nx)]
-    ys = [cy0 + j * (cy1 - cy0) / (ny - 1) if ny > 1 else (cy0 + cy1) / 2 for j in range(ny)]
-    if not relevant:
-        return xs[0], ys[0]
-    b = np.array(relevant)
-    x = np.array(xs)[None, :, None]
-    y = np.array(ys)[:, None, None]
-    lo_x, lo_y, hi_x, hi_y = (b[:, i][None, None, :] for i in range(4))
-    clear_x = (x + half[0] + gap <= lo_x) | (x - half[0] - gap >= hi_x)  # 1 x nx x m
-    clear_y = (y + half[1] + gap <= lo_y) | (y - half[1] - gap >= hi_y)  # ny x 1 x m
-    free = (clear_x | clear_y).all(axis=2)  # ny x nx, rows from the back
-    hits = np.flatnonzero(free)
+    # the grid as find_spot computes it, float for float
+    gx = cx0 + np.arange(nx) * (cx1 - cx0) / (nx - 1) if nx > 1 else np.array([(cx0 + cx1) / 2])
+    gy = cy0 + np.arange(ny) * (cy1 - cy0) / (ny - 1) if ny > 1 else np.array([(cy0 + cy1) / 2])
+    b = np.asarray(obstacles, dtype=float).reshape(-1, 6)
+    z0, z1 = level.z + 0.004, level.z + 2 * half[2]
+    b = b[(b[:, 2] < z1) & (b[:, 5] > z0) & (b[:, 3] > level.x0 - gap) & (b[:, 0] < level.x1 + gap)
+          & (b[:, 4] > level.y0 - gap) & (b[:, 1] < level.y1 + gap)]
+    if len(b) == 0:
+        return float(gx[0]), float(gy[0])
+    lo_x, lo_y, hi_x, hi_y = b[:, 0], b[:, 1], b[:, 3], b[:, 4]
+    cols = _first_clear(gx[None, :] - half[0] - gap >= hi_x[:, None])
+    rows = _first_clear(gy[None, :] - half[1] - gap >= hi_y[:, None])
+    x = gx[cols][None, :, None]
+    y = gy[rows][:, None, None]
+    clear_x = (x + half[0] + gap <= lo_x) | (x - half[0] - gap >= hi_x)  # 1 x cols x m
+    clear_y = (y + half[1] + gap <= lo_y) | (y - half[1] - gap >= hi_y)  # rows x 1 x m
+    hits = np.flatnonzero((clear_x | clear_y).all(axis=2))  # rows x cols, back rows first
     if hits.size == 0:
         return None
-    j, i = divmod(int(hits[0]), nx)
-    return xs[i], ys[j]
+    j, i = divmod(int(hits[0]), len(cols))
+    return float(gx[cols[i]]), float(gy[rows[j]])
+
+
+def _first_clear(clear: np.ndarray) -> np.ndarray:
+    """Sorted grid indices: 0, and per box the first index past it (boxes x grid)."""
+    past = clear.any(axis=1)
+    return np.unique(np.concatenate(([0], clear.argmax(axis=1)[past])))
 
 
 def _spot(levels: Sequence[Level], halves: Sequence[Vec3],
-          boxes: Sequence[Box3]) -> Box3 | None:
-    """The box an item of one of `halves` would fill on the first level with room."""
+          boxes: np.ndarray) -> np.ndarray | None:
+    """The box (lo xyz, hi xyz) an item of one of `halves` would fill on the
+    first level with room for it."""
     for level in levels:
         for half in halves:
             xy = first_spot(level, half, boxes)
             if xy is not None:
                 x, y = xy
-                return ((x - half[0], y - half[1], level.z),
-                        (x + half[0], y + half[1], level.z + 2 * half[2]))
+                return np.array([x - half[0], y - half[1], level.z,
+                                 x + half[0], y + half[1], level.z + 2 * half[2]])
     return None
 
 
@@ -111,8 +125,9 @@ def room_in(k: KitchenHandles, storage: str, items: Sequence[str],
     levels = container_levels(k, storage)
     if frame is None or not levels:
         return None
-    fixed = obstacles(k, frame, ignore | {storage})
-    placed: list[Box3] = []
+    fixed = np.array([(*lo, *hi) for lo, hi in obstacles(k, frame, ignore | {storage})],
+                     dtype=float).reshape(-1, 6)
+    boxes = fixed  # the fixed ones and the packed ones
     fits = 0
     every = True
     unfit: list[str] = []
@@ -121,21 +136,17 @@ def room_in(k: KitchenHandles, storage: str, items: Sequence[str],
     for name in ordered:
         geom = k.items[name].geom
         halves = list(dict.fromkeys(local_half(geom, yaw_quat(y)) for y in _YAWS))
-        if placed:
-            box = _spot(levels, halves, placed + fixed)  # the newest first: they block most
-            if box is not None:
-                placed.insert(0, box)
-                fits += 1
-                continue
-        alone = _spot(levels, halves, fixed)
-        if alone is None:
+        box = _spot(levels, halves, boxes)
+        if box is None and fits:
+            every = False
+            if _spot(levels, halves, fixed) is not None:
+                continue  # it fits, but not beside the larger ones before it
+        if box is None:
             unfit.append(name)
             every = False
-        elif not placed:
-            placed.append(alone)
-            fits += 1
-        else:
-            every = False  # it fits, but not beside the larger ones before it
+            continue
+        boxes = np.vstack((box, boxes))  # the newest first: the next is likeliest to meet it
+        fits += 1
     return Room(fits, every, tuple(sorted(unfit)))
 
 
@@ -153,17 +164,19 @@ def _far(k: KitchenHandles, world: WorldState, storage: str) -> set[str]:
 
 def measure_room(k: KitchenHandles, world: WorldState,
                  wanted: Mapping[str, Sequence[str]]) -> WorldState:
-    """`world` with each storage in `wanted` carrying its room for the items
-    `wanted` names for it (those already in it are left out)."""
+    """`world` with every storage carrying its room for the items `wanted` names
+    for it (those already in it are left out; none named: room for nothing,
+    which is all that may come)."""
     carried: set[str] = set()
     for name, item in world.items.items():
         if item.held_by is not None:
             carried |= {name, *world.inside_transitively(name)}
     fixtures = dict(world.fixtures)
-    for storage, items in wanted.items():
+    for storage in k.fixtures:
         state = fixtures.get(storage)
-        if state is None or storage not in k.fixtures:
+        if state is None:
             continue
+        items = wanted.get(storage, ())
         inside = world.inside_transitively(storage)
         room = room_in(k, storage, [n for n in items if n not in inside],
                        carried | _far(k, world, storage))

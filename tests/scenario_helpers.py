@@ -54,14 +54,15 @@ def plan_scene_cleanup(scene: Any) -> Any:
     from planning.planner import CleanupPlanner, PlannerSettings
     from planning.val import validate
     from sim.kitchen import Kitchen
+    from sim.room import look
 
     knowledge = classify_scene(scene, Classifier())
-    with Kitchen(scene) as kitchen:
-        world = kitchen.snapshot()
-    for item in scene.items:  # the sim laid every item where the scene says
-        assert world.items[item.name].at == item.at, item.name
     planner = CleanupPlanner(knowledge.types, settings=PlannerSettings(
         timeout_s=60.0, improve_s=0.0, prune=False))
+    with Kitchen(scene) as kitchen:  # room measured as a run measures it
+        world = look(kitchen, lambda seen: planner.room_wanted(seen, None))
+    for item in scene.items:  # the sim laid every item where the scene says
+        assert world.items[item.name].at == item.at, item.name
     assert not planner.judge(world, None).safe, "the scene starts unsafe"
     outcome = planner.plan(world, None)
     assert outcome.solved, outcome.notes
