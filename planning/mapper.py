@@ -12,7 +12,8 @@ error here rather than a silently wrong problem.
 Beside where things are, the mapper states what the domain's placement and
 cost rules need (see pddl/kitchen.pddl): each fixture's role from its kind
 (planning.places), the scene's `store_in` choices, which containers could be
-overfilled and how full they are (count facts), where the robot stands, and
+overfilled and how full they are (count facts, from the room the simulation
+measured: measured_capacity), where the robot stands, and
 the walking cost between every two fixtures from their positions.
 """
 

@@ -9,8 +9,9 @@ only reads the facts those rules need off the world:
   cabinet, whatever the scene calls it); a kind that names no role falls
   back on the fixture's PDDL type (an unknown fixture that opens is
   cabinet-like, one that does not is a surface);
-- a container's capacity: the scene's `capacity`, else a default per role
-  (per vessel for items);
+- a container's capacity when the simulation did not measure its room
+  (planning.mapper.measured_capacity is the rule when it did): the scene's
+  `capacity`, else a default per role (per vessel for items);
 - whether a utensil or vessel is cookware (a baking tray goes with the pots
   in the cabinet, not with the knives in the drawer).
 """

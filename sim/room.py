@@ -6,8 +6,11 @@ room for. At mapping time the planner needs that as a number per storage
 (pddl/kitchen.pddl counts slots), so `measure_room` packs the items a cleanup
 may bring into each storage, one after another, the largest first, on the
 same free-space search Place uses (sim.layout.find_spot over the levels and
-the other items' boxes, as perception.find_placement does). Each item packed
-becomes a virtual box the next must avoid; no body is created, nothing moves.
+the other items' boxes, as perception.find_placement does; `first_spot` is
+the same search, vectorised). Each item packed becomes a virtual box the
+next must avoid; no body is created, nothing moves. An item that fits
+nowhere even alone is `unfit` (the planner will not bring it); one that fits
+alone but not beside the larger ones packed before it only ends `every`.
 
 It reads pybullet (frames, item poses), so it runs on the tick thread with
 the snapshot; the result rides in the WorldState (FixtureState.room,
@@ -118,13 +121,16 @@ def _spot(levels: Sequence[Level], halves: Sequence[Vec3],
 
 def room_in(k: KitchenHandles, storage: str, items: Sequence[str],
             ignore: set[str]) -> Room | None:
-    """`storage`'s room for `items` (None: not a storage the sim can place in).
-    `ignore`: no obstacles (held things and what they hold hang nowhere; far
-    things are in no storage of this one's)."""
+    """`storage`'s room for `items` (None: not a container). `ignore`: no
+    obstacles (held things and what they hold hang nowhere; far things are in
+    no storage of this one's). A fixture with no level to set things on has
+    room for none of them."""
     frame = container_frame(k, storage)
-    levels = container_levels(k, storage)
-    if frame is None or not levels:
+    if frame is None:
         return None
+    levels = container_levels(k, storage)
+    if not levels:
+        return Room(0, False, tuple(sorted(items)))
     fixed = np.array([(*lo, *hi) for lo, hi in obstacles(k, frame, ignore | {storage})],
                      dtype=float).reshape(-1, 6)
     boxes = fixed  # the fixed ones and the packed ones
@@ -176,10 +182,12 @@ def measure_room(k: KitchenHandles, world: WorldState,
         state = fixtures.get(storage)
         if state is None:
             continue
-        items = wanted.get(storage, ())
         inside = world.inside_transitively(storage)
-        room = room_in(k, storage, [n for n in items if n not in inside],
-                       carried | _far(k, world, storage))
+        items = [n for n in wanted.get(storage, ()) if n not in inside]
+        if not items:  # nothing may come: room for all of it, no need to look
+            fixtures[storage] = replace(state, room=0, room_for_all=True, unfit=())
+            continue
+        room = room_in(k, storage, items, carried | _far(k, world, storage))
         if room is not None:
             fixtures[storage] = replace(state, room=room.fits, room_for_all=room.every,
                                         unfit=room.unfit)
