@@ -67,6 +67,8 @@ def test_a_fridge_stuffed_to_its_walls_takes_no_onion_and_the_verdict_says_so(
     assert not any("onion" in a for _, a in report["plan"] if "fridge" in a)  # never tried
     assert report["violations"] == ["onion: perishable, fridge full -> left on kitchen_counter"]
     assert report["safe"] is False and code == 1
+    assert report["cleanup_attempts"] == 1  # no replan for what no plan can mend
+    assert report["reasons"][-1]["code"] == "unsafe"
     assert "NOT safe: onion: perishable, fridge full" in out
 
 
