@@ -129,3 +129,68 @@ def generated_scene(
                        position=(0.0, -3.65, 0.0))
     world = WorldState(sim_time=0.0, robot=robot, items=items, fixtures=fixtures)
     return Scene(world, types, set(items))
+
+
+# ---------------------------------------------------------------- YAML kitchens
+
+
+# What each role's fixture is given, and how many things it starts with at
+# most: few enough that every one has room on its shelves in the simulation
+# (drawers are shallow: nothing taller than a bowl goes in), and that the
+# cleanup finds room where things belong.
+YAML_ROLES: tuple[tuple[str, str, bool, int], ...] = (
+    ("counter", "KitchenCounter", False, 5),
+    ("fridge", "Fridge", True, 3),
+    ("cabinet", "KitchenCabinet", True, 3),
+    ("drawer", "Drawer", True, 2),
+)
+_TALL = ("SugarBag", "RiceBag")  # too tall for a drawer
+_NESTED_KINDS = ("Onion", "Apple")  # what may start in a bowl
+
+
+def yaml_kitchen(n_items: int, seed: int | None = None, *, open_doors: float = 0.3,
+                 fixtures_per_ten: int = 1) -> dict[str, object]:
+    """A scene mapping (`docs/CONTRACT.md`, Scene files) for the real simulation:
+    for every ten items one counter, fridge, cabinet and drawer (100 items: 40
+    fixtures, 10 of each role), items of ITEM_KINDS strewn over them at random
+    (some fruit in bowls), a share of the doors open, the robot at counter1.
+    Deterministic per seed (default: the size)."""
+    rnd = random.Random(n_items if seed is None else seed)
+    per_role = max(1, math.ceil(n_items / 10) * fixtures_per_ten)
+    fixtures: list[dict[str, object]] = []
+    room: dict[str, int] = {}
+    for i in range(1, per_role + 1):
+        for role, kind, opens, holds in YAML_ROLES:
+            entry: dict[str, object] = {"name": f"{role}{i}", "kind": kind}
+            if opens:
+                entry["opens"] = True
+                if rnd.random() < open_doors:
+                    entry["open"] = True
+            fixtures.append(entry)
+            room[f"{role}{i}"] = holds
+    items: list[dict[str, object]] = []
+    bowls: dict[str, int] = {}
+    for i in range(n_items):
+        kind, _, props = ITEM_KINDS[rnd.randrange(len(ITEM_KINDS))]
+        name = f"{kind.lower()}_{i}"
+        at: str | None = None
+        if kind in _NESTED_KINDS and bowls and rnd.random() < 0.25:
+            at = rnd.choice(sorted(bowls))
+            bowls[at] -= 1
+            if bowls[at] == 0:
+                del bowls[at]
+        if at is None:
+            free = [f for f, n in room.items() if n > 0
+                    and not (kind in _TALL and f.startswith("drawer"))]
+            if not free:  # more items than shelves: the counters take the rest
+                free = [f for f in room if f.startswith("counter")]
+            at = rnd.choice(free)
+            room[at] = max(0, room[at] - 1)
+        entry = {"name": name, "kind": kind, "at": at}
+        if props:
+            entry["properties"] = dict(props)
+        items.append(entry)
+        if kind == "MediumBowl":
+            bowls[name] = 1
+    return {"name": f"generated_{n_items}", "fixtures": fixtures, "items": items,
+            "robot": {"at": "counter1"}}

@@ -28,6 +28,7 @@ from behaviours.lifecycle import LifecycleState
 from executive.errors import EXIT_OK, EXIT_UNSAFE
 from executive.inputs.knowledge import classify_scene
 from executive.inputs.recipe import Recipe
+from executive.inputs.scenes import build_kitchen
 from executive.outcome import Outcome, reasons
 from executive.requests.abort_sources import AbortQueue, KeyboardSource, SignalSource, SocketSource
 from executive.requests.remote import remote_parts, robot_name
@@ -131,7 +132,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
     snapshots = TreeSnapshots(root, options.snapshots, echo)
-    kitchen = Kitchen(recipe.scene, gui=options.gui)
+    kitchen = build_kitchen(recipe.scene, gui=options.gui)  # InputError: no layout
     try:
         if options.on_kitchen is not None:
             options.on_kitchen(kitchen)

@@ -12,6 +12,8 @@ from typing import TYPE_CHECKING, Any
 
 import pybullet as p
 
+from sim.floor_plan import DEFAULT_ROOM
+
 if TYPE_CHECKING:
     from sim.handles import KitchenHandles
 
@@ -19,7 +21,10 @@ if TYPE_CHECKING:
 def _target_point(k: KitchenHandles, target: str | None) -> tuple[list[float], float]:
     """Where to look and from how far: the room centre, or one fixture/item."""
     if target is None:
-        return [-1.2, 0.0, 0.4], 8.0
+        if k.room == DEFAULT_ROOM:
+            return [-1.2, 0.0, 0.4], 8.0
+        x0, x1, y0, y1 = k.room  # a grown room: all of it in view
+        return [(x0 + x1) / 2, (y0 + y1) / 2, 0.4], 1.1 * max(x1 - x0, y1 - y0)
     if target in k.fixtures:
         fb = k.fixtures[target]
         return [fb.pose.pos[0], fb.pose.pos[1], fb.geom.size[2] / 2], 2.2
@@ -40,7 +45,7 @@ def camera_image(
     yaw = 90.0 if target is None else _facing_yaw(k, target)
     pitch = -58.0 if target is None else -35.0
     view = p.computeViewMatrixFromYawPitchRoll(look, dist, yaw, pitch, 0.0, 2)
-    proj = p.computeProjectionMatrixFOV(60.0, width / height, 0.1, 50.0)
+    proj = p.computeProjectionMatrixFOV(60.0, width / height, 0.1, max(50.0, 3 * dist))
     w, h, rgba, _, _ = k.client.getCameraImage(
         width, height, viewMatrix=view, projectionMatrix=proj, renderer=p.ER_TINY_RENDERER,
         shadow=0,

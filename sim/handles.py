@@ -84,6 +84,7 @@ class KitchenHandles(Protocol):
     tick_seconds: float
     faults: Faults
     robot_speed: float  # m/s of the fastest of base and hands over the last tick
+    room: tuple[float, float, float, float]  # the floor's x0, x1, y0, y1 (sim.floor_plan)
 
     @property
     def client(self) -> Any: ...

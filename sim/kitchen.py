@@ -37,15 +37,15 @@ from sim.boxed_models import boxed_urdf, frozen_urdf
 from sim.camera import camera_image as _camera_image
 from sim.camera import write_png
 from sim.faults import Faults
+from sim.floor_plan import plan_floor
 from sim.geometry import Pose, Vec3, quat_yaw, wrap_angle, yaw_quat
 from sim.handles import HAND_COLORS, HAND_REST, HANDS, PHYSICS_HZ, FixtureBody, Hand, ItemBody
 from sim.layout import (
-    ROOM,
     FixtureGeometry,
     ItemGeometry,
+    SceneLayoutError,
     fixture_geometry,
     item_geometry,
-    resolve_fixture_poses,
 )
 from sim.models import type_knowledge
 from sim.quiet import quiet_native_output
@@ -104,14 +104,16 @@ class Kitchen:
             c.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 0)
         builder = BodyBuilder(c)
         self._builder = builder
-        self.floor = builder.floor(ROOM)
         names = [f.name for f in self.scene.fixtures] + [i.name for i in self.scene.items]
         dup = {n for n in names if names.count(n) > 1}
         if dup:
             raise ValueError(f"duplicate names in scene: {sorted(dup)}")
         models: dict[str, tuple[int, int | None, int | None]] = {}
         geoms = {f.name: self._fixture_geometry(f, models) for f in self.scene.fixtures}
-        poses = resolve_fixture_poses(self.scene.fixtures, geoms)
+        plan = plan_floor(self.scene.fixtures, geoms)  # SceneLayoutError: no place
+        poses = plan.poses
+        self.room = plan.room  # the floor drawn follows the room the fixtures need
+        self.floor = builder.floor(self.room)
         self.fixtures: dict[str, FixtureBody] = {}
         for spec in self.scene.fixtures:
             geom, flat = geoms[spec.name], poses[spec.name]
@@ -161,7 +163,10 @@ class Kitchen:
             c.changeDynamics(it.body, -1, activationState=p.ACTIVATION_STATE_SLEEP)
         if self.gui:
             c.configureDebugVisualizer(p.COV_ENABLE_RENDERING, 1)
-            c.resetDebugVisualizerCamera(9.0, -90.0, -60.0, [0.0, 0.0, 0.0])
+            x0, x1, y0, y1 = self.room
+            span = max(x1 - x0, y1 - y0)
+            c.resetDebugVisualizerCamera(max(9.0, 0.9 * span), -90.0, -60.0,
+                                         [(x0 + x1) / 2, (y0 + y1) / 2, 0.0])
 
     def _placement_order(self) -> list[ItemSpec]:
         """Items whose `at` is a fixture first, then items in vessels already placed."""
@@ -222,7 +227,9 @@ class Kitchen:
             found = perception.find_placement(self, spec.at, geom, (0.0, math.pi / 2),
                                               start=True)
             if found is None:
-                raise ValueError(f"no room for {spec.name!r} in {spec.at!r}")
+                raise SceneLayoutError(spec.name, f"no room for item {spec.name!r} in "
+                                       f"{spec.at!r}: put it somewhere else or give "
+                                       f"{spec.at!r} fewer things")
             placement = found
         body = self._builder.item(geom, placement, visuals)
         self.items[spec.name] = ItemBody(spec, geom, body)

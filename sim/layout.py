@@ -13,7 +13,7 @@ frame has its origin at the centre of its bounding box.
 from __future__ import annotations
 
 import math
-from collections.abc import Iterable, Iterator, Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 
 from sim.geometry import Pose, Vec3, quat_yaw
@@ -27,25 +27,21 @@ STANDOFF = 0.55  # front face to the robot's base centre
 HINGE_OPEN = 1.5  # radians
 SLIDE_OPEN = 0.35  # metres
 KNOB_ON = math.pi / 2
+# The floor a robot needs in front of a fixture's face: it stands STANDOFF out and
+# turns within a 0.45 m radius there (the floor plan keeps it free).
+STANDING_ZONE = STANDOFF + 0.45
 
-# The kitchen's floor plan, after AbeSim's default scene (x: north wall at -4.8).
-ROOM = (-4.8, 4.8, -5.6, 5.5)  # x0, x1, y0, y1
-DEFAULT_POSES: dict[str, tuple[float, float, float]] = {
-    "counter": (0.0, -4.5, 0.0),
-    "cabinet": (0.0, 4.5, math.pi),
-    "fridge": (-3.6, 1.0, -math.pi / 2),
-    "oven": (-4.0, -2.2, -math.pi / 2),
-    "drawer": (2.0, -4.5, 0.0),
-}
-# Walls that extra fixtures may stand against: (axis the wall runs along, the
-# wall line's coordinate, yaw that turns a fixture's front into the room).
-WALLS: tuple[tuple[str, float, float], ...] = (
-    ("x", -4.8, 0.0),
-    ("x", 4.8, math.pi),
-    ("y", -4.4, -math.pi / 2),
-    ("y", 4.6, math.pi / 2),
-)
 
+class SceneLayoutError(ValueError):
+    """A scene that cannot be built as written: a fixture with no place where the
+    robot can stand in front of it, an item with no room where the scene puts it.
+    `subject` is the fixture or item named, the message says why (the CLI prints
+    it as bad input, exit 2)."""
+
+    def __init__(self, subject: str, why: str) -> None:
+        self.subject = subject
+        self.why = why
+        super().__init__(why)
 
 @dataclass(frozen=True)
 class Box:
@@ -135,7 +131,7 @@ class FixtureGeometry:
             return any(r.contains(local, margin) for r in self.regions)
         return self.interior.contains(local, margin)
 
-    def _extent(self) -> tuple[float, float, float, float]:
+    def extent(self) -> tuple[float, float, float, float]:
         """x0, x1, y0 (back), y1 (front) of the fixture in its frame."""
         if self.bounds is not None:
             lo, hi = self.bounds.lo, self.bounds.hi
@@ -145,7 +141,7 @@ class FixtureGeometry:
 
     def standing_pose(self, pose: Pose) -> tuple[float, float, float]:
         """(x, y, yaw) of the robot base in front of the fixture, facing it."""
-        x0, x1, _, front = self._extent()
+        x0, x1, _, front = self.extent()
         x, y, _ = pose.apply(((x0 + x1) / 2, front + STANDOFF, 0.0))
         return x, y, quat_yaw(pose.orn) - math.pi / 2
 
@@ -153,8 +149,8 @@ class FixtureGeometry:
         self, pose: Pose, standing_zone: bool = True
     ) -> tuple[float, float, float, float]:
         """World x/y bounds of the fixture (and the floor the robot needs in front)."""
-        x0, x1, back, front_face = self._extent()
-        front = front_face + (STANDOFF + 0.45 if standing_zone else 0.0)
+        x0, x1, back, front_face = self.extent()
+        front = front_face + (STANDING_ZONE if standing_zone else 0.0)
         corners = [
             pose.apply((sx, sy, 0.0))
             for sx in (x0 - 0.1, x1 + 0.1)
@@ -163,6 +159,20 @@ class FixtureGeometry:
         xs = [c[0] for c in corners]
         ys = [c[1] for c in corners]
         return min(xs), max(xs), min(ys), max(ys)
+
+    def body_rect(self, pose: Pose) -> tuple[float, float, float, float]:
+        """World x/y bounds of the fixture's body alone (no margins, no zone)."""
+        x0, x1, back, front = self.extent()
+        corners = [pose.apply((sx, sy, 0.0)) for sx in (x0, x1) for sy in (back, front)]
+        xs = [c[0] for c in corners]
+        ys = [c[1] for c in corners]
+        return min(xs), max(xs), min(ys), max(ys)
+
+    def z_range(self, z: float) -> tuple[float, float]:
+        """The body's lowest and highest point with its frame `z` above the floor."""
+        if self.bounds is not None:
+            return z + self.bounds.lo[2], z + self.bounds.hi[2]
+        return z, z + self.size[2]
 
 
 def _carcass(
@@ -361,77 +371,6 @@ def _drawer_geometry(spec: FixtureSpec) -> FixtureGeometry:
     knob = _knob(w, d, h - 0.04) if spec.switchable else None
     return FixtureGeometry("drawer", (w, d, h), carcass, interior, levels, door, knob,
                            (0.66, 0.5, 0.34, 1.0))
-
-
-# ---------------------------------------------------------------- fixture poses
-
-
-def _overlaps(a: tuple[float, float, float, float], b: tuple[float, float, float, float]) -> bool:
-    return a[0] < b[1] and b[0] < a[1] and a[2] < b[3] and b[2] < a[3]
-
-
-def resolve_fixture_poses(
-    fixtures: Iterable[FixtureSpec], geometries: dict[str, FixtureGeometry]
-) -> dict[str, Pose]:
-    """Every fixture's floor pose: its own `pose`, else its family's default
-    slot (first come, first served), else the first free spot along a wall."""
-    poses: dict[str, Pose] = {}
-    taken: set[str] = set()
-    pending: list[FixtureSpec] = []
-    specs = list(fixtures)
-    for spec in specs:
-        geom = geometries[spec.name]
-        if spec.pose is not None:
-            x, y, yaw = spec.pose
-            poses[spec.name] = Pose.planar(x, y, yaw)
-    used_slots = {  # a default slot is free unless an explicit pose sits on it
-        fam for fam, (x, y, _) in DEFAULT_POSES.items()
-        if any(math.hypot(p.pos[0] - x, p.pos[1] - y) < 0.5 for p in poses.values())
-    }
-    for spec in specs:
-        if spec.name in poses:
-            continue
-        fam = geometries[spec.name].family
-        if fam in DEFAULT_POSES and fam not in taken and fam not in used_slots:
-            taken.add(fam)
-            poses[spec.name] = Pose.planar(*DEFAULT_POSES[fam])
-        else:
-            pending.append(spec)
-    occupied = [geometries[n].footprint(p) for n, p in poses.items()]
-    for spec in pending:
-        geom = geometries[spec.name]
-        pose = _wall_spot(geom, occupied)
-        if pose is None:
-            raise ValueError(f"no free wall space for fixture {spec.name!r}")
-        poses[spec.name] = pose
-        occupied.append(geom.footprint(pose))
-    return poses
-
-
-def _wall_spot(
-    geom: FixtureGeometry, occupied: Sequence[tuple[float, float, float, float]]
-) -> Pose | None:
-    """The free place along a wall nearest to the wall's middle, or None."""
-    x0, x1, y0, y1 = ROOM
-    d = geom.size[1]
-    for along, line, yaw in WALLS:
-        if along == "x":
-            inward = 1.0 if line < 0 else -1.0
-            lo, hi, fixed = x0, x1, line + inward * d / 2
-        else:
-            inward = 1.0 if line < 0 else -1.0
-            lo, hi, fixed = y0, y1, line + inward * d / 2
-        mid = (lo + hi) / 2
-        offsets = sorted((k * 0.1 for k in range(-60, 61)), key=abs)
-        for off in offsets:
-            s = mid + off
-            pose = Pose.planar(s, fixed, yaw) if along == "x" else Pose.planar(fixed, s, yaw)
-            fp = geom.footprint(pose)
-            if fp[0] < x0 or fp[1] > x1 or fp[2] < y0 or fp[3] > y1:
-                continue
-            if not any(_overlaps(fp, o) for o in occupied):
-                return pose
-    return None
 
 
 # ---------------------------------------------------------------- items

@@ -7,15 +7,14 @@ import math
 
 import pytest
 
+from sim.floor_plan import DEFAULT_POSES, resolve_fixture_poses
 from sim.geometry import Pose, quat_mul, quat_yaw, rotated_half_extents, wrap_angle, yaw_quat
 from sim.layout import (
-    DEFAULT_POSES,
     Level,
     find_spot,
     fixture_family,
     fixture_geometry,
     item_geometry,
-    resolve_fixture_poses,
 )
 from world.scene import FixtureSpec
 

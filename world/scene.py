@@ -72,6 +72,9 @@ class Scene:
     models: bool = False
     props: tuple[PropSpec, ...] = ()
     robots: tuple[PropSpec, ...] = ()  # every robot the scene places; ours is robot.name
+    # The line of `source` each fixture and item is written on, where known: what a
+    # problem found only when the scene is built (no place for a fixture) points at.
+    lines: dict[str, int] = field(default_factory=dict)
 
     def fixture(self, name: str) -> FixtureSpec | None:
         return next((f for f in self.fixtures if f.name == name), None)

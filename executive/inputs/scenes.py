@@ -17,6 +17,8 @@ from executive.inputs.abesim_scene import load_scene_text
 from executive.inputs.validation import describe, quote
 from executive.inputs.yaml_lines import LineDict, YamlSyntaxError, load_yaml
 from executive.inputs.yaml_scene import parse_scene
+from sim.kitchen import Kitchen
+from sim.layout import SceneLayoutError
 from world.scene import Scene
 
 SCENE_SUFFIXES = (".yaml", ".json")
@@ -92,3 +94,14 @@ def resolve_scene(ref: Any, base_dir: Path, path: str, line: int) -> Scene:
         raise InputError([f"{path}:{line}: scene {quote(ref)} is neither a bundled scene "
                           f"({names}) nor a file"])
     return load_scene_file(candidate)
+
+
+def build_kitchen(scene: Scene, gui: bool = False) -> Kitchen:
+    """The scene built in the simulation. A scene that cannot be built as written
+    (a fixture with no place the robot can reach, an item with no room where the
+    scene puts it) is bad input, pointed at the line of the thing named."""
+    try:
+        return Kitchen(scene, gui=gui)
+    except SceneLayoutError as err:
+        line = scene.lines.get(err.subject, 1)
+        raise InputError([f"{scene.source}:{line}: the scene cannot be built: {err}"]) from err

@@ -76,6 +76,7 @@ def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
         items=containers_first(tuple(i for i, _ in items)),
         robot=robot[0],
         source=path,
+        lines=dict(seen),
     )
 
 

@@ -12,11 +12,10 @@ from pathlib import Path
 
 from executive.errors import EXIT_OK, EXIT_UNSAFE, InputError
 from executive.inputs.knowledge import classify_scene
-from executive.inputs.scenes import bundled_scene_path, load_scene_file
+from executive.inputs.scenes import build_kitchen, bundled_scene_path, load_scene_file
 from ontology_client import Classifier
 from planning.domain import DOMAIN_PATH
 from planning.planner import CleanupPlanner, PlannerSettings
-from sim.kitchen import Kitchen
 
 
 def _scene_path(ref: str) -> Path:
@@ -32,7 +31,7 @@ def main_plan(ref: str, pddl_out: Path | None, timeout: float, ontology: str,
               improve_s: float = 1.0) -> int:
     scene = load_scene_file(_scene_path(ref))
     knowledge = classify_scene(scene, Classifier(ontology))
-    with Kitchen(scene) as kitchen:
+    with build_kitchen(scene) as kitchen:
         world = kitchen.snapshot()
     planner = CleanupPlanner(  # as a run's planner: the same pruning, ladder and batches
         knowledge.types, store_in={i.name: i.store_in for i in scene.items if i.store_in},
