@@ -1,6 +1,7 @@
 """`python -m executive.tools.bench`: how fast abort-to-plan, planning at scale and the sim are.
 
-    python -m executive.tools.bench [--runs 5] [--sizes 10 25 50 100 200 400] [--json out.json]
+    python -m executive.tools.bench [--runs 5] [--sizes 10 25 50 100 200 400]
+                                    [--real-sizes 100 400] [--json out.json]
     python -m executive.tools.bench --quick          # CI: paper scenarios, 10 and 50 items, 1 run
 
 Three sections, printed as tables and written as JSON with `--json`:
@@ -19,8 +20,16 @@ Three sections, printed as tables and written as JSON with `--json`:
   first plan of each batch), when the first batch was ready, how many
   batches, the planner's peak memory and this process's (its peak so far:
   sizes grow), plan length; "timeout" after `--size-timeout` seconds.
+- `scale`: generated YAML kitchens of `--real-sizes` items (per ten items a
+  counter, fridge, cabinet and drawer: 100 items, 40 fixtures) run as
+  `run --cleanup relevant|all` runs them, in the real simulation and tree,
+  aborted at tick 1 (executive.tools.bench_scale): the first plan, the first
+  batch in the tree and the first motion from the report, the whole plan
+  from the planner's outcome; the `scaling` rows stay as the symbolic
+  comparison, and the targets judge these rows when they ran.
 - `sim`: ticks per second and real-time factor of `sim.kitchen.Kitchen` in
-  DIRECT mode over `--ticks` ticks with a skill running.
+  DIRECT mode over `--ticks` ticks with a skill running (the bundled scenes,
+  and the first of `--real-sizes`' generated kitchens).
 - `remote`: one paced run with Zenoh and Groot2 on loopback and a client in
   another process: the round trips of a Zenoh status query and of Groot2's
   status request, and the tick period while 1000 queries arrive beside the
@@ -29,8 +38,9 @@ Three sections, printed as tables and written as JSON with `--json`:
 - `targets`: every performance target, as a ratio to the plain Fast Downward
   call on the paper problem timed in this run, with pass/fail: the paper
   scenarios' abort-to-plan and run start in CLI runs (`python -m executive
-  run` subprocesses, read from their reports), and the scaling rows' first
-  motion (mapping plus the first batch), whole plan and peak memory.
+  run` subprocesses, read from their reports), and the `scale` rows' first
+  motion, whole plan and peak memory (the symbolic `scaling` rows', marked
+  so, when no real run was made).
 
 No thresholds are asserted: the numbers are this machine's, now.
 """
@@ -53,6 +63,7 @@ from executive.bundled import REPO_ROOT
 PAPER_SCENARIOS = ("paper_fetch_bowl", "paper_cut_onion")
 QUICK_SIZES = (10, 50)
 DEFAULT_SIZES = (10, 25, 50, 100, 200, 400)
+REAL_SIZES = (100, 400)  # executive.tools.bench_scale: the real simulation and tree
 PACED_SPEED = 10.0  # one paced run per scenario (10x real time) for the tick periods
 
 
@@ -196,22 +207,35 @@ def targets(out: dict[str, Any]) -> list[dict[str, Any]]:
         add(f"{r['scenario']}: abort to plan (CLI)", r["abort_to_plan_ms"]["median"], 0.2)
     for r in out.get("cli", []):
         add(f"{r['scenario']}: run start (CLI)", r["run_start_ms"]["median"], 3.0)
+    # The real runs (simulation and tree) are what the targets judge; without them
+    # (--quick, --only scaling) the symbolic rows stand in, and say so.
+    real = {(r["size"], r["scope"]): r for r in out.get("scale", [])}
     scaled = {(r["size"], r["scope"]): r for r in out.get("scaling", [])}
     for size, motion, whole in ((100, 1.0, 3.0), (400, 2.0, 20.0)):
+        r = real.get((size, "all"))
+        if r is not None:
+            add(f"{size} items, scope all: first motion", r["first_motion_ms"], motion)
+            add(f"{size} items, scope all: whole plan", r["whole_ms"], whole)
+            if size == 400:
+                mem = max(r["peak_rss_mb"] or 0.0, r["executive_rss_mb"])
+                add("400 items, scope all: peak memory MB", mem, 400.0, unit="MB")
+            continue
         r = scaled.get((size, "all"))
         if r is None:
             continue
         first = (r["map_ms"] + r["first_plan_ms"]) if r["first_plan_ms"] is not None else None
-        add(f"{size} items, scope all: first motion", first, motion)
-        add(f"{size} items, scope all: whole plan", r["total_ms"] if r["status"] == "solved"
-            else None, whole)
+        add(f"{size} items, scope all: first motion (symbolic)", first, motion)
+        add(f"{size} items, scope all: whole plan (symbolic)",
+            r["total_ms"] if r["status"] == "solved" else None, whole)
         if size == 400:
             mem = max(r["peak_rss_mb"] or 0.0, r["executive_rss_mb"])
-            add("400 items, scope all: peak memory MB", mem, 400.0, unit="MB")
-    r = scaled.get((400, "relevant"))
+            add("400 items, scope all: peak memory MB (symbolic)", mem, 400.0, unit="MB")
+    r = real.get((400, "relevant"))
     if r is not None:
-        add("400 items, scope relevant: plan", r["total_ms"] if r["status"] == "solved"
-            else None, 1.0)
+        add("400 items, scope relevant: plan", r["whole_ms"], 1.0)
+    elif (r := scaled.get((400, "relevant"))) is not None:
+        add("400 items, scope relevant: plan (symbolic)",
+            r["total_ms"] if r["status"] == "solved" else None, 1.0)
     return rows
 
 
@@ -240,14 +264,15 @@ SIM_SCENES = (  # the default kitchen (AbeSim's default scene and an onion), the
 )
 
 
-def _sim_run(scene_file: str, targets: tuple[str, ...], ticks: int) -> dict[str, Any]:
+def _sim_run(scene_file: str | Path, targets: tuple[str, ...], ticks: int) -> dict[str, Any]:
     """Scene load (file read and validated, then the kitchen built), then `ticks`
-    ticks of the robot driving between fixtures, headless."""
+    ticks of the robot driving between fixtures, headless. A bare file name is
+    a bundled scene's."""
     from executive.inputs.scenes import load_scene_file
     from sim.kitchen import Kitchen
     from sim.skill import SkillStatus
 
-    path = REPO_ROOT / "scenes" / scene_file
+    path = REPO_ROOT / "scenes" / scene_file if isinstance(scene_file, str) else scene_file
     parse_ms: list[float] = []
     build_ms: list[float] = []
     for _ in range(3):
@@ -269,16 +294,20 @@ def _sim_run(scene_file: str, targets: tuple[str, ...], ticks: int) -> dict[str,
         wall = time.perf_counter() - t0
         tick_s = kitchen.tick_seconds
         bodies = kitchen.client.getNumBodies()
-    return {"scene": scene_file, "bodies": bodies, "parse_ms": statistics.median(parse_ms),
+    return {"scene": str(scene_file), "bodies": bodies, "parse_ms": statistics.median(parse_ms),
             "build_ms": statistics.median(build_ms), "ticks": ticks, "wall_s": wall,
             "ticks_per_s": ticks / wall, "real_time_factor": ticks * tick_s / wall,
             "tick_seconds": tick_s, "skills_run": i + 1}
 
 
-def bench_sim(ticks: int) -> dict[str, Any]:
+def bench_sim(ticks: int, generated: list[int] | tuple[int, ...] = ()) -> dict[str, Any]:
     """Simulation speed and scene load: the first row's keys at the top level
-    (the default kitchen), every scene's row under `scenes`."""
+    (the default kitchen), every scene's row under `scenes`, the generated YAML
+    kitchens of `generated` items last."""
+    from executive.tools.bench_scale import sim_speed
+
     rows = [_sim_run(name, targets, ticks) for name, targets in SIM_SCENES]
+    rows += [sim_speed(size, ticks) for size in generated]
     return {**rows[0], "scenes": rows}
 
 
@@ -321,6 +350,11 @@ def print_tables(out: dict[str, Any]) -> None:
                   f"{r['plan_length']!s:>6} {r['cost']!s:>6} "
                   f"{r['status']:<8} {r['valid']!s:>5} {r['via']}")
         print()
+    if out.get("scale"):
+        from executive.tools.bench_scale import print_table as print_scale
+
+        print_scale(out["scale"])
+        print()
     if out.get("targets"):
         print(f"targets against the plain call on the paper problem "
               f"({_fmt(out['plain_fd_ms'], '.0f')} ms in this run)")
@@ -333,10 +367,10 @@ def print_tables(out: dict[str, Any]) -> None:
                   f"{'pass' if t['pass'] else 'FAIL':>4}")
         print()
     if out.get("sim"):
-        print(f"{'sim (DIRECT) scene':<20} {'bodies':>6} {'parse ms':>8} {'build ms':>8} "
+        print(f"{'sim (DIRECT) scene':<24} {'bodies':>6} {'parse ms':>8} {'build ms':>8} "
               f"{'ticks/s':>8} {'x real time':>11}")
         for s in out["sim"]["scenes"]:
-            print(f"{s['scene']:<20} {s['bodies']:>6} {s['parse_ms']:>8.0f} "
+            print(f"{s['scene']:<24} {s['bodies']:>6} {s['parse_ms']:>8.0f} "
                   f"{s['build_ms']:>8.0f} {s['ticks_per_s']:>8.0f} "
                   f"{s['real_time_factor']:>10.1f}x")
     if out.get("remote"):
@@ -357,7 +391,11 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--ticks", type=int, default=500)
     parser.add_argument("--quick", action="store_true",
                         help="paper scenarios, 10 and 50 items, 1 run (for CI)")
-    parser.add_argument("--only", choices=("paper", "scaling", "sim", "remote"), action="append",
+    parser.add_argument("--real-sizes", type=int, nargs="*", default=None,
+                        help="generated YAML kitchens run in the real simulation and tree "
+                        "(default 100 400; none with --quick)")
+    parser.add_argument("--only", choices=("paper", "scaling", "scale", "sim", "remote"),
+                        action="append",
                         help="run only these sections (repeatable)")
     parser.add_argument("--driver", action="store_true",
                         help="plan with the driver subprocess, not the warm worker")
@@ -368,7 +406,9 @@ def main(argv: list[str] | None = None) -> int:
     runs = args.runs if args.runs is not None else (1 if args.quick else 5)
     sizes = args.sizes if args.sizes is not None else list(
         QUICK_SIZES if args.quick else DEFAULT_SIZES)
-    sections = set(args.only or ("paper", "scaling", "sim", "remote"))
+    sections = set(args.only or ("paper", "scaling", "scale", "sim", "remote"))
+    real_sizes = args.real_sizes if args.real_sizes is not None else (
+        [] if args.quick else list(REAL_SIZES))
     if runs < 1:
         parser.error("--runs must be at least 1")
 
@@ -388,8 +428,12 @@ def main(argv: list[str] | None = None) -> int:
         out["scaling"] = bench_scaling(sizes, args.size_timeout,
                                        use_worker=False if args.driver else None,
                                        prune=not args.no_prune)
+    if "scale" in sections and real_sizes:
+        from executive.tools.bench_scale import bench_real_scaling
+
+        out["scale"] = bench_real_scaling(real_sizes)
     if "sim" in sections:
-        out["sim"] = bench_sim(args.ticks)
+        out["sim"] = bench_sim(args.ticks, real_sizes[:1])
     if "remote" in sections:
         from executive.tools.bench_remote import bench_remote
 
