@@ -33,7 +33,6 @@ Rect = tuple[float, float, float, float]
 
 # The kitchen's floor plan, after AbeSim's default scene (x: north wall at -4.8).
 DEFAULT_ROOM: Room = (-4.8, 4.8, -5.6, 5.5)
-ROOM = DEFAULT_ROOM  # (the name the floor plan had when it was the only one)
 DEFAULT_POSES: dict[str, tuple[float, float, float]] = {
     "counter": (0.0, -4.5, 0.0),
     "cabinet": (0.0, 4.5, math.pi),

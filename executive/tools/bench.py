@@ -304,10 +304,15 @@ def bench_sim(ticks: int, generated: list[int] | tuple[int, ...] = ()) -> dict[s
     """Simulation speed and scene load: the first row's keys at the top level
     (the default kitchen), every scene's row under `scenes`, the generated YAML
     kitchens of `generated` items last."""
-    from executive.tools.bench_scale import sim_speed
+    from executive.tools.bench_scale import write_kitchen
 
     rows = [_sim_run(name, targets, ticks) for name, targets in SIM_SCENES]
-    rows += [sim_speed(size, ticks) for size in generated]
+    for size in generated:  # the robot driving between fixtures of every role
+        with tempfile.TemporaryDirectory(prefix="bench-scale-") as tmp:
+            write_kitchen(Path(tmp), size)
+            row = _sim_run(Path(tmp) / f"kitchen_{size}.yaml",
+                           ("counter1", "fridge1", "cabinet1", "drawer1"), ticks)
+        rows.append({**row, "scene": f"generated {size} items"})
     return {**rows[0], "scenes": rows}
 
 

@@ -176,19 +176,6 @@ def bench_real_scaling(sizes: list[int], planner_timeout: float = 10.0,
     return rows
 
 
-def sim_speed(size: int, ticks: int) -> dict[str, Any]:
-    """Ticks per second of the generated kitchen headless, the robot driving
-    between fixtures of every role (as the bench's `sim` rows)."""
-    from executive.tools.bench import _sim_run
-
-    with tempfile.TemporaryDirectory(prefix="bench-scale-") as tmp:
-        write_kitchen(Path(tmp), size)
-        row = _sim_run(Path(tmp) / f"kitchen_{size}.yaml",
-                       ("counter1", "fridge1", "cabinet1", "drawer1"), ticks)
-    row["scene"] = f"generated {size} items"
-    return row
-
-
 def print_table(rows: list[dict[str, Any]]) -> None:
     def f(v: float | None, spec: str = ".0f") -> str:
         return "-" if v is None else format(v, spec)
