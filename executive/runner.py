@@ -132,7 +132,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     inbox = options.inbox or AbortQueue()
     root = build_tree(recipe, inbox)
     snapshots = TreeSnapshots(root, options.snapshots, echo)
-    kitchen = build_kitchen(recipe.scene, gui=options.gui)
+    kitchen = build_kitchen(recipe.scene, gui=options.gui)  # InputError: no layout, no room
     for note in kitchen.notes:
         echo(f"scene: {note}")
     try:

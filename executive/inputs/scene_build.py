@@ -13,6 +13,7 @@ from typing import Any
 
 from executive.errors import InputError
 from sim.kitchen import Kitchen
+from sim.layout import SceneLayoutError
 from sim.nesting import NestingError
 from world.scene import Scene
 
@@ -26,3 +27,6 @@ def build_kitchen(scene: Scene, **options: Any) -> Kitchen:
         item = scene.item(err.item)
         where = item.where if item is not None and item.where else f"{scene.source}:1"
         raise InputError([f"{where}: {err.message}"]) from err
+    except SceneLayoutError as err:  # a fixture with no place the robot can reach
+        line = scene.lines.get(err.subject, 1)
+        raise InputError([f"{scene.source}:{line}: the scene cannot be built: {err}"]) from err

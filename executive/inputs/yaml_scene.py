@@ -78,6 +78,7 @@ def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
         items=containers_first(tuple(replace(i, where=f"{path}:{line}") for i, line in items)),
         robot=robot[0],
         source=path,
+        lines=dict(seen),
     )
 
 
