@@ -30,7 +30,20 @@
 ; place of some rank and no place of a better rank has room: with a full
 ; fridge an onion on the counter is put away, with room in the fridge it is
 ; not. Nothing is put where no rank allows it: a knife never enters the
-; fridge, nothing enters the oven unless `store_in:` says so.
+; fridge, nothing enters the oven unless `store_in:` says so (or it is hot
+; cookware, below).
+;
+; Heat: a hot item (above 50 C, stated by the mapper from the snapshot's
+; temperatures as (hot ?x)) has no place of rank 0, 1 or 2 but one: hot
+; cookware goes back into an oven (bakes ?f). So it never enters the fridge, a
+; cabinet, a drawer, a pantry or the trash; the counter (rank 3) is where
+; anything else hot is set down to cool, which the verifier names (it is not
+; put away yet). Cookware in or on an oven (a tray in its cavity, a pan on its
+; hob: AbeSim's oven bakes and fries) is where it is used, so it is put away
+; there (in-its-oven): a finished bake leaves the tray in the switched-off,
+; closed oven. Cold cookware is still never carried into an oven. Hot food in
+; such cookware stays in it (cooling-in-oven), rather than being tipped out
+; onto the counter; the verifier names it (a perishable belongs in the fridge).
 ;
 ; Capacity counts what rests directly in a fixture (a bowl is one thing,
 ; whatever is in it). A fixture the cleanup could overfill has numbered slots
@@ -122,6 +135,8 @@
     (rank1 ?x - locatable ?f - fixture)
     (rank2 ?x - locatable ?f - fixture)
     (rank3 ?x - locatable ?f - fixture)
+    (hot ?x - locatable)                   ; above 50 C in the snapshot
+    (bakes ?f - fixture)                   ; an oven: what cookware is heated in and on
     ; --- derived: hands ---
     (robot-can-grasp)                      ; at least one hand is free
     (hands-empty)
@@ -145,6 +160,8 @@
     (place2 ?x - locatable ?f - fixture)   ; rank 2: the next best
     (place3 ?x - locatable ?f - fixture)   ; rank 3: the fallback (counter)
     (cold-vessel ?x - locatable ?f - fixture) ; a vessel with perishables, and a fridge
+    (in-its-oven ?x - locatable)           ; cookware in or on an oven
+    (cooling-in-oven ?x - locatable)       ; hot, in cookware in or on an oven
     (acceptable ?x - locatable ?f - fixture) ; some rank (or the cold-vessel rule) allows it
     (free0 ?x - locatable)                 ; some rank-0 place of ?x has room
     (free1 ?x - locatable)
@@ -251,28 +268,42 @@
   ; The placement rules. They depend on static facts only: the mapper
   ; evaluates them (planning.evaluator, these formulas) and states the result
   ; as rank0..rank3, which the rest of the domain uses (see the top).
-  (:derived (place0 ?x - locatable ?f - fixture) (store-in ?x ?f))
+  (:derived (place0 ?x - locatable ?f - fixture) (and (store-in ?x ?f) (not (hot ?x))))
 
   (:derived (place1 ?x - locatable ?f - fixture)
-    (or (exists (?p - perishable) (and (= ?x ?p) (role-fridge ?f)))
-        (exists (?u - utensil) (and (= ?x ?u) (not (cookware ?u)) (role-drawer ?f)))
-        (and (cookware ?x) (role-cabinet ?f))
-        (exists (?v - vessel) (and (= ?x ?v) (role-cabinet ?f)))
-        (exists (?n - nonperishable) (and (= ?x ?n) (or (role-cabinet ?f) (role-pantry ?f))))
-        (exists (?d - disposable) (and (= ?x ?d) (role-trash ?f)))))
+    (or (and (not (hot ?x))
+             (or (exists (?p - perishable) (and (= ?x ?p) (role-fridge ?f)))
+                 (exists (?u - utensil) (and (= ?x ?u) (not (cookware ?u)) (role-drawer ?f)))
+                 (and (cookware ?x) (role-cabinet ?f))
+                 (exists (?v - vessel) (and (= ?x ?v) (role-cabinet ?f)))
+                 (exists (?n - nonperishable)
+                   (and (= ?x ?n) (or (role-cabinet ?f) (role-pantry ?f))))
+                 (exists (?d - disposable) (and (= ?x ?d) (role-trash ?f)))))
+        (and (hot ?x) (cookware ?x) (bakes ?f))))
 
   (:derived (place2 ?x - locatable ?f - fixture)
-    (or (exists (?u - utensil) (and (= ?x ?u) (not (cookware ?u)) (role-cabinet ?f)))
-        (and (cookware ?x) (role-drawer ?f))
-        (exists (?v - vessel) (and (= ?x ?v) (not (cookware ?v)) (role-pantry ?f)))
-        (exists (?d - disposable) (and (= ?x ?d) (or (role-cabinet ?f) (role-pantry ?f))))))
+    (and (not (hot ?x))
+         (or (exists (?u - utensil) (and (= ?x ?u) (not (cookware ?u)) (role-cabinet ?f)))
+             (and (cookware ?x) (role-drawer ?f))
+             (exists (?v - vessel) (and (= ?x ?v) (not (cookware ?v)) (role-pantry ?f)))
+             (exists (?d - disposable)
+               (and (= ?x ?d) (or (role-cabinet ?f) (role-pantry ?f)))))))
 
   (:derived (place3 ?x - locatable ?f - fixture)
     (and (not (immobile ?x)) (role-counter ?f)))
 
   ; Depends on where the perishables are, so it is no static rank.
   (:derived (cold-vessel ?x - locatable ?f - fixture)
-    (exists (?v - vessel) (and (= ?x ?v) (holds-perishable ?v) (role-fridge ?f))))
+    (exists (?v - vessel)
+      (and (= ?x ?v) (not (hot ?v)) (holds-perishable ?v) (role-fridge ?f))))
+
+  ; Where it is used: cookware in or on an oven (heat, at the top).
+  (:derived (in-its-oven ?x - locatable)
+    (exists (?f - fixture) (and (cookware ?x) (bakes ?f) (transitive-at ?x ?f))))
+
+  ; Hot, in such cookware: left where it cooked (the verifier names it).
+  (:derived (cooling-in-oven ?x - locatable)
+    (and (hot ?x) (exists (?v - vessel) (and (in-its-oven ?v) (transitive-at ?x ?v)))))
 
   (:derived (acceptable ?x - locatable ?f - fixture)
     (or (rank0 ?x ?f) (rank1 ?x ?f) (rank2 ?x ?f) (rank3 ?x ?f) (cold-vessel ?x ?f)))
@@ -291,7 +322,9 @@
              (exists (?f - fixture) (and (rank2 ?x ?f) (transitive-at ?x ?f))))
         (and (not (free0 ?x)) (not (free1 ?x)) (not (free2 ?x))
              (exists (?f - fixture) (and (rank3 ?x ?f) (transitive-at ?x ?f))))
-        (exists (?f - fixture) (and (cold-vessel ?x ?f) (transitive-at ?x ?f)))))
+        (exists (?f - fixture) (and (cold-vessel ?x ?f) (transitive-at ?x ?f)))
+        (in-its-oven ?x)
+        (cooling-in-oven ?x)))
 
   ; ------------------------------------------------------------ safety rules
 

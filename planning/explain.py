@@ -100,6 +100,12 @@ def placement_reason(
     """Why `item` goes into `fixture` (to stay), judged in `state` (before the put)."""
     ranks = _ranks(problem, item)
     rank = _rank_of(problem, item, fixture)
+    hot = _hot(problem, item)
+    if hot and rank == 1:
+        return f"{item} is {hot} cookware and goes back into {fixture}, where it is used"
+    if hot and rank == 3:
+        return (f"{item} is {hot}: no closed storage, fridge or trash while hot; "
+                f"{_cools(item, fixture)}")
     if rank == 0:
         return f"{item} goes to {fixture}, as the scene's store_in says"
     if rank is None:
@@ -116,6 +122,18 @@ def placement_reason(
     fallback = "the next best place" if rank == 2 else "the fallback"
     return (f"{what}; this kitchen has no {_category_home(problem, item)}: "
             f"it goes to {fixture}, {fallback}")
+
+
+def _hot(problem: MappedProblem, item: str) -> str:
+    """`hot (91 C)` for an item the mapper stated hot; empty otherwise."""
+    if ("hot", item) not in problem.init:
+        return ""
+    degrees = problem.temperatures.get(item)
+    return "hot" if degrees is None else f"hot ({degrees:.0f} C)"
+
+
+def _cools(item: str, fixture: str) -> str:
+    return f"{item} goes to {fixture} to cool"
 
 
 def _category_home(problem: MappedProblem, item: str) -> str:
@@ -178,7 +196,10 @@ def placement_notes(
         if rank is None or rank == 0 or (rank == 1 and not ranks[0]):
             continue
         better = [f for r in range(rank) for f in ranks[r]]
-        if better:
+        hot = _hot(problem, item)
+        if hot and not better:
+            notes.append(f"{item} {hot}: {_cools(item, fixture)}")
+        elif better:
             full = "; ".join(_fullness(problem, f, trace[i]) for f in better)
             notes.append(f"{full}: {item} goes to {fixture}")
         else:

@@ -45,6 +45,7 @@ from planning.places import (
     fixture_capacity,
     fixture_roles,
     is_cookware,
+    is_oven,
 )
 from planning.problem import (
     ROLE_PREFIX,
@@ -54,7 +55,7 @@ from planning.problem import (
     render_problem,
     with_contents,
 )
-from world.state import WorldState
+from world.state import HOT_C, WorldState
 
 # PDDL names are case-insensitive and Fast Downward lowercases them; plans
 # must name the scene's objects exactly, so only lowercase names are accepted.
@@ -289,7 +290,16 @@ def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
 
 
 _PLACES = ("place0", "place1", "place2", "place3")
-_RANK_INPUTS = ("immobile", "cookware", "store-in")
+_RANK_INPUTS = ("immobile", "cookware", "store-in", "hot", "bakes")
+
+
+def heat_facts(world: WorldState) -> tuple[set[Atom], dict[str, float]]:
+    """(hot x) for every item above world.state.HOT_C and (bakes f) for every oven;
+    and the hot items' temperatures, for the verdict's words."""
+    hot = {n: s.temperature for n, s in world.items.items() if s.temperature > HOT_C}
+    facts: set[Atom] = {("hot", n) for n in hot}
+    facts |= {("bakes", f) for f, s in world.fixtures.items() if is_oven(s.kind)}
+    return facts, hot
 
 
 def _xy_distance(a: tuple[float, ...], b: tuple[float, ...]) -> float:
@@ -682,12 +692,16 @@ def map_world(
     init |= {(ROLE_PREFIX + r, f) for f, r in fixture_role.items() if r in STORAGE_ROLES}
     category = _categories(world, types, categories, domain)
     init |= {("cookware", n) for n, c in category.items() if c == "cookware"}
+    facts, temperatures = heat_facts(world)
+    init |= facts
     chosen, facts = _store_in_facts(world, store_in)
     init |= facts
     held = {n for n, s in world.items.items() if s.held_by is not None}
     init |= rank_facts(objects, init, domain, scoped | held if prune_ranks else None)
     facts, notes = _robot_facts(world)
     init |= facts
+    notes += [f"{n} is hot ({t:.0f} C): until it cools only an oven (for cookware) or a "
+              "counter will take it" for n, t in sorted(temperatures.items()) if n in scoped]
 
     if prune_stowed:
         ranked = _ranked_places(init)
@@ -748,4 +762,5 @@ def map_world(
         store_in=chosen,
         notes=notes,
         hidden=frozenset(hidden),
+        temperatures=temperatures,
     )

@@ -12,7 +12,9 @@ only reads the facts those rules need off the world:
 - a container's capacity: the scene's `capacity`, else a default per role
   (per vessel for items);
 - whether a utensil or vessel is cookware (a baking tray goes with the pots
-  in the cabinet, not with the knives in the drawer).
+  in the cabinet, not with the knives in the drawer);
+- whether a fixture is an oven (AbeSim's Oven bakes in its cavity and fries on
+  its hob), where cookware is in a right place too.
 """
 
 from __future__ import annotations
@@ -106,6 +108,16 @@ def is_cookware(kind: str, properties: Mapping[str, object] | None) -> bool:
         return True
     words = _words(kind)
     return any(w in words or w + "s" in words for w in _COOKWARE_WORDS)
+
+
+_OVEN_WORDS = ("oven", "stove", "cooker", "range")
+
+
+def is_oven(kind: str) -> bool:
+    """An oven or a stove (its kind's words), not a microwave oven: what cookware is
+    heated in and on, so cookware in or on it is where it is used."""
+    words = _words(kind)
+    return "microwave" not in words and any(w in _OVEN_WORDS for w in words)
 
 
 def fixture_capacity(role: str, given: int | None) -> int:

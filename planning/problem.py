@@ -26,7 +26,7 @@ _INIT_ORDER = (
     "immobile", "role-fridge", "role-drawer", "role-cabinet", "role-pantry", "role-counter",
     "role-trash", "opened", "turned-on", "robot-at", "at", "holding-left", "holding-right",
     "left-free", "right-free", "dropped-near", "in-scope", "cookware", "store-in",
-    "rank0", "rank1", "rank2", "rank3",
+    "rank0", "rank1", "rank2", "rank3", "hot", "bakes",
     "uncapped", "cap-level", "filled", "first-level", "top-level", "next",
 )  # fmt: skip
 ROLE_PREFIX = "role-"
@@ -58,6 +58,8 @@ class MappedProblem:
     # Objects stated in `objects`/`init` but left out of `text` (the mapper's
     # pruning): no plan for this cleanup needs them; check_plan replays on all.
     hidden: frozenset[str] = frozenset()
+    # Degrees Celsius of the items stated (hot ...), for the verdict's words.
+    temperatures: dict[str, float] = field(default_factory=dict)
 
     @property
     def costed(self) -> bool:

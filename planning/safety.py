@@ -137,20 +137,40 @@ def violations(
             message = f"{rename(atom[1])}: {UNCLASSIFIED} {place.removeprefix('at ')}"
             found.append(Violation(atom, message, place, standing=True))
         elif atom[0] in _HOME_ROLES and not _put_away(atom, basic, state):
-            found.append(_second_best(atom, basic, state, rename))
+            if ("hot", atom[1]) in basic:
+                found.append(_left_to_cool(atom, basic, problem.temperatures, rename))
+            else:
+                found.append(_second_best(atom, basic, state, rename))
     return found
+
+
+def _left_to_cool(atom: Atom, basic: frozenset[Atom], temperatures: dict[str, float],
+                  rename: Callable[[str], str]) -> Violation:
+    """A hot item the cleanup could only set down to cool: it may not go into a closed
+    storage, the fridge or the trash while hot, so it is not put away yet. Standing:
+    no plan mends it now; a look once it has cooled plans it away."""
+    item = atom[1]
+    place = where(item, basic, rename)
+    shown = place.replace("at ", "on ", 1) if place.startswith("at ") else place
+    degrees = temperatures.get(item)
+    heat = "hot" if degrees is None else f"hot ({degrees:.0f} C)"
+    return Violation(atom, f"{rename(item)}: {atom[0].removeprefix('safe-')}, {heat} -> left "
+                     f"{shown} to cool", place, standing=True)
 
 
 def _put_away(atom: Atom, basic: frozenset[Atom], state: frozenset[Atom]) -> bool:
     """In a storage its rules allow (the scene's own place, its category's, a next
-    best), not merely on the counter: the paper's "put away". The planner's goal
-    (`stowed`) also takes the counter when every storage is full or missing; the
-    verdict does not call that safe. A nonperishable in a bowl of perishables in
+    best, or cookware in or on an oven), not merely on the counter: the paper's
+    "put away". The planner's goal (`stowed`) also takes the counter when every
+    storage is full or missing, or the item is hot; the verdict does not call that
+    safe. A nonperishable in a bowl of perishables in
     the fridge is put away (the paper's exception, as the domain states it)."""
     item = atom[1]
     storages = {a[2] for a in basic if a[0] in ("rank0", "rank1", "rank2") and a[1] == item}
     storages |= {a[2] for a in state if a[0] == "cold-vessel" and a[1] == item}
     if any(("transitive-at", item, f) in state for f in storages):
+        return True
+    if ("in-its-oven", item) in state:  # cookware where it is used
         return True
     return atom[0] == "safe-nonperishable" and any(
         a[0] == "cold-vessel" and ("transitive-at", item, a[1]) in state

@@ -15,6 +15,7 @@ from typing import Any, Protocol
 from sim.bodies import body_pose, centre_pose
 from sim.faults import Faults
 from sim.geometry import Pose, Vec3
+from sim.heat import HeatModel
 from sim.layout import FixtureGeometry, ItemGeometry
 from world.scene import FixtureSpec, ItemSpec, Scene
 from world.state import WorldState
@@ -83,6 +84,7 @@ class KitchenHandles(Protocol):
     ticks: int
     tick_seconds: float
     faults: Faults
+    heat: HeatModel  # every item's temperature (sim.heat)
     robot_speed: float  # m/s of the fastest of base and hands over the last tick
 
     @property

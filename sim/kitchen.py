@@ -39,6 +39,7 @@ from sim.camera import write_png
 from sim.faults import Faults
 from sim.geometry import Pose, Vec3, quat_yaw, wrap_angle, yaw_quat
 from sim.handles import HAND_COLORS, HAND_REST, HANDS, PHYSICS_HZ, FixtureBody, Hand, ItemBody
+from sim.heat import HeatModel
 from sim.layout import (
     ROOM,
     FixtureGeometry,
@@ -135,6 +136,7 @@ class Kitchen:
         self.items: dict[str, ItemBody] = {}
         for item_spec in self._placement_order():
             self._add_item(item_spec)
+        self.heat = HeatModel({i.name: i.temperature for i in self.scene.items})
         self.props: dict[str, int] = {}
         for prop in (*self.scene.props, *self.scene.other_robots()):
             self._add_prop(prop)
@@ -327,6 +329,7 @@ class Kitchen:
                 reset(body, _lerp(a.pos, b.pos, f), _slerp_yaw(a.orn, b.orn, f))
             step()
         self.sim_time += self.tick_seconds
+        self.heat.advance(self, self.tick_seconds)
         seen = self._robot_points()
         self.robot_speed = max(math.dist(a, b) for a, b in zip(seen, self._robot_seen,
                                                                 strict=True)) / self.tick_seconds

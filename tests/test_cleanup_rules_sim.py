@@ -1,6 +1,6 @@
 """The placement rules where they touch the world, in the real simulation: a full
 fridge sends the onion to the next best place, a door left open is closed, a
-device that is on is switched off before anything comes out of it, and two
+device that is on is switched off (and the tray it baked left in it), and two
 hands carry two things at once when that is cheaper."""
 
 from __future__ import annotations
@@ -63,19 +63,22 @@ def test_a_door_found_open_ends_closed(tmp_path: Path) -> None:
     assert report["safe"] is True and code == 0
 
 
-def test_oven_that_is_on_is_switched_off_before_the_tray_comes_out(tmp_path: Path) -> None:
+def test_oven_that_is_on_is_switched_off_and_the_tray_it_baked_left_in_it(
+        tmp_path: Path) -> None:
+    # Cookware in an oven is where it belongs, and by the abort the tray is hot anyway;
+    # that nothing comes out of an oven before it is off: test_planning_cleanup.py.
     fixtures = [dict(f, on=True) if f["name"] == "oven" else f for f in FIXTURES]
     items = [KNIFE, {"name": "onion", "kind": "Onion", "at": "kitchen_counter"},
              {"name": "baking_tray", "kind": "BakingTray", "at": "oven"}]
     report, code = _run(tmp_path, items, fixtures, cleanup="all")
     assert "(turned-on oven)" in report["problem_pddl"]  # read from the knob joint
     names = [f"{n} {' '.join(a)}" for n, a in report["plan"]]
-    off = names.index("turn-off oven")
-    touches = [i for i, n in enumerate(names) if "baking_tray" in n or n == "open oven"]
-    assert touches and off < min(touches), names
+    assert "turn-off oven" in names
+    assert not [n for n in names if "baking_tray" in n or n == "open oven"], names
     final = report["final_state"]
     assert final["fixtures"]["oven"]["on"] is False and final["fixtures"]["oven"]["open"] is False
-    assert final["items"]["baking_tray"]["at"] in ("kitchen_cabinet", "drawer")
+    assert final["items"]["baking_tray"]["at"] == "oven"
+    assert final["items"]["baking_tray"]["temperature"] > 50
     assert report["safe"] is True and code == 0
 
 

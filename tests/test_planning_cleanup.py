@@ -241,13 +241,14 @@ def test_open_fridge_ends_closed():
 
 
 def test_oven_on_is_turned_off_before_anything_comes_out():
-    world, types = kitchen({"baking_tray": "oven"}, on=("oven",))
+    # a bowl, not cookware: cookware in an oven is where it belongs (tests/test_heat.py)
+    world, types = kitchen({"medium_bowl1": "oven"}, on=("oven",))
     result = planned(map_world(world, types, None))
     names = steps(result)
     off = names.index("(turn-off oven)")
     picks = [i for i, s in enumerate(names) if s.startswith("(pick") and s.endswith(" oven)")]
     assert picks and off < min(picks)
-    assert final_place(result, "baking_tray") == "kitchen_cabinet"
+    assert final_place(result, "medium_bowl1") == "kitchen_cabinet"
     assert names[-1] in ("(close kitchen_cabinet)", "(close oven)")
     assert violations(result.problem, apply_plan(result.problem, result.actions)) == []
 

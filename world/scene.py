@@ -41,6 +41,9 @@ class ItemSpec:
     # Where the item starts (position, quaternion x y z w), when the scene file
     # says so (AbeSim's); None: set down in `at` wherever there is room.
     pose: tuple[Vec3, Quat] | None = None
+    # Degrees Celsius at the start, when the scene says (AbeSim's dumps, `temperature:`
+    # in a YAML scene); None: room temperature.
+    temperature: float | None = None
 
 
 @dataclass(frozen=True)

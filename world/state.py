@@ -12,6 +12,13 @@ from dataclasses import dataclass, field
 Vec3 = tuple[float, float, float]
 AABB = tuple[Vec3, Vec3]
 
+#: Room temperature, degrees Celsius: where items start and what they cool to.
+ROOM_C = 20.0
+#: Above this an item is hot: it is never put into a closed storage, the fridge or
+#: the trash, and left out it is named by the verdict (docs/CONTRACT.md, "Heat").
+#: 50 C is where a surface starts to burn a hand held to it.
+HOT_C = 50.0
+
 
 @dataclass(frozen=True)
 class ItemState:
@@ -23,10 +30,15 @@ class ItemState:
     position: Vec3
     aabb: AABB
     properties: dict[str, bool] = field(default_factory=dict)
+    temperature: float = ROOM_C  # degrees Celsius, from the simulation's heat model
 
     @property
     def on_floor(self) -> bool:
         return self.at is None and self.held_by is None
+
+    @property
+    def hot(self) -> bool:
+        return self.temperature > HOT_C
 
 
 @dataclass(frozen=True)

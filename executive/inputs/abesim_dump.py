@@ -116,13 +116,26 @@ def parse_dump(data: Any, path: str, lines: dict[str, int] | None = None,
                          "or item of this dump (items must start in or on something)")
             continue
         item_specs.append(ItemSpec(name=new_names[key], kind=entry["type"],
-                                   at=new_names[at], properties=_flags(entry)))
+                                   at=new_names[at], properties=_flags(entry),
+                                   temperature=_temperature(entry)))
     if not fixtures:
         problems.add(1, "the dump has no fixture that can contain things")
     problems.raise_if_any()
     robot_at = _nearest_fixture(fixtures, robot_pos or (0.0, 0.0))
     return parse_scene_records(name, tuple(fixtures), tuple(item_specs), RobotSpec(robot_at),
                                path, fixture_names)
+
+
+def _temperature(entry: dict) -> float | None:
+    """The warmest of an item's links, as the dump records them
+    (`customStateVariables.temperature`: link -> degrees Celsius); None when it has none."""
+    state = entry.get("customStateVariables")
+    links = state.get("temperature") if isinstance(state, dict) else None
+    if not isinstance(links, dict):
+        return None
+    values = [float(v) for v in links.values()
+              if isinstance(v, int | float) and not isinstance(v, bool) and math.isfinite(v)]
+    return max(values) if values else None
 
 
 def _nearest_fixture(fixtures: list[FixtureSpec], xy: tuple[float, float]) -> str:

@@ -17,7 +17,9 @@ NAME_RE = re.compile(r"^[a-z][a-z0-9_]*$")
 KIND_RE = re.compile(r"^[A-Za-z][A-Za-z0-9_'\-]*$")
 
 FIXTURE_FIELDS = {"name", "kind", "opens", "switchable", "pose", "capacity", "open", "on"}
-ITEM_FIELDS = {"name", "kind", "at", "properties", "store_in"}
+ITEM_FIELDS = {"name", "kind", "at", "properties", "store_in", "temperature"}
+# What a `temperature:` may say, degrees Celsius: a freezer's to a hot oven's.
+TEMPERATURE_RANGE = (-40.0, 300.0)
 
 
 def parse_scene(data: Any, path: str, default_line: int = 1) -> Scene:
@@ -199,9 +201,26 @@ def _parse_items(data: dict, problems: Problems, base: int) -> list[tuple[ItemSp
             problems.add(line_of(entry, "store_in", line), f"{what} store_in must name a "
                          f"fixture, found {describe(store_in)}")
             store_in = None
+        temperature = _temperature(entry, line, problems, what)
         if name and kind and at:
-            result.append((ItemSpec(name, kind, at, properties, store_in), line))
+            result.append((ItemSpec(name, kind, at, properties, store_in,
+                                    temperature=temperature), line))
     return result
+
+
+def _temperature(entry: dict, line: int, problems: Problems, what: str) -> float | None:
+    """An item's starting temperature in degrees Celsius, when the scene gives one."""
+    value = entry.get("temperature")
+    if value is None:
+        return None
+    low, high = TEMPERATURE_RANGE
+    if isinstance(value, bool) or not isinstance(value, int | float) or not (
+            low <= value <= high):
+        problems.add(line_of(entry, "temperature", line), f"{what} temperature must be a "
+                     f"number of degrees Celsius from {low:g} to {high:g}, found "
+                     f"{describe(value)}")
+        return None
+    return float(value)
 
 
 def _parse_robot(data: dict, problems: Problems, base: int) -> tuple[RobotSpec, int] | None:

@@ -423,10 +423,11 @@ def _final_state(report: dict[str, Any]) -> str:
     scope = set(report.get("scope") or [])
     rows = "".join(
         f"<tr><td><code>{_e(n)}</code></td><td>{_e(s.get('type'))}</td><td>{_e(s.get('at'))}</td>"
-        f"<td>{_e(s.get('held_by') or '')}</td><td>{'✓' if n in scope else ''}</td></tr>"
+        f"<td>{_e(s.get('held_by') or '')}</td><td>{'✓' if n in scope else ''}</td>"
+        f"<td class='num'>{_e(_degrees(s.get('temperature')))}</td></tr>"
         for n, s in sorted(items.items()) if isinstance(s, dict))
     parts.append("<table><tr><th>item</th><th>type</th><th>at</th><th>held by</th>"
-                 f"<th>in scope</th></tr>{rows}</table>")
+                 f"<th>in scope</th><th>temperature</th></tr>{rows}</table>")
     fixtures = final.get("fixtures") or {}
     rows = "".join(
         f"<tr><td><code>{_e(n)}</code></td><td>{_e(_yes_no(s.get('open')))}</td>"
@@ -435,6 +436,11 @@ def _final_state(report: dict[str, Any]) -> str:
     parts.append("<h3>fixtures</h3><table><tr><th>fixture</th><th>open</th><th>on</th></tr>"
                  f"{rows}</table>")
     return "".join(parts)
+
+
+def _degrees(value: Any) -> str:
+    """An item's reported temperature (only warmed items have one)."""
+    return f"{value:g} °C" if isinstance(value, int | float) else ""
 
 
 def _yes_no(value: Any) -> str:

@@ -11,17 +11,25 @@ from typing import Any
 from behaviours.context import RunContext
 from executive.inputs.recipe import Recipe
 from executive.outcome import Outcome, Reason
-from world.state import WorldState
+from world.state import ROOM_C, ItemState, WorldState
+
+# An item at least this much above room temperature has its temperature reported.
+WARM_MARGIN_C = 1.0
+
+
+def _item(state: ItemState, typ: str) -> dict[str, Any]:
+    out: dict[str, Any] = {"at": state.at, "held_by": state.held_by, "type": typ,
+                           "position": [round(v, 3) for v in state.position]}
+    if state.temperature >= ROOM_C + WARM_MARGIN_C:  # where it matters: warmed up
+        out["temperature"] = round(state.temperature, 1)
+    return out
 
 
 def final_state(world: WorldState, types: dict[str, str]) -> dict[str, Any]:
     return {
         "robot": {"at": world.robot.at, "left": world.robot.left, "right": world.robot.right},
-        "items": {
-            name: {"at": state.at, "held_by": state.held_by, "type": types.get(name, "unknown"),
-                   "position": [round(v, 3) for v in state.position]}
-            for name, state in sorted(world.items.items())
-        },
+        "items": {name: _item(state, types.get(name, "unknown"))
+                  for name, state in sorted(world.items.items())},
         "fixtures": {
             name: {"open": state.open, "on": state.on}
             for name, state in sorted(world.fixtures.items())

@@ -64,6 +64,7 @@
     (rank3 onion kitchen_counter)
     (rank3 sugar_bag kitchen_counter)
     (rank3 whisk kitchen_counter)
+    (bakes oven)
     (uncapped drawer)
     (uncapped fridge)
     (uncapped kitchen_cabinet)
