@@ -177,7 +177,9 @@ def build_step(step: Any) -> py_trees.behaviour.Behaviour:
     obj = f.get("object")
     children: list[py_trees.behaviour.Behaviour]
     if verb in ("fetch", "move", "transfer"):
-        children = fetch_phases(i, obj, f["to"], source=f.get("from"))
+        # an item an earlier step cut: each of its pieces, one after the other
+        children = [phase for item in (step.pieces or (obj,))
+                    for phase in fetch_phases(i, item, f["to"], source=f.get("from"))]
     elif verb == "pick":
         doors = _DoorMemory()
         children = [
@@ -204,6 +206,13 @@ def build_step(step: Any) -> py_trees.behaviour.Behaviour:
         ]
     elif verb in ("cut", "peel"):
         tool, strokes = f["with"], int(f.get("strokes", 4))
+        made = [m.name for m in step.makes]  # the pieces, or the peel (world.pieces)
+        if verb == "cut":
+            work: SkillStarter = lambda ctx, o=obj, t=tool, n=strokes, m=made: (  # noqa: E731
+                ctx.kitchen.cut(o, t, n, pieces=m or None))
+        else:
+            work = lambda ctx, o=obj, t=tool, n=strokes, m=made: ctx.kitchen.peel(  # noqa: E731
+                o, t, n, peel=m[0] if m else None)
         doors = _DoorMemory()
         children = [
             SkillBehaviour(f"approach {tool}", "approach", _navigate(tool), i),
@@ -211,8 +220,7 @@ def build_step(step: Any) -> py_trees.behaviour.Behaviour:
             SkillBehaviour(f"grasp {tool}", "grasp", _grasp(tool), i, on_success=touch(tool)),
             SkillBehaviour("close", "close", _close_opened(doors), i),
             SkillBehaviour(f"carry to {obj}", "carry", _navigate(obj), i),
-            SkillBehaviour(f"{verb} {obj} ({strokes} strokes)", verb,
-                           lambda ctx, o=obj, t=tool, n=strokes: ctx.kitchen.cut(o, t, n), i,
+            SkillBehaviour(f"{verb} {obj} ({strokes} strokes)", verb, work, i,
                            on_success=touch(obj)),
         ]
     elif verb == "bake":

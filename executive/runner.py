@@ -124,7 +124,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     view = FanOutView([options.view or PlainView(options.echo)])
     echo = view.line
     py_trees.blackboard.Blackboard.clear()
-    knowledge = classify_scene(recipe.scene, Classifier(options.ontology))
+    knowledge = classify_scene(recipe.scene, Classifier(options.ontology), recipe.made_items)
     for note in knowledge.notes:
         echo(f"knowledge: {note}")
     evaluator(DOMAIN_PATH)  # parse the domain now (a disk cache), so that an abort never waits

@@ -16,7 +16,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from types import TracebackType
 from typing import Any, overload
 
@@ -49,10 +49,13 @@ from sim.layout import (
     resolve_fixture_poses,
 )
 from sim.models import type_knowledge
+from sim.pieces import Slicer
+from sim.pieces import peel as peel_off
 from sim.quiet import quiet_native_output
 from sim.skill import Skill, SkillStatus
 from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, TurnKnob, Wait
 from sim.urdf_geometry import Visual, joint_index, load_model, measure_fixture, measure_item
+from world.pieces import peel_name, piece_names
 from world.scene import FixtureSpec, ItemSpec, PropSpec, Scene
 from world.state import WorldState
 
@@ -528,6 +531,18 @@ class Kitchen:
         h.grasp, h.item, h.glue, h.carried = None, None, [], []
         return item
 
+    # ---------------------------------------------------------------- pieces (sim.pieces)
+
+    def add_body(self, spec: ItemSpec, geom: ItemGeometry, pose: Pose) -> None:
+        """A new item built at `pose`: a piece cut off, a peel (sim.pieces)."""
+        self.items[spec.name] = ItemBody(spec, geom, self._builder.item(geom, pose))
+
+    def remove_body(self, name: str) -> None:
+        """An item gone from the kitchen: cut into pieces (sim.pieces)."""
+        it = self.items.pop(name)
+        self._p.removeBody(it.body)
+        self.heat.remove(name)
+
     # ---------------------------------------------------------------- perception
 
     def snapshot(self) -> WorldState:
@@ -563,8 +578,25 @@ class Kitchen:
     def place(self, item: str, destination: str) -> Skill:
         return Place(self, item, destination)
 
-    def cut(self, object: str, tool: str, strokes: int = 4) -> Skill:
-        return Cut(self, object, tool, strokes)
+    def cut(self, object: str, tool: str, strokes: int = 4,
+            pieces: Sequence[str] | None = None) -> Skill:
+        """Cut `object` into one piece per stroke, named `pieces` (default: world.pieces).
+        Started again (a resumed cut), it makes only the pieces not made yet."""
+        names = list(pieces) if pieces is not None else piece_names(object, strokes, self.items)
+        left = [n for n in names[:strokes] if n not in self.items]
+        if not left and object not in self.items:
+            return self.wait(0.0)  # cut already: nothing left to do
+        return Cut(self, object, tool, len(left), on_stroke=Slicer(self, object, left).stroke)
+
+    def peel(self, object: str, tool: str, strokes: int = 4, peel: str | None = None) -> Skill:
+        """Peel `object`: after the last stroke its peel (named `peel`) lies beside it."""
+        name = peel or peel_name(object, self.items)
+
+        def stroke(done: int) -> None:
+            if done == strokes:
+                peel_off(self, object, name)
+
+        return Cut(self, object, tool, strokes, verb="peel", on_stroke=stroke)
 
     def wait(self, seconds: float) -> Skill:
         return Wait(self, seconds)
@@ -574,7 +606,8 @@ class Kitchen:
         factories: dict[str, Callable[..., Skill]] = {
             "navigate": self.navigate, "open": self.open, "close": self.close_door,
             "close_door": self.close_door, "turn_on": self.turn_on, "turn_off": self.turn_off,
-            "grasp": self.grasp, "place": self.place, "cut": self.cut, "wait": self.wait,
+            "grasp": self.grasp, "place": self.place, "cut": self.cut, "peel": self.peel,
+            "wait": self.wait,
         }
         key = action.replace("-", "_").lower()
         if key not in factories:

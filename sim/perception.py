@@ -127,6 +127,7 @@ def snapshot(k: KitchenHandles) -> WorldState:
             name=n, kind=it.spec.kind, at=at, held_by=hand, position=poses[n].pos,
             aabb=aabbs[n], properties=dict(it.spec.properties),
             temperature=round(k.heat.of(n), 2),
+            origin=it.spec.origin,
         )
     fixtures: dict[str, FixtureState] = {}
     for n, fb in k.fixtures.items():

@@ -12,6 +12,7 @@ fresh snapshot, so a skill can be created ahead of time.
 from __future__ import annotations
 
 import math
+from collections.abc import Callable
 from typing import TYPE_CHECKING
 
 from sim.bodies import body_pose
@@ -628,8 +629,10 @@ class Cut(SkillBase):
     DEPTH = 0.06
     STROKE_SPEED = 0.5  # m/s
 
-    def __init__(self, kitchen: KitchenHandles, obj: str, tool: str, strokes: int = 4) -> None:
-        super().__init__(kitchen, f"cut {obj} {tool}", "reach")
+    def __init__(self, kitchen: KitchenHandles, obj: str, tool: str, strokes: int = 4, *,
+                 verb: str = "cut", on_stroke: Callable[[int], object] | None = None) -> None:
+        super().__init__(kitchen, f"{verb} {obj} {tool}", "reach")
+        self.on_stroke = on_stroke  # told each stroke's number as it ends (sim.pieces)
         self.object = obj
         self.tool = tool
         self.strokes = max(0, int(strokes))
@@ -685,6 +688,8 @@ class Cut(SkillBase):
             if there:
                 if not self._down:
                     self.strokes_done += 1
+                    if self.on_stroke is not None:
+                        self.on_stroke(self.strokes_done)
                     if self.strokes_done >= self.strokes:
                         self._set_path((_up(self._above, APPROACH), yaw),
                                        self._rest(self.hand))

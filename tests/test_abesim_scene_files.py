@@ -52,7 +52,8 @@ def test_the_vendored_models_cover_every_type_the_bundled_files_place() -> None:
 
 def test_default_scene_fixtures_items_and_what_holds_them(default_scene: Scene) -> None:
     fixtures = {f.name: f for f in default_scene.fixtures}
-    assert set(fixtures) == {"kitchenCounter", "kitchenCabinet", "fridge", "oven"}
+    # the trash can is a fixture even when empty: it is where waste goes
+    assert set(fixtures) == {"kitchenCounter", "kitchenCabinet", "fridge", "oven", "trashCan"}
     assert fixtures["fridge"].opens and not fixtures["fridge"].switchable
     assert fixtures["oven"].opens and fixtures["oven"].switchable
     assert not fixtures["kitchenCabinet"].opens  # AbeSim's cabinet has open shelves
@@ -61,8 +62,7 @@ def test_default_scene_fixtures_items_and_what_holds_them(default_scene: Scene) 
     assert at["cookingKnife"] == at["mediumBowl3"] == at["sugarBag"] == "kitchenCabinet"
     assert at["cookingPot"] == at["fryingPan"] == "oven"  # on the hob, read from geometry
     props = {p.name for p in default_scene.props}
-    assert {"northWall", "floor", "ceiling", "chair1", "pottedPlant", "sink", "table",
-            "trashCan"} <= props
+    assert {"northWall", "floor", "ceiling", "chair1", "pottedPlant", "sink", "table"} <= props
     assert not props & set(at) and not props & set(fixtures)
     assert [r.name for r in default_scene.robots] == ["abe", "bea"]
     assert default_scene.robot.name == "abe" and default_scene.models

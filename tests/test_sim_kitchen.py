@@ -395,7 +395,12 @@ def test_cut_with_knife(kitchen: Kitchen) -> None:
     assert cut.strokes_done == 3  # type: ignore[attr-defined]
     s = k.snapshot()
     assert s.robot.right == "cooking_knife"
-    assert math.dist(s.items["onion"].position, onion) < 0.01  # the held knife never pushes
+    # cut into three pieces where it lay (sim.pieces); the onion itself is gone
+    assert "onion" not in s.items
+    pieces = [s.items[f"onion_piece_{i}"] for i in (1, 2, 3)]
+    assert all(p.at == "kitchen_counter" and p.origin == "onion" and p.kind == "Onion"
+               for p in pieces)
+    assert all(math.dist(p.position, onion) < 0.06 for p in pieces)
 
 
 def test_item_on_the_floor(kitchen: Kitchen) -> None:

@@ -44,6 +44,8 @@ class ItemSpec:
     # Degrees Celsius at the start, when the scene says (AbeSim's dumps, `temperature:`
     # in a YAML scene); None: room temperature.
     temperature: float | None = None
+    # The item this one was cut or peeled from (world.pieces); None for the scene's own.
+    origin: str | None = None
 
 
 @dataclass(frozen=True)

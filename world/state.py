@@ -31,6 +31,7 @@ class ItemState:
     aabb: AABB
     properties: dict[str, bool] = field(default_factory=dict)
     temperature: float = ROOM_C  # degrees Celsius, from the simulation's heat model
+    origin: str | None = None  # the item it was cut or peeled from (world.pieces)
 
     @property
     def on_floor(self) -> bool:

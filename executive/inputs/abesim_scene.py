@@ -5,8 +5,10 @@ entries and says nothing about what holds what. Each type's properties come
 from AbeSim's own knowledge (`fn` flags: `graspable`, `canContain`,
 `clopenable`, `turnable`); what an item rests on or in is read from geometry
 once the scene is loaded and has settled (`sim.survey`). Walls, floor,
-ceiling, chairs, plants, sinks, tables and trash cans that hold nothing, and
-the robots are never items: they stand as obstacles. Names stay as written.
+ceiling, chairs, plants, sinks, tables that hold nothing, and the robots are
+never items: they stand as obstacles. A trash can is a fixture even when empty
+(it is where waste goes: peel, scraps), turned to face the room when its front
+faces a wall (it opens at the top, so any side reaches it). Names stay as written.
 JSON has no line per entry that survives reformatting, so problems read
 `path: entry N: message`.
 """
@@ -25,7 +27,10 @@ from sim.survey import survey
 from world.scene import FixtureSpec, ItemSpec, PropSpec, Quat, RobotSpec, Scene, Vec3, with_robot
 
 # Immobile kinds that count as a fixture only while something rests on or in them.
-FIXTURE_IF_USED = frozenset({"Table", "TrashCan"})
+FIXTURE_IF_USED = frozenset({"Table"})
+# Fixtures that open at the top (AbeSim's heap containers without a door, the trash
+# can): reached from whichever side faces the room.
+ANY_SIDE = "heap"
 NEVER_FIXTURES = frozenset({"Floor", "Ceiling"})
 
 
@@ -131,9 +136,12 @@ def parse_scene_file(data: Any, path: str, name: str = "abesim") -> Scene:
             robots.append(PropSpec(obj, kind, pos, orn, _joints(extras)))
         elif known.immobile and kind not in NEVER_FIXTURES and (
                 flags.get("canContain") or flags.get("clopenable") or kind in FIXTURE_IF_USED):
+            yaw = _yaw(orn)
+            if _open_topped(known):
+                yaw = _facing_room(pos, yaw)
             fixtures.append(FixtureSpec(
                 name=obj, kind=kind, opens=bool(flags.get("clopenable")),
-                switchable=bool(flags.get("turnable")), pose=(pos[0], pos[1], _yaw(orn)),
+                switchable=bool(flags.get("turnable")), pose=(pos[0], pos[1], yaw),
                 z=pos[2]))
         elif flags.get("graspable") and not known.immobile:
             items.append(ItemSpec(name=obj, kind=kind, at="", properties=flags,
@@ -172,6 +180,22 @@ def parse_scene_file(data: Any, path: str, name: str = "abesim") -> Scene:
     scene = Scene(name=name, fixtures=kept, items=tuple(placed), robot=provisional.robot,
                   source=path, models=True, props=tuple(props), robots=tuple(robots))
     return with_robot(scene, None)
+
+
+def _open_topped(known: TypeKnowledge) -> bool:
+    arrangement = known.section("containment").get("arrangement")
+    return (not known.flags.get("clopenable") and isinstance(arrangement, dict)
+            and arrangement.get("mode") == ANY_SIDE)
+
+
+def _facing_room(pos: Vec3, yaw: float) -> float:
+    """Of the four quarter turns of `yaw`, the one whose front (the fixture's +y, where
+    the robot stands) points most towards the middle of the room (the origin)."""
+    def towards_middle(turned: float) -> float:
+        front = (-math.sin(turned), math.cos(turned))
+        return -(front[0] * pos[0] + front[1] * pos[1])
+
+    return max((yaw + k * math.pi / 2 for k in range(4)), key=towards_middle)
 
 
 def _quat_of(yaw: float) -> Quat:

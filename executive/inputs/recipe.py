@@ -15,7 +15,8 @@ from executive.errors import InputError
 from executive.inputs.scenes import resolve_scene
 from executive.inputs.validation import Problems, describe, did_you_mean, line_of, own_line
 from executive.inputs.yaml_lines import LineDict, LineList, YamlSyntaxError, load_yaml
-from world.scene import Scene
+from world.pieces import peel_of, pieces_of
+from world.scene import ItemSpec, Scene
 
 # verb -> (required fields, optional fields with defaults)
 STEP_FIELDS: dict[str, tuple[tuple[str, ...], dict[str, Any]]] = {
@@ -42,6 +43,11 @@ class Step:
     verb: str
     fields: dict[str, Any]
     line: int
+    # What the step makes (world.pieces): a cut's pieces, a peel's peel. Decided at
+    # load, so that they are classified before the run.
+    makes: tuple[ItemSpec, ...] = ()
+    # A fetch or move of an item an earlier step cut: the pieces it carries, one by one.
+    pieces: tuple[str, ...] = ()
 
     @property
     def object(self) -> str | None:
@@ -51,12 +57,15 @@ class Step:
         """Items this step names (object, tool, a vessel destination): its cleanup scope."""
         names = [self.fields.get(k) for k in ("object", "with", "to", "from")]
         item_names = {i.name for i in scene.items}
-        return [n for n in names if isinstance(n, str) and n in item_names]
+        made = [m.name for m in self.makes]
+        return [n for n in names if isinstance(n, str) and n in item_names] + made + [
+            p for p in self.pieces if p not in made]
 
     def describe(self) -> str:
         f = self.fields
         if self.verb in ("fetch", "move", "transfer", "put"):
-            return f"{self.verb} {f['object']} → {f['to']}"
+            pieces = f" ({len(self.pieces)} pieces)" if self.pieces else ""
+            return f"{self.verb} {f['object']}{pieces} → {f['to']}"
         if self.verb in ("cut", "peel"):
             return f"{self.verb} {f['object']} with {f['with']}"
         if self.verb == "wait":
@@ -102,6 +111,11 @@ class Recipe:
     # second abort during the cleanup, or a drop.
     more_aborts: tuple[AbortTrigger, ...] = ()
     pauses: tuple[AbortTrigger, ...] = ()  # scripted pauses (`pause:`), each resumed after for_s
+
+    @property
+    def made_items(self) -> tuple[ItemSpec, ...]:
+        """Every item the steps make (pieces, peels), in step order."""
+        return tuple(m for s in self.steps for m in s.makes)
 
     @property
     def triggers(self) -> tuple[AbortTrigger, ...]:
@@ -183,12 +197,59 @@ def _parse_steps(data: dict, problems: Problems, base: int, scene: Scene | None)
                      f"found {describe(raw)}")
         return []
     steps = []
+    made = _Made(scene)
     for i, entry in enumerate(raw):
         line = line_of(raw, i, own_line(raw, base))
-        step = _parse_step(entry, i + 1, line, problems, scene)
+        step = _parse_step(entry, i + 1, line, problems, made.scene)
+        if step is not None and scene is not None:
+            step = made.after(step, problems)
         if step is not None:
             steps.append(step)
     return steps
+
+
+class _Made:
+    """What the steps so far have cut and peeled, for the steps after them: a later
+    step may name a piece or a peel as any scene item; a fetch or move of an item cut
+    into pieces carries every piece; any other use of a cut item is an error (it is
+    no longer there), and so is peeling an item twice."""
+
+    def __init__(self, scene: Scene | None) -> None:
+        self.scene = scene
+        self.cut: dict[str, tuple[int, tuple[str, ...]]] = {}  # item -> (step, pieces)
+        self.peeled: dict[str, int] = {}
+
+    def after(self, step: Step, problems: Problems) -> Step | None:
+        assert self.scene is not None
+        f, tag = step.fields, f"step {step.index} ({step.verb})"
+        for key in ("object", "with", "to", "from"):
+            name = f.get(key)
+            if name not in self.cut:
+                continue
+            by, pieces = self.cut[name]
+            if key == "object" and step.verb in ("fetch", "move", "transfer"):
+                step = replace(step, pieces=pieces)
+                continue
+            problems.add(step.line, f"{tag}: {name!r} is cut into {len(pieces)} pieces by "
+                         f"step {by} ({', '.join(pieces)}); name a piece")
+            return None
+        obj = f.get("object")
+        spec = self.scene.item(obj) if isinstance(obj, str) else None
+        if spec is None or step.verb not in ("cut", "peel"):
+            return step
+        taken = self.scene.names
+        if step.verb == "peel":
+            if obj in self.peeled:
+                problems.add(step.line, f"{tag}: {obj!r} is already peeled by step "
+                             f"{self.peeled[obj]}")
+                return None
+            self.peeled[obj] = step.index
+            makes: tuple[ItemSpec, ...] = (peel_of(spec, taken),)
+        else:
+            makes = pieces_of(spec, int(f.get("strokes", 4)), taken)
+            self.cut[obj] = (step.index, tuple(m.name for m in makes))
+        self.scene = replace(self.scene, items=(*self.scene.items, *makes))
+        return replace(step, makes=makes)
 
 
 def _parse_step(entry: Any, index: int, line: int, problems: Problems, scene: Scene | None
