@@ -16,7 +16,7 @@ from __future__ import annotations
 import contextlib
 import math
 import time
-from collections.abc import Callable, Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import replace
 from types import TracebackType
 from typing import Any, overload
@@ -38,6 +38,7 @@ from sim.faults import Faults
 from sim.floor_plan import plan_floor
 from sim.geometry import Pose, Vec3, quat_yaw, up_alignment, wrap_angle, yaw_quat
 from sim.handles import HAND_REST, HANDS, PHYSICS_HZ, FixtureBody, Hand, ItemBody
+from sim.heat import HeatModel
 from sim.layout import (
     FixtureGeometry,
     ItemGeometry,
@@ -46,11 +47,14 @@ from sim.layout import (
 )
 from sim.models import type_knowledge
 from sim.nesting import NestingError, nest_scale, scale_note, scaled
+from sim.pieces import Slicer
+from sim.pieces import peel as peel_off
 from sim.quiet import quiet_native_output
 from sim.robot import BASE_FORCE, HAND_FORCE, HELD_MASS, base_reading, link_pose, load_robot
 from sim.skill import Skill, SkillStatus
 from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, TurnKnob, Wait
 from sim.urdf_geometry import Visual, joint_index, load_model, measure_fixture, measure_item
+from world.pieces import peel_name, piece_names
 from world.scene import FixtureSpec, ItemSpec, PropSpec, Scene
 from world.state import WorldState
 
@@ -142,6 +146,7 @@ class Kitchen:
         self.items: dict[str, ItemBody] = {}
         for item_spec in self._placement_order():
             self._add_item(item_spec)
+        self.heat = HeatModel({i.name: i.temperature for i in self.scene.items})
         self.props: dict[str, int] = {}
         for prop in (*self.scene.props, *self.scene.other_robots()):
             self._add_prop(prop)
@@ -351,6 +356,7 @@ class Kitchen:
             for _ in range(n):
                 step()
         self.sim_time += self.tick_seconds
+        self.heat.advance(self, self.tick_seconds)
         seen = self._robot_points()
         self.robot_speed = max(math.dist(a, b) for a, b in zip(seen, self._robot_seen,
                                                                 strict=True)) / self.tick_seconds
@@ -661,6 +667,18 @@ class Kitchen:
         h.grasp, h.item, h.glue, h.carried = None, None, [], []
         return item
 
+    # ---------------------------------------------------------------- pieces (sim.pieces)
+
+    def add_body(self, spec: ItemSpec, geom: ItemGeometry, pose: Pose) -> None:
+        """A new item built at `pose`: a piece cut off, a peel (sim.pieces)."""
+        self.items[spec.name] = ItemBody(spec, geom, self._builder.item(geom, pose))
+
+    def remove_body(self, name: str) -> None:
+        """An item gone from the kitchen: cut into pieces (sim.pieces)."""
+        it = self.items.pop(name)
+        self._p.removeBody(it.body)
+        self.heat.remove(name)
+
     # ---------------------------------------------------------------- perception
 
     def snapshot(self) -> WorldState:
@@ -696,8 +714,25 @@ class Kitchen:
     def place(self, item: str, destination: str) -> Skill:
         return Place(self, item, destination)
 
-    def cut(self, object: str, tool: str, strokes: int = 4) -> Skill:
-        return Cut(self, object, tool, strokes)
+    def cut(self, object: str, tool: str, strokes: int = 4,
+            pieces: Sequence[str] | None = None) -> Skill:
+        """Cut `object` into one piece per stroke, named `pieces` (default: world.pieces).
+        Started again (a resumed cut), it makes only the pieces not made yet."""
+        names = list(pieces) if pieces is not None else piece_names(object, strokes, self.items)
+        left = [n for n in names[:strokes] if n not in self.items]
+        if not left and object not in self.items:
+            return self.wait(0.0)  # cut already: nothing left to do
+        return Cut(self, object, tool, len(left), on_stroke=Slicer(self, object, left).stroke)
+
+    def peel(self, object: str, tool: str, strokes: int = 4, peel: str | None = None) -> Skill:
+        """Peel `object`: after the last stroke its peel (named `peel`) lies beside it."""
+        name = peel or peel_name(object, self.items)
+
+        def stroke(done: int) -> None:
+            if done == strokes:
+                peel_off(self, object, name)
+
+        return Cut(self, object, tool, strokes, verb="peel", on_stroke=stroke)
 
     def wait(self, seconds: float) -> Skill:
         return Wait(self, seconds)
@@ -707,7 +742,8 @@ class Kitchen:
         factories: dict[str, Callable[..., Skill]] = {
             "navigate": self.navigate, "open": self.open, "close": self.close_door,
             "close_door": self.close_door, "turn_on": self.turn_on, "turn_off": self.turn_off,
-            "grasp": self.grasp, "place": self.place, "cut": self.cut, "wait": self.wait,
+            "grasp": self.grasp, "place": self.place, "cut": self.cut, "peel": self.peel,
+            "wait": self.wait,
         }
         key = action.replace("-", "_").lower()
         if key not in factories:

@@ -44,6 +44,11 @@ class ItemSpec:
     # Where the scene file wrote the item (`scene.yaml:12`, `scene.json: entry 3`),
     # for messages about it that only the simulation can find; "" when unknown.
     where: str = field(default="", compare=False)
+    # Degrees Celsius at the start, when the scene says (AbeSim's dumps, `temperature:`
+    # in a YAML scene); None: room temperature.
+    temperature: float | None = None
+    # The item this one was cut or peeled from (world.pieces); None for the scene's own.
+    origin: str | None = None
 
 
 @dataclass(frozen=True)
