@@ -142,7 +142,7 @@ class FixtureGeometry:
 
     def front(self) -> float:
         """The y of the fixture's front face (its opening) in its frame."""
-        return self._extent()[3]
+        return self.extent()[3]
 
     def standing_pose(self, pose: Pose) -> tuple[float, float, float]:
         """(x, y, yaw) of the robot base in front of the fixture, facing it."""

@@ -16,6 +16,8 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
+from sim.base_path import FloorGrid, plan_path
+from sim.bodies import body_aabb
 from sim.geometry import (
     Pose,
     Quat,
@@ -47,6 +49,8 @@ HINGE_RATE = 2.0  # rad/s the door motor target advances
 SLIDE_RATE = 0.5  # m/s
 KNOB_RATE = 3.0  # rad/s
 FLOOR_REACH = 1.0  # how close the base must be to an item on the floor
+ROBOT_TOP = 1.5  # m: what starts below this on the floor is in the base's way
+BACK_OFF = 0.4  # m the base backs off a fixture before it turns, and comes in square
 APPROACH = 0.1  # hands come in from this far above a target
 BLOCK_LAG = 0.03  # m a hand may trail where it was told to be before it counts as stopped
 BLOCK_TICKS = 3  # ticks in a row it must trail that far: a blocked motion
@@ -309,14 +313,17 @@ def _aligned_yaw(item_yaw: float, base_yaw: float) -> float:
 
 class Navigate(SkillBase):
     """Drive the base to the standing spot in front of a fixture (or of the
-    fixture holding an item): turn to the travel heading, drive straight,
-    turn to face the fixture. Hands fold back to their rest poses meanwhile."""
+    fixture holding an item) along a path around fixtures (sim/base_path.py):
+    fold the hands in, then for each waypoint turn to it and drive straight;
+    turn to face the fixture at the end."""
 
     def __init__(self, kitchen: KitchenHandles, target: str) -> None:
         super().__init__(kitchen, f"navigate {target}", "navigate")
         self.target = target
         self.goal: tuple[float, float, float] | None = None
-        self._stage = 0
+        self._stage = 0  # 0: turn to the next waypoint, 1: drive to it, 2: turn square, 3: in
+        self._route_left: list[tuple[float, float]] | None = None  # planned on the first step
+        self._backing = False  # the first waypoint is straight back from a fixture
 
     def _start(self) -> SkillStatus | None:
         k, t = self.k, self.target
@@ -344,33 +351,86 @@ class Navigate(SkillBase):
         self.goal = (ix + ux * r, iy + uy * r, math.atan2(-uy, -ux))
         return None
 
+    def _route(self) -> list[tuple[float, float]]:
+        """The base's waypoints to the goal, around fixtures and scenery (sim/base_path.py).
+
+        From a fixture's standing spot the base first backs straight off, and it
+        comes to one square to it from BACK_OFF out: what the hands carry (a
+        knife reaches 0.6 m ahead) then never sweeps into the fixture as the
+        base turns.
+        """
+        assert self.goal is not None
+        k = self.k
+        c = k.client
+        rects = []
+        for body in [*(fb.body for fb in k.fixtures.values()), *k.props.values()]:
+            lo, hi = body_aabb(c, body)
+            if lo[2] < ROBOT_TOP:  # what stands on the floor up to the robot's reach
+                rects.append((lo[0], hi[0], lo[1], hi[1]))
+        x, y, yaw = k.base
+        gx, gy, gyaw = self.goal
+        start = (x, y)
+        far = math.hypot(gx - x, gy - y) > 2 * BACK_OFF
+        self._backing = far and any(
+            math.hypot(fb.standing[0] - x, fb.standing[1] - y) < 0.05
+            for fb in k.fixtures.values())
+        if self._backing:
+            start = (x - BACK_OFF * math.cos(yaw), y - BACK_OFF * math.sin(yaw))
+        square = far and self.target in k.fixtures
+        end = (gx - BACK_OFF * math.cos(gyaw), gy - BACK_OFF * math.sin(gyaw)) if square \
+            else (gx, gy)
+        route = plan_path(FloorGrid(k.room, rects), start, end) or [end]
+        return ([start] if self._backing else []) + route
+
     def _update(self) -> SkillStatus:
         assert self.goal is not None
         k = self.k
         dt = k.tick_seconds
+        if self._route_left is None:
+            self._route_left = self._route()
         x, y, yaw = k.base
         gx, gy, gyaw = self.goal
         hands_home = self._fold_hands(dt)
-        dist = math.hypot(gx - x, gy - y)
-        if self._stage == 0:
-            if dist < 0.02:
-                self._stage = 2
-            else:
-                heading = math.atan2(gy - y, gx - x)
-                yaw, done = step_angle(yaw, heading, BASE_TURN * dt)
-                k.set_base(x, y, yaw)
+        if self._stage < 2 and not self._route_left:
+            self._stage = 2
+        if self._stage < 2:
+            wx, wy = self._route_left[0]
+            if self._backing:  # straight back from the fixture, facing it still
+                (nx, ny, _), done = step_towards((x, y, 0.0), (wx, wy, 0.0), BASE_SPEED * dt)
+                k.set_base(nx, ny, yaw)
                 if done:
-                    self._stage = 1
+                    self._route_left.pop(0)
+                    self._backing = False
                 return SkillStatus.RUNNING
+            if math.hypot(wx - x, wy - y) < 0.02:
+                self._route_left.pop(0)
+                self._stage = 0
+                return SkillStatus.RUNNING
+        if self._stage == 0:
+            if not hands_home:  # turn only with the hands folded in
+                return SkillStatus.RUNNING
+            heading = math.atan2(wy - y, wx - x)
+            yaw, done = step_angle(yaw, heading, BASE_TURN * dt)
+            k.set_base(x, y, yaw)
+            if done:
+                self._stage = 1
+            return SkillStatus.RUNNING
         if self._stage == 1:
-            (nx, ny, _), done = step_towards((x, y, 0.0), (gx, gy, 0.0), BASE_SPEED * dt)
+            (nx, ny, _), done = step_towards((x, y, 0.0), (wx, wy, 0.0), BASE_SPEED * dt)
             k.set_base(nx, ny, yaw)
             if done:
-                self._stage = 2
+                self._route_left.pop(0)
+                self._stage = 0
             return SkillStatus.RUNNING
-        yaw, done = step_angle(yaw, gyaw, BASE_TURN * dt)
-        k.set_base(gx, gy, yaw)
-        if done and hands_home:
+        if self._stage == 2:
+            yaw, done = step_angle(yaw, gyaw, BASE_TURN * dt)
+            k.set_base(x, y, yaw)
+            if done and hands_home:
+                self._stage = 3
+            return SkillStatus.RUNNING
+        (nx, ny, _), there = step_towards((x, y, 0.0), (gx, gy, 0.0), BASE_SPEED * dt)
+        k.set_base(nx, ny, gyaw)  # square to the fixture for the last BACK_OFF
+        if there:
             for hand in k.hands:  # back at rest, clear of any handle a cancelled skill held
                 k.hand_works(hand, None)
             return self._succeed()
@@ -810,7 +870,7 @@ class Cut(SkillBase):
         if self.phase == "reach":
             if self._follow(self.hand):
                 self.phase = "cut"
-                k.pass_through(self.tool, self.object, True)  # the blade goes into it
+                self._blade_passes(True)
                 if self.strokes == 0:
                     self._set_path(self._rest(self.hand))
                     self.phase = "retract"
@@ -825,16 +885,24 @@ class Cut(SkillBase):
                     self.strokes_done += 1
                     if self.on_stroke is not None:
                         self.on_stroke(self.strokes_done)
+                        self._blade_passes(True)  # the pieces are new bodies
                     if self.strokes_done >= self.strokes:
                         self._set_path((_up(self._above, APPROACH), yaw),
                                        self._rest(self.hand))
-                        k.pass_through(self.tool, self.object, False)
+                        self._blade_passes(False)
                         self.phase = "retract"
                 self._down = not self._down
             return SkillStatus.RUNNING
         if self._follow(self.hand):
             return self._succeed()
         return SkillStatus.RUNNING
+
+
+    def _blade_passes(self, allowed: bool) -> None:
+        """Let the tool go through the object and the pieces cut from it (or not)."""
+        for name, it in self.k.items.items():
+            if name == self.object or it.spec.origin == self.object:
+                self.k.pass_through(self.tool, name, allowed)
 
 
 class Wait(SkillBase):
