@@ -267,7 +267,7 @@ def _travel(k: KitchenHandles, fixture: str, point: Vec3) -> Vec3:
 
 
 def way_in(k: KitchenHandles, fixture: str | None, here: Vec3, target: Vec3,
-           yaw: float) -> list[tuple[Vec3, float]]:
+           yaw: float, lift: float = APPROACH) -> list[tuple[Vec3, float]]:
     """Waypoints from a hand at `here` to a pose in or on a fixture: up first,
     so what the hand carries clears worktops and what stands on them, then
     through a storage's opening (in front of it as high as its level allows,
@@ -277,7 +277,7 @@ def way_in(k: KitchenHandles, fixture: str | None, here: Vec3, target: Vec3,
         above = _travel(k, fixture, target)
         path = [(_doorway(k, fixture, above), yaw), (above, yaw), (target, yaw)]
     else:
-        above = _up(target, APPROACH)
+        above = _up(target, lift)
         path = [(above, yaw), (target, yaw)]
     if path[0][0][2] > here[2]:
         path.insert(0, ((here[0], here[1], path[0][0][2]), yaw))
@@ -285,7 +285,7 @@ def way_in(k: KitchenHandles, fixture: str | None, here: Vec3, target: Vec3,
 
 
 def way_out(k: KitchenHandles, fixture: str | None, here: Vec3, yaw: float,
-            rest: tuple[Vec3, float]) -> list[tuple[Vec3, float]]:
+            rest: tuple[Vec3, float], lift: float = APPROACH) -> list[tuple[Vec3, float]]:
     """Waypoints from a hand pose in or on a fixture back to rest: the way in,
     reversed (up, out through the opening, over to the rest pose, down)."""
     if _inside_storage(k, fixture):
@@ -293,13 +293,23 @@ def way_out(k: KitchenHandles, fixture: str | None, here: Vec3, yaw: float,
         above = _travel(k, fixture, here)
         path = [(above, yaw), (_doorway(k, fixture, above), yaw)]
     else:
-        path = [(_up(here, APPROACH), yaw)]
+        path = [(_up(here, lift), yaw)]
     (rx, ry, rz), ryaw = rest
     last = path[-1][0]
     if last[2] > rz:
         path.append(((rx, ry, last[2]), ryaw))
     path.append(rest)
     return path
+
+
+def rim_lift(k: KitchenHandles, vessel: str | None, bottom: float) -> float:
+    """How far a hand must rise for a load whose bottom is at `bottom` to clear
+    the rim of `vessel` (at least APPROACH): an onion slid in or out over the
+    rim of AbeSim's 51 g bowl would shove the bowl along the counter."""
+    if vessel is None or vessel not in k.items:
+        return APPROACH
+    rim = body_aabb(k.client, k.items[vessel].body)[1][2]
+    return max(APPROACH, rim + 0.03 - bottom)
 
 
 def _aligned_yaw(item_yaw: float, base_yaw: float) -> float:
@@ -646,6 +656,7 @@ class Grasp(SkillBase):
         self.wanted_hand = hand
         self.hand: str | None = None
         self.fixture: str | None = None  # where the item is, once started
+        self.vessel: str | None = None  # the vessel it lies in, if any
         self._dwell = 0
 
     def _start(self) -> SkillStatus | None:
@@ -674,6 +685,7 @@ class Grasp(SkillBase):
         if k.items[item].geom.shape != "sphere":
             yaw = _aligned_yaw(quat_yaw(pose.orn), k.base[2])
         self.fixture = fixture
+        self.vessel = ist.at if ist.at in k.items else None
         self._set_path(*way_in(k, fixture, self._hand_now(self.hand)[0], grip, yaw))
         return None
 
@@ -688,7 +700,10 @@ class Grasp(SkillBase):
             if self._dwell >= self.CLOSE_TICKS:
                 self.k.attach(self.hand, self.item)
                 pos, yaw = self._hand_now(self.hand)
-                self._set_path(*way_out(self.k, self.fixture, pos, yaw, self._rest(self.hand)))
+                bottom = body_aabb(self.k.client, self.k.items[self.item].body)[0][2]
+                lift = rim_lift(self.k, self.vessel, bottom)
+                self._set_path(*way_out(self.k, self.fixture, pos, yaw, self._rest(self.hand),
+                                        lift))
                 self.phase = "lift"
             return SkillStatus.RUNNING
         if self._follow(self.hand):
@@ -747,8 +762,12 @@ class Place(SkillBase):
             return self._fail(f"no free space in {dest}")
         hand_pos, hand_yaw = target
         self.fixture = fixture
+        hand_z = self._hand_now(self.hand)[0][2]
+        hang = hand_z - body_aabb(k.client, k.items[item].body)[0][2]  # grip above load's bottom
+        vessel = dest if dest in k.items else None
+        lift = rim_lift(k, vessel, hand_pos[2] - hang)
         self._set_path(*way_in(k, fixture, self._hand_now(self.hand)[0], _up(hand_pos, 0.02),
-                               hand_yaw))
+                               hand_yaw, lift))
         self._path.append((hand_pos, hand_yaw))
         return None
 
