@@ -43,6 +43,8 @@ HELD_MASS = 0.05  # kg an item weighs while a hand holds it (see Kitchen.attach)
 WRIST_INERTIA = 2e-3  # kg m^2
 HAND_FORCE = 400.0  # N (and N m) a hand joint's motor may exert
 BASE_FORCE = 2000.0
+HEAD_COLOR = (0.3, 0.45, 0.75, 1.0)
+HAND_COLORS = {"left": (0.9, 0.75, 0.2, 1.0), "right": (0.2, 0.75, 0.4, 1.0)}
 BASE_JOINTS = ("x", "y", "yaw")
 HAND_JOINTS = ("x", "y", "z", "yaw", "pitch", "roll")
 HAND_LINK = "roll"  # the hand's last link: the mesh, the grip frame
@@ -138,6 +140,11 @@ def load_robot(client: Any, kind: str) -> RobotModel:
             client.changeDynamics(body, by_child[f"hand_{side}_{name}"],
                                   localInertiaDiagonal=[WRIST_INERTIA] * 3)
     client.setCollisionFilterGroupMask(body, by_child["head"], 0, 0)
+    # AbeSim draws Abe near-white, which a camera over the whole kitchen loses
+    # against the floor: our robot is painted as the pictures have always shown it
+    client.changeVisualShape(body, by_child["head"], rgbaColor=list(HEAD_COLOR))
+    for side, color in HAND_COLORS.items():
+        client.changeVisualShape(body, model.hand_links[side], rgbaColor=list(color))
     return model
 
 

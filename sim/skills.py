@@ -50,7 +50,7 @@ SLIDE_RATE = 0.5  # m/s
 KNOB_RATE = 3.0  # rad/s
 FLOOR_REACH = 1.0  # how close the base must be to an item on the floor
 ROBOT_TOP = 1.5  # m: what starts below this on the floor is in the base's way
-BACK_OFF = 0.4  # m the base backs off a fixture before it turns, and comes in square
+BACK_OFF = 0.6  # m the base backs off a fixture before it turns, and comes in square
 APPROACH = 0.1  # hands come in from this far above a target
 BLOCK_LAG = 0.03  # m a hand may trail where it was told to be before it counts as stopped
 BLOCK_TICKS = 3  # ticks in a row it must trail that far: a blocked motion
@@ -680,10 +680,16 @@ class Grasp(SkillBase):
             return self._fail(self.failure or "no free hand")
         pose = k.items[item].pose(k.client)
         top = ist.aabb[1][2]
-        grip = (pose.pos[0], pose.pos[1], top + 0.02)
         yaw = k.base[2]
         if k.items[item].geom.shape != "sphere":
             yaw = _aligned_yaw(quat_yaw(pose.orn), k.base[2])
+        # the palm reaches PALM_HALF ahead of the grip: for an item shallower than
+        # that (a knife against a cabinet's back), grip it nearer its front edge
+        (lo_x, lo_y, _), (hi_x, hi_y, _) = ist.aabb
+        fx, fy = math.cos(yaw), math.sin(yaw)
+        deep = abs(fx) * (hi_x - lo_x) / 2 + abs(fy) * (hi_y - lo_y) / 2
+        back = max(0.0, PALM_HALF - deep)
+        grip = (pose.pos[0] - fx * back, pose.pos[1] - fy * back, top + 0.02)
         self.fixture = fixture
         self.vessel = ist.at if ist.at in k.items else None
         self._set_path(*way_in(k, fixture, self._hand_now(self.hand)[0], grip, yaw))
@@ -797,7 +803,8 @@ class Place(SkillBase):
             prefer = (prefer_pt[0], prefer_pt[1])
         for yaw in yaws:
             item_orn = quat_mul(yaw_quat(yaw), rel.orn)
-            pose = find_placement(k, self.destination, room_for_palm(k.items[self.item].geom),
+            geom = k.items[self.item].geom
+            pose = find_placement(k, self.destination, room_for_palm(geom) if fb else geom,
                                   [quat_mul(inv, item_orn)], exclude=carried, prefer=prefer)
             if pose is not None:
                 offset = rotate(yaw_quat(yaw), rel.pos)

@@ -384,7 +384,8 @@ def test_pictures_are_valid_sensible_and_change_from_abort_to_end(
         assert image.shape == (360, 480, 3)
         assert _distinct_colours(image.astype(np.uint8)) > 20, f"kitchen-{name} looks blank"
     changed = np.abs(cameras["abort"] - cameras["end"]).max(axis=2) > 30
-    assert changed.mean() > 0.002, "the robot moved between the abort and the end"
+    # Abe is a head and two hands, about a hundred pixels in this view of the whole room
+    assert changed.mean() > 0.0005, "the robot moved between the abort and the end"
 
 
 def test_page_shows_the_lifecycle_and_the_reason() -> None:
