@@ -36,6 +36,7 @@ from planning.check import PlanCheck, forget, plan_cost, states
 from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
+from planning.goals import unmet_goals
 from planning.ladder import CleanupPlan, PlannerConfig, plan_problem
 from planning.mapper import counted_fixtures, direct_contents, hidden_objects, recount, render_shown
 from planning.plan import PlanAction
@@ -54,12 +55,15 @@ CANCELLED = "cancelled"  # the note's start when `cancelled` stopped the batches
 OnBatch = Callable[[list[PlanAction]], None]
 
 
-def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH) -> set[str]:
+def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH,
+                  unmet_atoms: Sequence[Atom] | None = None) -> set[str]:
     """The scope's items a plan has to move: not safe where they are, or held, and
-    the scope's vessels they are in."""
+    the scope's vessels they are in. `unmet_atoms`: the problem's goal atoms that do
+    not hold (planning.goals.unmet_goals), when the caller has them already."""
     scope = set(problem.scope)
-    unsafe = {v.atom[1] for v in unmet(problem, domain_path=domain_path)
-              if len(v.atom) > 1 and v.atom[1] in scope}
+    if unmet_atoms is None:
+        unmet_atoms = unmet_goals(problem, domain_path=domain_path)
+    unsafe = {a[1] for a in unmet_atoms if len(a) > 1 and a[1] in scope}
     pending = unsafe | {a[1] for a in problem.init if a[0] in _HOLDING and a[1] in scope}
     parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
     for x in list(pending):  # a vessel holding one stays with it (they may move together)
@@ -283,8 +287,8 @@ def plan_in_batches(
         if k == len(jobs) and not repaired:
             repaired = True
             scope = set(problem.scope)
-            undone = sorted({v.atom[1] for v in unmet(problem, state, domain_path=domain_path)
-                             if len(v.atom) > 1 and v.atom[1] in scope})
+            undone = sorted({a[1] for a in unmet_goals(problem, state, domain_path=domain_path)
+                             if len(a) > 1 and a[1] in scope})
             if undone:
                 notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
                              "one more batch")
@@ -330,8 +334,8 @@ def _final_verdict(problem: MappedProblem, actions: Sequence[PlanAction],
                    final: frozenset[Atom], use_val: bool, domain_path: Path | str) -> PlanCheck:
     """The joined plan's check, given that each batch's plan passed its own (see the
     top): the final state against every goal, and VAL on the whole when asked."""
-    left = unmet(problem, final, domain_path=domain_path)
-    if left:
+    if unmet_goals(problem, final, domain_path=domain_path):
+        left = unmet(problem, final, domain_path=domain_path)  # (the words: only now)
         return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
     if use_val:
         from planning.val import validate

@@ -23,6 +23,7 @@ from planning.batches import (
     plan_in_batches,
 )
 from planning.domain import DOMAIN_PATH
+from planning.goals import unmet_goals
 from planning.ladder import (
     COSTED,
     DEFAULT_LADDER,
@@ -33,7 +34,6 @@ from planning.ladder import (
     plan_problem,
 )
 from planning.problem import MappedProblem
-from planning.safety import unmet
 
 NOTHING_TO_DO = "nothing to do"  # the `config` of a cleanup that needed no planner
 
@@ -68,7 +68,8 @@ def plan_cleanup(
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
-    if not unmet(problem, domain_path=domain_path):
+    left = unmet_goals(problem, domain_path=domain_path)  # (judged once, for both uses)
+    if not left:
         # Nothing to mend: the empty plan is the best there is; no planner call, and no
         # anytime search left improving a plan of cost 0.
         return CleanupPlan(True, [], 0, NOTHING_TO_DO, problem,
@@ -76,7 +77,7 @@ def plan_cleanup(
     above = BATCH_ABOVE if batch_items is None else batch_items
     size = BATCH_ITEMS if batch_items is None else batch_items
     if size > 0 and len(problem.scope) > above:
-        pending = pending_items(problem, domain_path)  # items already safe need no batch
+        pending = pending_items(problem, domain_path, left)  # items already safe need no batch
         if len(pending) < len(problem.scope) or len(pending) > above:
             return plan_in_batches(problem, deadline_s, batch_items=size,
                                    improve_s=improve_s, configs=configs, evidence=evidence,

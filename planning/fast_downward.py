@@ -24,6 +24,7 @@ from collections.abc import Sequence
 from pathlib import Path
 
 from planning import worker
+from planning.fd_domain import planner_domain
 from planning.fd_paths import driver_path
 from planning.plan import PlanAction, parse_plan
 from planning.planner_result import PlanResult, PlanStatus, status_for_exit_code
@@ -148,13 +149,16 @@ def plan(
     result; `bound` (a lower bound on any plan's cost) stops it as soon as a plan
     costs no more (`stopped` is then "bound"). The call goes to the warm worker
     (planning.worker: the same answer without the driver's start-up) when it can
-    take it, unless `use_worker` is False; `result.via` says which ran. The
+    take it, unless `use_worker` is False; `result.via` says which ran. Either is
+    given the domain without the axioms nothing needs (planning.fd_domain). The
     temporary directory goes under `tmp_parent` and is removed before returning.
     """
     if timeout_s <= 0:
         raise ValueError(f"timeout_s must be positive, got {timeout_s}")
     if driver is None:
         driver = os.environ.get(DRIVER_ENV) or None
+    # The same translation without the axioms nothing needs (planning.fd_domain).
+    domain_path = planner_domain(domain_path, problem_text)
     if (USE_WORKER if use_worker is None else use_worker) and driver is None:
         result = worker.try_plan(
             domain_path, problem_text, timeout_s, alias, search=search,

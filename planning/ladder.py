@@ -27,11 +27,11 @@ from planning.bound import lower_bound
 from planning.check import check_plan, plan_cost
 from planning.domain import DOMAIN_PATH
 from planning.explain import explain, placement_notes
+from planning.goals import unmet_goals
 from planning.mapper import recount
 from planning.plan import PlanAction
 from planning.planner_result import PlanResult, PlanStatus
 from planning.problem import MappedProblem
-from planning.safety import unmet
 
 
 @dataclass(frozen=True)
@@ -194,8 +194,8 @@ def _run_rung(
     current = problem
     bound = None
     if config.anytime and improve_s != 0:  # only a search that improves can stop early
-        bound = lower_bound(problem, {v.atom[1] for v in unmet(problem, domain_path=domain_path)
-                                      if len(v.atom) > 1})
+        bound = lower_bound(problem, {a[1] for a in unmet_goals(problem, domain_path=domain_path)
+                                      if len(a) > 1})
     for _ in range(2):
         left = budget_s - (time.perf_counter() - rung_start)
         if left < _MIN_RUNG_S:

@@ -37,6 +37,7 @@ import time
 from collections.abc import Sequence
 from pathlib import Path
 
+from planning.fd_domain import planner_domain
 from planning.fd_paths import driver_path
 from planning.plan import parse_plan
 from planning.planner_result import PlanResult, PlanStatus, status_for_exit_code
@@ -77,8 +78,8 @@ class PlanningWorker:
         translator and parses `domains` on its own core while the caller goes on
         loading the run; the first request (or `start`) waits for the rest."""
         with self._lock:
-            if domains:
-                self._domains = tuple(str(Path(d).resolve()) for d in domains)
+            if domains:  # (as fast_downward.plan will name them: planning.fd_domain)
+                self._domains = tuple(str(planner_domain(d)) for d in domains)
             self._spawn()
 
     def start(self) -> None:
