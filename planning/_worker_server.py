@@ -12,8 +12,10 @@ fresh fork per request is what makes two requests in a row independent and
 identical to the driver's fresh translator process), writes `output.sas`,
 and exits with the translator's exit code. Then the `downward` search binary
 runs with that file on stdin, as the driver runs it. Deadlines and `improve_s`
-are enforced here (SIGKILL); the client kills this whole process group if it
-ever overruns.
+are enforced here (SIGKILL), and so is a cancel: the line `{"cancel": true}`
+arriving while a request is served stops it at once (its answer says
+`"stopped": "cancelled"`; a cancel that arrives after its request is ignored).
+The client kills this whole process group if it ever overruns.
 
 Only the standard library and the translator are imported: this file must not
 import the project's `planning` package, nor may the project import the
@@ -39,6 +41,54 @@ _POLL_S = 0.002
 TRANSLATE_CRITICAL_ERROR = 30
 TRANSLATE_OUT_OF_MEMORY = 20
 TRANSLATE_INPUT_ERROR = 31
+
+
+class _Requests:
+    """Request lines from stdin, read unbuffered so that `_wait` can see a cancel
+    line arrive (select on the fd) while a request is being served."""
+
+    def __init__(self, fd: int = 0) -> None:
+        self.fd = fd
+        self._buf = b""
+
+    def _fill(self) -> bool:
+        chunk = os.read(self.fd, 1 << 16)
+        self._buf += chunk
+        return bool(chunk)
+
+    def next(self) -> str | None:
+        """The next request line that is not a cancel (a cancel that came after its
+        request ended is stale), or None at EOF."""
+        while True:
+            while b"\n" not in self._buf:
+                if not self._fill():
+                    return None
+            line, _, self._buf = self._buf.partition(b"\n")
+            text = line.decode()
+            if text.strip() and not _is_cancel(text):
+                return text
+
+    def cancelled(self) -> bool:
+        """Whether a cancel line has arrived (read without blocking; other lines stay)."""
+        while select.select([self.fd], [], [], 0)[0]:
+            if not self._fill():
+                return True  # EOF: the client is gone, stop what it asked for
+        lines = self._buf.split(b"\n")
+        rest, found = [], False
+        for line in lines[:-1]:
+            if _is_cancel(line.decode()):
+                found = True
+            else:
+                rest.append(line)
+        self._buf = b"".join(x + b"\n" for x in rest) + lines[-1]
+        return found
+
+
+def _is_cancel(line: str) -> bool:
+    return line.strip() == CANCEL
+
+
+CANCEL = '{"cancel": true}'  # the line planning.worker sends to stop the request in hand
 
 
 def _load(downward_dir: str):
@@ -232,10 +282,11 @@ def _plan_cost(path: str) -> int | None:
 
 
 def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | None,
-          first_seen: list[float], bound: int | None = None
-          ) -> tuple[int | None, str | None, int]:
-    """Wait for `pid`; SIGKILL it at the deadline, `improve_s` after the first plan, or
-    once a plan costs no more than `bound` (a lower bound: no better plan exists).
+          first_seen: list[float], bound: int | None = None,
+          requests: _Requests | None = None) -> tuple[int | None, str | None, int]:
+    """Wait for `pid`; SIGKILL it at the deadline, `improve_s` after the first plan,
+    once a plan costs no more than `bound` (a lower bound: no better plan exists), or
+    when the client sends a cancel line on `requests` ("cancelled").
     Returns (exit code or None when killed, why it was killed, its max RSS in kB).
 
     Wakes the moment the child exits (a pidfd), not at the next poll: on a small
@@ -243,6 +294,7 @@ def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | Non
     poll interval is paid twice per request. Plan files are still polled for."""
     fd = _pidfd(pid)
     judged = 0  # plan files whose cost was read
+    cancel_ready = True  # (the first pass looks too: a cancel may already be waiting)
     try:
         while True:
             done, status, usage = os.wait4(pid, os.WNOHANG)
@@ -262,6 +314,8 @@ def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | Non
                             why = "bound"
             if why is not None:
                 pass
+            elif requests is not None and cancel_ready and requests.cancelled():
+                why = "cancelled"
             elif now >= deadline:
                 why = "deadline"
             elif improve_s is not None and first_seen and now >= first_seen[0] + improve_s:
@@ -277,16 +331,19 @@ def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | Non
                 timeout = min(timeout, _POLL_S)
             if improve_s is not None and first_seen:
                 timeout = min(timeout, first_seen[0] + improve_s - now)
-            if fd is None:
-                time.sleep(min(max(timeout, 0.0), _POLL_S))
+            watch = [] if requests is None else [requests.fd]
+            if fd is None:  # (no pidfd: poll)
+                ready = select.select(watch, [], [], min(max(timeout, 0.0), _POLL_S))[0]
+                cancel_ready = bool(ready)
             else:
-                select.select([fd], [], [], max(timeout, 0.0))
+                ready = select.select([fd, *watch], [], [], max(timeout, 0.0))[0]
+                cancel_ready = bool(watch) and watch[0] in ready
     finally:
         if fd is not None:
             os.close(fd)
 
 
-def _serve_one(req: dict, aliases, search_bin: str) -> dict:
+def _serve_one(req: dict, aliases, search_bin: str, requests: _Requests | None = None) -> dict:
     start = time.perf_counter()
     timeout_s = float(req["timeout_s"])
     deadline = start + timeout_s
@@ -307,7 +364,7 @@ def _serve_one(req: dict, aliases, search_bin: str) -> dict:
             _translate_child(req["domain"], req["problem"], sas,
                              list(req.get("translate_options") or ()), log.fileno(), cpu_s,
                              parsed)
-        code, stopped, rss = _wait(pid, deadline, None, None, [])
+        code, stopped, rss = _wait(pid, deadline, None, None, [], requests=requests)
         out["translate_rss_kb"] = rss
         out["translate_ms"] = (time.perf_counter() - start) * 1000
         log.write(f"INFO     translate exit code: {code}\n".encode())
@@ -326,7 +383,7 @@ def _serve_one(req: dict, aliases, search_bin: str) -> dict:
                               setsigdef=(signal.SIGTERM, signal.SIGINT, signal.SIGPIPE))
         first_seen: list[float] = []
         code, stopped, rss = _wait(spid, deadline, workdir, req.get("improve_s"), first_seen,
-                                   req.get("bound"))
+                                   req.get("bound"), requests)
         out["search_rss_kb"] = rss
         out["search_ms"] = (time.perf_counter() - search_start) * 1000
         log.write(f"INFO     search exit code: {code}\n".encode())
@@ -353,11 +410,10 @@ def main() -> int:
     gc.collect()
     gc.freeze()
     proto.write(json.dumps({"ready": True, "pid": os.getpid()}) + "\n")
-    for line in sys.stdin:
-        if not line.strip():
-            continue
+    requests = _Requests(sys.stdin.fileno())
+    while (line := requests.next()) is not None:
         try:
-            resp = _serve_one(json.loads(line), aliases, search_bin)
+            resp = _serve_one(json.loads(line), aliases, search_bin, requests)
         except Exception:  # a bug here must not take the worker down silently
             resp = {"error": traceback.format_exc()}
         proto.write(json.dumps(resp) + "\n")

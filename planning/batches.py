@@ -226,7 +226,8 @@ def plan_in_batches(
     `improve_s` is shared out over the item batches. `items`: the scope's
     items to plan for (default: all; `pending_items` leaves out the safe ones,
     which the final check still judges). `on_batch` gets each batch's checked
-    actions at once; `cancelled` is asked before each batch (True: stop, unsolved)."""
+    actions at once; `cancelled` is asked before each batch and while one is
+    planned (True: stop, unsolved; the planner call in hand is stopped at once)."""
     start = time.perf_counter()
     doors_planned = False
     jobs: list[tuple[list[str], list[str]]] = [
@@ -263,9 +264,11 @@ def plan_in_batches(
         sub = batch_problem(problem, state, batch, doors=doors, index=k)
         result = plan_problem(sub, left, improve_s=per_batch_improve if batch else 0.0,
                               configs=configs, domain_path=domain_path, use_worker=use_worker,
-                              explain_plan=False)
+                              explain_plan=False, cancel=cancelled)
         attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
                      for a in result.attempts]
+        if not result.solved and cancelled is not None and cancelled():
+            return failed(f"{CANCELLED} while planning batch {k + 1} of {len(jobs)}")
         if not result.solved:
             what = f"{len(batch)} items" if batch else f"doors {', '.join(doors)}"
             return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")

@@ -20,7 +20,7 @@ import subprocess
 import sys
 import tempfile
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from planning import worker
@@ -139,6 +139,7 @@ def plan(
     improve_s: float | None = None,
     use_worker: bool | None = None,
     bound: int | None = None,
+    cancel: Callable[[], bool] | None = None,
 ) -> PlanResult:
     """Plan with Fast Downward, killing it (and its children) after `timeout_s` seconds.
 
@@ -147,7 +148,9 @@ def plan(
     (default: $KITCHEN_FD_DRIVER, else the bundled one); `improve_s` stops an
     anytime search that long after its first plan, whose best plan is then the
     result; `bound` (a lower bound on any plan's cost) stops it as soon as a plan
-    costs no more (`stopped` is then "bound"). The call goes to the warm worker
+    costs no more (`stopped` is then "bound"); `cancel`, asked every few
+    milliseconds, stops it when true (`stopped` is then "cancelled": a plan found
+    by then is the result, else TIMEOUT). The call goes to the warm worker
     (planning.worker: the same answer without the driver's start-up) when it can
     take it, unless `use_worker` is False; `result.via` says which ran. Either is
     given the domain without the axioms nothing needs (planning.fd_domain). The
@@ -163,7 +166,7 @@ def plan(
         result = worker.try_plan(
             domain_path, problem_text, timeout_s, alias, search=search,
             translate_options=translate_options, improve_s=improve_s, tmp_parent=tmp_parent,
-            bound=bound,
+            bound=bound, cancel=cancel,
         )
         if result is not None:
             return result
@@ -187,7 +190,8 @@ def plan(
                 start_new_session=True,  # its own process group: one kill reaches every child
             )
             try:
-                stopped, first_seen = _wait(proc, workdir, start, timeout_s, improve_s, bound)
+                stopped, first_seen = _wait(proc, workdir, start, timeout_s, improve_s, bound,
+                                            cancel)
             except BaseException:
                 _kill_group(proc)
                 proc.wait()
@@ -244,10 +248,11 @@ def _wait(
     timeout_s: float,
     improve_s: float | None,
     bound: int | None = None,
+    cancel: Callable[[], bool] | None = None,
 ) -> tuple[str | None, float | None]:
     """Wait for the planner to end; kill it at the deadline, `improve_s` after its
-    first plan, or at a plan costing no more than `bound`. Returns why it was killed
-    (None: it ended) and when a plan was first seen."""
+    first plan, at a plan costing no more than `bound`, or once `cancel()` is true.
+    Returns why it was killed (None: it ended) and when a plan was first seen."""
     first_seen: float | None = None
     judged = 0  # plan files whose cost was read
     deadline = start + timeout_s
@@ -272,6 +277,10 @@ def _wait(
                         _kill_group(proc)
                         proc.wait()
                         return "bound", first_seen
+        if cancel is not None and cancel():
+            _kill_group(proc)
+            proc.wait()
+            return "cancelled", first_seen
         if now >= deadline:
             _kill_group(proc)
             proc.wait()

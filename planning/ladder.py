@@ -18,7 +18,7 @@ attempt is recorded (config, status, ms, cost). Tests force failures with
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
+from collections.abc import Callable, Mapping, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 
@@ -65,7 +65,7 @@ class Attempt:
     """One planner call of the ladder."""
 
     config: str
-    status: str  # a PlanStatus name, or INVALID (a plan that failed the check)
+    status: str  # a PlanStatus name, INVALID (a plan that failed the check) or CANCELLED
     ms: float
     cost: int | None = None
     first_plan_ms: float | None = None
@@ -114,13 +114,16 @@ def plan_problem(
     use_val: bool = False,
     use_worker: bool | None = None,
     explain_plan: bool = True,
+    cancel: Callable[[], bool] | None = None,
 ) -> CleanupPlan:
     """One problem, rung by rung of the ladder, within `deadline_s` seconds (wall,
     all rungs); see the module docstring. `improve_s` bounds how long an anytime
     rung improves after its first plan (None: until its share of the deadline);
     `configs` replaces the ladder; `evidence` (item -> why it was typed so) goes
     into the explanation; `use_val` also runs VAL; `explain_plan=False` skips the
-    explanation and placement notes (a batch's: the joined plan gets them).
+    explanation and placement notes (a batch's: the joined plan gets them);
+    `cancel` (asked while the planner runs and between rungs) stops the ladder,
+    unsolved, its attempt CANCELLED.
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
@@ -132,6 +135,9 @@ def plan_problem(
     notes: list[str] = list(problem.notes)
     current = problem
     for index, config in enumerate(ladder):
+        if cancel is not None and cancel():
+            notes.append(f"{config.name}: skipped, cancelled")
+            break
         left = deadline_s - (time.perf_counter() - start)
         if left < _MIN_RUNG_S:
             notes.append(f"{config.name}: skipped, the deadline has passed")
@@ -140,7 +146,7 @@ def plan_problem(
         last = index == len(ladder) - 1
         budget = left if last else max(_MIN_RUNG_S, left * config.share)
         found = _run_rung(current, config, budget, improve_s, domain_path, use_val, attempts,
-                          use_worker)
+                          use_worker, cancel)
         if found is None:
             if not attempts or attempts[-1].config != config.name:
                 attempts.append(Attempt(config.name, "SKIPPED", 0.0, detail="no time left"))
@@ -187,6 +193,7 @@ def _run_rung(
     use_val: bool,
     attempts: list[Attempt],
     use_worker: bool | None = None,
+    cancel: Callable[[], bool] | None = None,
 ) -> tuple[MappedProblem, list[PlanAction], float | None, float] | None:
     """Plan with one configuration (and once more with slots for the fixtures a plan
     overfilled); the checked plan, or None."""
@@ -200,8 +207,11 @@ def _run_rung(
         left = budget_s - (time.perf_counter() - rung_start)
         if left < _MIN_RUNG_S:
             break
-        result = _call(current, config, left, improve_s, domain_path, use_worker, bound)
+        result = _call(current, config, left, improve_s, domain_path, use_worker, bound, cancel)
         mem = {"peak_rss_kb": result.peak_rss_kb, "via": result.via}
+        if cancel is not None and cancel():
+            attempts.append(Attempt(config.name, "CANCELLED", result.planner_ms, **mem))
+            return None
         if not result.solved:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms,
                                     detail=_why(result), **mem))
@@ -230,6 +240,7 @@ def _call(
     domain_path: Path | str,
     use_worker: bool | None = None,
     bound: int | None = None,
+    cancel: Callable[[], bool] | None = None,
 ) -> PlanResult:
     try:
         return fast_downward.plan(
@@ -243,6 +254,7 @@ def _call(
             improve_s=improve_s if config.anytime else None,
             use_worker=use_worker,
             bound=bound if config.anytime else None,
+            cancel=cancel,
         )
     except OSError as err:  # the driver could not be started
         return PlanResult(PlanStatus.CRASHED, stdout_tail=f"{err}")

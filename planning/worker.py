@@ -19,6 +19,9 @@ itself overrun that by `GRACE_S`, or die, the client kills its whole process
 group, reports TIMEOUT or CRASHED, and starts a new worker on the next call.
 One request at a time: a call that finds the worker busy (another thread)
 gets `None` from `try_plan` and the caller runs the subprocess driver.
+`cancel` (a callable, asked every few milliseconds while the request runs)
+stops it: the worker kills its translator or search and stays warm; the
+result is then whatever an ended search leaves (`stopped` is "cancelled").
 """
 
 from __future__ import annotations
@@ -34,7 +37,7 @@ import sys
 import tempfile
 import threading
 import time
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from pathlib import Path
 
 from planning.fd_domain import planner_domain
@@ -47,6 +50,8 @@ __all__ = ["GRACE_S", "PlanningWorker", "close", "default_worker", "launch", "pl
 
 GRACE_S = 0.5  # how long past its deadline the worker may take before it is killed
 _START_TIMEOUT_S = 30.0
+_CANCEL_POLL_S = 0.005
+_CANCEL_LINE = b'{"cancel": true}\n'  # planning/_worker_server.py's CANCEL
 _TAIL_CHARS = 4000
 _SERVER = Path(__file__).with_name("_worker_server.py")
 
@@ -142,15 +147,25 @@ class PlanningWorker:
             self._reap()
 
     # -- protocol -----------------------------------------------------------------
-    def _read_line(self, deadline: float) -> bytes | None:
-        """One line from the worker, or None on EOF or when the deadline passes."""
+    def _read_line(self, deadline: float,
+                   cancel: Callable[[], bool] | None = None) -> bytes | None:
+        """One line from the worker, or None on EOF or when the deadline passes;
+        once `cancel()` is true, the worker is told to stop (it answers at once)."""
         assert self._proc is not None and self._proc.stdout is not None
         fd = self._proc.stdout.fileno()
+        told = False
         while b"\n" not in self._buf:
             left = deadline - time.perf_counter()
             if left <= 0:
                 return None
-            ready, _, _ = select.select([fd], [], [], left)
+            if cancel is not None and not told and cancel():
+                told = True
+                with contextlib.suppress(OSError):
+                    assert self._proc.stdin is not None
+                    self._proc.stdin.write(_CANCEL_LINE)
+                    self._proc.stdin.flush()
+            wait = left if cancel is None or told else min(left, _CANCEL_POLL_S)
+            ready, _, _ = select.select([fd], [], [], wait)
             if not ready:
                 continue
             chunk = os.read(fd, 1 << 16)
@@ -160,7 +175,8 @@ class PlanningWorker:
         line, _, self._buf = self._buf.partition(b"\n")
         return line
 
-    def _request(self, req: dict, deadline: float) -> dict | None:
+    def _request(self, req: dict, deadline: float,
+                 cancel: Callable[[], bool] | None = None) -> dict | None:
         self._ensure_started()
         assert self._proc is not None and self._proc.stdin is not None
         try:
@@ -168,7 +184,7 @@ class PlanningWorker:
             self._proc.stdin.flush()
         except OSError:
             return None
-        line = self._read_line(deadline)
+        line = self._read_line(deadline, cancel)
         return None if line is None else json.loads(line)
 
     # -- planning -----------------------------------------------------------------
@@ -186,6 +202,7 @@ class PlanningWorker:
         tmp_parent: Path | str | None = None,
         blocking: bool = False,
         bound: int | None = None,
+        cancel: Callable[[], bool] | None = None,
     ) -> PlanResult | None:
         """Plan like `fast_downward.plan`; None when the worker cannot take the call
         (busy with another thread and not `blocking`, a portfolio alias, no worker)."""
@@ -197,7 +214,8 @@ class PlanningWorker:
             return None
         try:
             return self._plan_locked(domain_path, domain_text, problem_text, timeout_s, alias,
-                                     search, translate_options, improve_s, tmp_parent, bound)
+                                     search, translate_options, improve_s, tmp_parent, bound,
+                                     cancel)
         finally:
             self._lock.release()
 
@@ -212,7 +230,8 @@ class PlanningWorker:
         return result
 
     def _plan_locked(self, domain_path, domain_text, problem_text, timeout_s, alias, search,
-                     translate_options, improve_s, tmp_parent, bound=None) -> PlanResult | None:
+                     translate_options, improve_s, tmp_parent, bound=None,
+                     cancel=None) -> PlanResult | None:
         try:
             self._ensure_started()
         except (OSError, WorkerError):
@@ -235,7 +254,7 @@ class PlanningWorker:
                 "bound": bound,
             }
             self.requests += 1
-            resp = self._request(req, start + timeout_s + GRACE_S)
+            resp = self._request(req, start + timeout_s + GRACE_S, cancel)
             elapsed = (time.perf_counter() - start) * 1000
             log = workdir / "planner.log"
             tail = (log.read_bytes().decode("utf-8", "replace")[-_TAIL_CHARS:]

@@ -133,6 +133,40 @@ def test_deadline_kills_the_search_and_the_worker_recovers(worker, tmp_path):
     assert worker.plan(DOMAIN_PATH, PROBLEMS["paper_fetch_bowl"], 30).solved
 
 
+def _after(calls: int):
+    """A cancel that turns true at its `calls`-th question (not at a time)."""
+    asked = [0]
+
+    def cancel() -> bool:
+        asked[0] += 1
+        return asked[0] >= calls
+
+    return cancel
+
+
+def test_a_cancelled_request_stops_and_the_worker_stays_warm(worker, tmp_path):
+    big = _generated(200, 3)
+    worker.start()
+    pid = worker.pid
+    r = worker.plan(DOMAIN_PATH, big, 30, tmp_parent=tmp_path, cancel=_after(2))
+    assert not r.solved and r.exit_code is None  # killed, not ended
+    assert list(tmp_path.iterdir()) == []
+    assert [p for p in _descendants(pid) if _alive(p)] == []
+    again = worker.plan(DOMAIN_PATH, PROBLEMS["paper_fetch_bowl"], 30)
+    assert again.solved and worker.pid == pid and worker.restarts == 0
+    # a cancel that arrives after its request ended is stale: the next request runs
+    worker._proc.stdin.write(b'{"cancel": true}\n')
+    worker._proc.stdin.flush()
+    late = worker.plan(DOMAIN_PATH, PROBLEMS["paper_cut_onion"], 30)
+    assert late.solved and late.stopped is None and worker.pid == pid
+
+
+def test_the_driver_call_is_cancelled_too():
+    big = _generated(200, 3)
+    r = fast_downward.plan(DOMAIN_PATH, big, 30, use_worker=False, cancel=_after(3))
+    assert r.status is PlanStatus.TIMEOUT and r.via == "driver"
+
+
 def test_a_killed_worker_is_crashed_and_restarted(worker):
     big = _generated(200, 3)
     worker.start()

@@ -94,6 +94,21 @@ def test_cancelling_stops_the_batches_not_yet_planned():
     assert any(n.startswith("cancelled before batch 2 of") for n in result.notes)
 
 
+def test_a_cancel_while_a_batch_is_planned_stops_that_planner_call():
+    problem = _problem(25)
+    asked = [0]
+
+    def cancelled() -> bool:  # true from its third question on: inside batch 1's call
+        asked[0] += 1
+        return asked[0] >= 3
+
+    result = plan_cleanup(problem, 120, improve_s=0.0, cancelled=cancelled)
+    assert not result.solved and result.actions == []
+    assert [a.status for a in result.attempts] == ["CANCELLED"]
+    assert "[batch 1/" in result.attempts[0].config
+    assert any(n.startswith("cancelled while planning batch 1 of") for n in result.notes)
+
+
 def test_batches_cost_little_more_than_one_problem():
     problem = _problem(25)
     batched = plan_cleanup(problem, 120, improve_s=0.0)
