@@ -38,7 +38,14 @@ from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
 from planning.goals import unmet_goals
 from planning.ladder import CleanupPlan, PlannerConfig, plan_problem
-from planning.mapper import counted_fixtures, direct_contents, hidden_objects, recount, render_shown
+from planning.mapper import (
+    SLOT_PREDICATES,
+    counted_fixtures,
+    direct_contents,
+    hidden_objects,
+    recount,
+    render_shown,
+)
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
 from planning.safety import unmet
@@ -165,6 +172,15 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
                                                problem.capacity, problem.functions,
                                                fixture_goals=last)
     hidden = gone_items | (gone_fixtures - asked)
+    # The batch's own facts only: what names no hidden object, and every fixture's
+    # slots and what rests directly in it (a recount restates every counted
+    # fixture's slots from its count). The replay, the check and the goals then read a batch, not the whole
+    # kitchen (at 400 items each read every fact of it per step); the text is the
+    # same (it never showed the facts left out), and so is every judgement
+    # (planning.check replays the shown objects only; the rest is unchanged).
+    init = {a for a in init if a[0] in SLOT_PREDICATES
+            or not any(x in hidden for x in a[1:])
+            or (a[0] == "at" and (a[2] in problem.roles or a[2] not in hidden))}
     domain = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
     name = f"{problem.name}-batch{index + 1}"
     text = render_shown(objects, init, goal, hidden, name=name,
@@ -240,7 +256,6 @@ def plan_in_batches(
     state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     actions: list[PlanAction] = []
     trace = [frozenset(_rests(state))]
-    all_ranks = frozenset(a for a in state if a[0] in _RANKS)  # static: set aside per batch
     attempts = []
     notes = list(problem.notes)
     first_ms: float | None = None
@@ -281,8 +296,11 @@ def plan_in_batches(
             # only where things rest, step by step (what explanations read): a
             # joined trace of whole states held 0.5 GB at 400 items
             trace.append((trace[-1] - _rests(before - after)) | _rests(after - before))
-        set_aside = all_ranks - sub.init
-        state = batch_trace[-1] | set_aside
+        # the facts the batch left out, as they were, and the batch's own as it left them
+        # (every slot fact was the batch's: a recount restates them all)
+        rest = frozenset(a for a in state - sub.init
+                         if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
+        state = batch_trace[-1] | rest
         actions += result.actions
         if on_batch is not None and result.actions:
             on_batch(list(result.actions))

@@ -44,6 +44,12 @@ def test_only_the_last_batch_asks_for_doors_and_devices():
     assert {g[1] for g in first.goal if len(g) > 1} == set(batches[0])
     assert {a[1] for a in first.init if a[0] == "in-scope"} == set(batches[0])
     assert first.goal[-1] == ("hands-empty",) == last.goal[-1]
+    # a batch states its own facts: of a hidden item, only where it rests (the counts)
+    hidden_items = first.hidden - fixtures
+    assert hidden_items
+    about_hidden = {a[0] for a in first.init if any(x in hidden_items for x in a[1:])}
+    assert about_hidden <= {"at"}
+    assert len(first.init) < len(state)
 
 
 def test_a_large_scope_is_planned_in_batches_and_the_joined_plan_checks_on_the_whole():
