@@ -174,10 +174,10 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
     hidden = gone_items | (gone_fixtures - asked)
     # The batch's own facts only: what names no hidden object, and every fixture's
     # slots and what rests directly in it (a recount restates every counted
-    # fixture's slots from its count). The replay, the check and the goals then read a batch, not the whole
-    # kitchen (at 400 items each read every fact of it per step); the text is the
-    # same (it never showed the facts left out), and so is every judgement
-    # (planning.check replays the shown objects only; the rest is unchanged).
+    # fixture's slots from its count). The replay, the check and the goals then
+    # read a batch, not the whole kitchen (at 400 items each read every fact of it
+    # per step); the text is the same (it never showed the facts left out), and so
+    # is every judgement (planning.check replays the shown objects only).
     init = {a for a in init if a[0] in SLOT_PREDICATES
             or not any(x in hidden for x in a[1:])
             or (a[0] == "at" and (a[2] in problem.roles or a[2] not in hidden))}
