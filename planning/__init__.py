@@ -22,6 +22,19 @@ Nothing here imports pybullet or py_trees, and nothing blocks on a global: every
 call can run on a worker thread.
 """
 
-from planning.check import check_plan, plan_cost
+from __future__ import annotations
+
+from typing import Any
 
 __all__ = ["check_plan", "plan_cost"]
+
+
+def __getattr__(name: str) -> Any:
+    """`check_plan` and `plan_cost`, imported when first asked for: importing one
+    light module (`planning.worker`, at process start) must not load the domain
+    parser and the evaluator first (0.3 s of run start, measured)."""
+    if name in __all__:
+        from planning import check
+
+        return getattr(check, name)
+    raise AttributeError(f"module 'planning' has no attribute {name!r}")

@@ -14,6 +14,7 @@ from executive.bundled import SCENES_DIR
 from executive.errors import InputError
 from executive.inputs.abesim_dump import load_dump_text
 from executive.inputs.abesim_scene import load_scene_text
+from executive.inputs.scene_cache import cached_scene
 from executive.inputs.validation import describe, quote
 from executive.inputs.yaml_lines import LineDict, YamlSyntaxError, load_yaml
 from executive.inputs.yaml_scene import parse_scene
@@ -61,8 +62,8 @@ def _load_scene_file(path: Path) -> Scene:
                              ) from err
         except UnicodeDecodeError as err:
             raise InputError([f"{shown}:1: scene file is not UTF-8 text"]) from err
-        if text.lstrip().startswith("["):
-            return load_scene_text(text, shown, path.stem)
+        if text.lstrip().startswith("["):  # laid out to be read: kept between runs
+            return cached_scene(text, shown, path.stem, load_scene_text)
         return load_dump_text(text, shown, path.stem)
     try:
         data = load_yaml(path)
