@@ -1,11 +1,13 @@
 """Plan quality: how good are the cleanup plans, and what does the cost model change?
 
-    python benchmarks/plan_quality.py [--max-items 8] [--seeds 3] [--optimal-timeout 60]
+    python benchmarks/plan_quality.py [--max-items 8] [--seeds 3] [--large 25 50]
+                                      [--large-seeds 1] [--optimal-timeout 60]
 
-For generated kitchens of 2..8 items (benchmarks/generated_scenes.py), every
-item in scope, each problem is planned four ways and every plan is priced
-with the same cost model (the domain's: walking distances plus a cost per
-manipulation):
+For generated kitchens of 2..8 items (benchmarks/generated_scenes.py), and of
+the `--large` sizes (25 and 50 items: planned in batches, planning.batches),
+every item in scope, each problem is planned four ways and every plan is
+priced with the same cost model (the domain's: walking distances plus a cost
+per manipulation):
 
 - `paper`: the paper's domain (pddl/kitchen_paper.pddl: any storage will do,
   no capacity, no robot position, unit costs), LAMA-first; its plan is
@@ -19,8 +21,10 @@ manipulation):
   Downward's `astar(blind())`, both optimal with axioms and conditional
   effects, within `--optimal-timeout`.
 
-Prints a table and the mean ratios to the optimum. No timing assertions: the
-ms columns are what this machine measured.
+Prints a table and the mean ratios to the optimum, over the problems whose
+optimum was found within `--optimal-timeout` (a large kitchen's optimum, if
+any, is found by the same solvers on the whole problem; "-" where it was
+not). No timing assertions: the ms columns are what this machine measured.
 """
 
 from __future__ import annotations
@@ -155,6 +159,9 @@ def main() -> int:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--max-items", type=int, default=8)
     parser.add_argument("--seeds", type=int, default=3)
+    parser.add_argument("--large", type=int, nargs="*", default=[25, 50],
+                        help="larger kitchens (items) beyond --max-items")
+    parser.add_argument("--large-seeds", type=int, default=1)
     parser.add_argument("--improve", type=float, default=1.0)
     parser.add_argument("--optimal-timeout", type=float, default=60.0)
     args = parser.parse_args()
@@ -165,37 +172,38 @@ def main() -> int:
     print(header)
     print("-" * len(header))
     ratios: dict[str, list[float]] = {"first": [], "costed": [], "paper": []}
-    for n in range(2, args.max_items + 1):
-        for seed in range(args.seeds):
-            scene = generated_scene(n, seed=100 * n + seed, held=seed % 3, open_doors=0.3,
-                                    oven_on=seed == 2, fridge_capacity=2 if seed == 1 else None)
-            problem = map_world(scene.world, scene.types, scene.scope)
-            # The paper's domain and plan.
-            paper = paper_problem(problem)
-            pr = fast_downward.plan(PAPER_DOMAIN_PATH, paper.text, 60)
-            if pr.solved:
-                paper_cost = recost_paper_plan(problem, paper, pr.actions)
-                end = apply_plan(paper, pr.actions, domain_path=PAPER_DOMAIN_PATH)
-                miss, over = judge_paper_end(problem, end)
+    kitchens = [(n, seed) for n in range(2, args.max_items + 1) for seed in range(args.seeds)]
+    kitchens += [(n, seed) for n in args.large for seed in range(args.large_seeds)]
+    for n, seed in kitchens:
+        scene = generated_scene(n, seed=100 * n + seed, held=seed % 3, open_doors=0.3,
+                                oven_on=seed == 2, fridge_capacity=2 if seed == 1 else None)
+        problem = map_world(scene.world, scene.types, scene.scope)
+        # The paper's domain and plan.
+        paper = paper_problem(problem)
+        pr = fast_downward.plan(PAPER_DOMAIN_PATH, paper.text, 60)
+        if pr.solved:
+            paper_cost = recost_paper_plan(problem, paper, pr.actions)
+            end = apply_plan(paper, pr.actions, domain_path=PAPER_DOMAIN_PATH)
+            miss, over = judge_paper_end(problem, end)
+        else:
+            paper_cost, miss, over = None, None, None
+        first = fast_downward.plan(DOMAIN_PATH, problem.text, 60)
+        first_cost = plan_cost(problem, first.actions) if first.solved else None
+        costed = plan_cleanup(problem, 60.0, improve_s=args.improve)
+        solver, best, opt_ms = optimal(problem, args.optimal_timeout)
+        row = {"first": first_cost, "costed": costed.cost, "paper": paper_cost}
+        cells = []
+        for key in ("first", "costed", "paper"):
+            value = row[key]
+            if best and value is not None:
+                ratios[key].append(value / best)
+                cells.append(f"{value / best:.2f}")
             else:
-                paper_cost, miss, over = None, None, None
-            first = fast_downward.plan(DOMAIN_PATH, problem.text, 60)
-            first_cost = plan_cost(problem, first.actions) if first.solved else None
-            costed = plan_cleanup(problem, 60.0, improve_s=args.improve)
-            solver, best, opt_ms = optimal(problem, args.optimal_timeout)
-            row = {"first": first_cost, "costed": costed.cost, "paper": paper_cost}
-            cells = []
-            for key in ("first", "costed", "paper"):
-                value = row[key]
-                if best and value is not None:
-                    ratios[key].append(value / best)
-                    cells.append(f"{value / best:.2f}")
-                else:
-                    cells.append("-")
-            print(f"{'gen-' + str(100 * n + seed):<10} {n:>2} {_s(paper_cost):>6} {_s(miss):>4} "
-                  f"{_s(over):>4} {_s(first_cost):>6} {_s(costed.cost):>6} {_s(best):>7} "
-                  f"{solver:>6} {opt_ms:>7.0f} {cells[0]:>9} {cells[1]:>10} {cells[2]:>9}",
-                  flush=True)
+                cells.append("-")
+        print(f"{'gen-' + str(100 * n + seed):<10} {n:>2} {_s(paper_cost):>6} {_s(miss):>4} "
+              f"{_s(over):>4} {_s(first_cost):>6} {_s(costed.cost):>6} {_s(best):>7} "
+              f"{solver:>6} {opt_ms:>7.0f} {cells[0]:>9} {cells[1]:>10} {cells[2]:>9}",
+              flush=True)
     print()
     for key, values in ratios.items():
         if values:
