@@ -12,7 +12,9 @@ which maps, plans, falls back to the safe stop and judges.
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable, Mapping, Sequence
+from dataclasses import replace
 from pathlib import Path
 
 from planning.batches import (
@@ -68,6 +70,7 @@ def plan_cleanup(
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
+    start = time.perf_counter()
     left = unmet_goals(problem, domain_path=domain_path)  # (judged once, for both uses)
     if not left:
         # Nothing to mend: the empty plan is the best there is; no planner call, and no
@@ -79,11 +82,27 @@ def plan_cleanup(
     if size > 0 and len(problem.scope) > above:
         pending = pending_items(problem, domain_path, left)  # items already safe need no batch
         if len(pending) < len(problem.scope) or len(pending) > above:
-            return plan_in_batches(problem, deadline_s, batch_items=size,
-                                   improve_s=improve_s, configs=configs, evidence=evidence,
-                                   domain_path=domain_path, use_val=use_val,
-                                   use_worker=use_worker, items=pending,
-                                   on_batch=on_batch, cancelled=cancelled)
-    return plan_problem(problem, deadline_s, improve_s=improve_s, configs=configs,
-                        evidence=evidence, domain_path=domain_path, use_val=use_val,
-                        use_worker=use_worker)
+            return _since(start, plan_in_batches(
+                problem, _left(start, deadline_s), batch_items=size,
+                improve_s=improve_s, configs=configs, evidence=evidence,
+                domain_path=domain_path, use_val=use_val, use_worker=use_worker,
+                items=pending, on_batch=on_batch, cancelled=cancelled))
+    return _since(start, plan_problem(
+        problem, _left(start, deadline_s), improve_s=improve_s,
+        configs=configs, evidence=evidence, domain_path=domain_path, use_val=use_val,
+        use_worker=use_worker))
+
+
+def _left(start: float, deadline_s: float) -> float:
+    # (what judging the kitchen took is the planner's no more; a deadline it ate up
+    # leaves the rungs no time: they record that, see planning.ladder)
+    return max(1e-3, deadline_s - (time.perf_counter() - start))
+
+
+def _since(start: float, result: CleanupPlan) -> CleanupPlan:
+    """`result` timed from `start` (this call's), not from the planner's own start:
+    what came before (judging the kitchen, choosing the items) delays the first
+    motion too."""
+    before = (time.perf_counter() - start) * 1000 - result.total_ms
+    first = None if result.first_plan_ms is None else result.first_plan_ms + before
+    return replace(result, total_ms=result.total_ms + before, first_plan_ms=first)
