@@ -37,7 +37,7 @@ from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
 from planning.goals import unmet_goals
-from planning.ladder import CleanupPlan, PlannerConfig, plan_problem
+from planning.ladder import CleanupPlan, PlannerConfig, own_facts, plan_problem
 from planning.mapper import (
     SLOT_PREDICATES,
     counted_fixtures,
@@ -172,15 +172,10 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
                                                problem.capacity, problem.functions,
                                                fixture_goals=last)
     hidden = gone_items | (gone_fixtures - asked)
-    # The batch's own facts only: what names no hidden object, and every fixture's
-    # slots and what rests directly in it (a recount restates every counted
-    # fixture's slots from its count). The replay, the check and the goals then
-    # read a batch, not the whole kitchen (at 400 items each read every fact of it
-    # per step); the text is the same (it never showed the facts left out), and so
-    # is every judgement (planning.check replays the shown objects only).
-    init = {a for a in init if a[0] in SLOT_PREDICATES
-            or not any(x in hidden for x in a[1:])
-            or (a[0] == "at" and (a[2] in problem.roles or a[2] not in hidden))}
+    # The batch's own facts only (planning.ladder.own_facts): its replay, check and
+    # goals then read a batch, not the whole kitchen; the text is the same (it
+    # never showed the facts left out).
+    init = set(own_facts(frozenset(init), hidden, problem.roles))
     domain = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
     name = f"{problem.name}-batch{index + 1}"
     text = render_shown(objects, init, goal, hidden, name=name,

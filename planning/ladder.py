@@ -18,8 +18,8 @@ attempt is recorded (config, status, ms, cost). Tests force failures with
 from __future__ import annotations
 
 import time
-from collections.abc import Callable, Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from planning import fast_downward
@@ -28,10 +28,10 @@ from planning.check import check_plan, plan_cost
 from planning.domain import DOMAIN_PATH
 from planning.explain import explain, placement_notes
 from planning.goals import unmet_goals
-from planning.mapper import recount
+from planning.mapper import SLOT_PREDICATES, recount
 from planning.plan import PlanAction
 from planning.planner_result import PlanResult, PlanStatus
-from planning.problem import MappedProblem
+from planning.problem import Atom, MappedProblem
 
 
 @dataclass(frozen=True)
@@ -103,6 +103,32 @@ class CleanupPlan:
 _MIN_RUNG_S = 0.05
 
 
+def own_facts(init: frozenset[Atom], hidden: frozenset[str] | set[str],
+              fixtures: Iterable[str], named: Iterable[str] = ()) -> frozenset[Atom]:
+    """The facts of `init` a plan over the shown objects can read or change: those
+    that name no `hidden` object (but the `named` ones: the goal's), every slot
+    fact, and what rests directly in each fixture (its count). The replay of such a
+    plan, its overfill counts, its goals and its explanation are the same on these
+    as on the whole kitchen (planning.check replays the shown objects only; the
+    hidden ones' other facts feed nothing a shown object's rules read), and cost
+    a batch, not the kitchen: at 400 items every one of them read every fact."""
+    gone = set(hidden) - set(named)
+    places = set(fixtures)
+    if not gone:
+        return init
+    return frozenset(a for a in init if a[0] in SLOT_PREDICATES
+                     or not any(x in gone for x in a[1:])
+                     or (a[0] == "at" and (a[2] in places or a[2] not in gone)))
+
+
+def _checked_view(problem: MappedProblem) -> MappedProblem:
+    """`problem` with its own facts only (see `own_facts`), for the check and the
+    explanation; `problem` itself when that leaves nothing out."""
+    named = {x for g in problem.goal for x in g[1:]}
+    init = own_facts(problem.init, problem.hidden, problem.roles, named)
+    return problem if len(init) == len(problem.init) else replace(problem, init=init)
+
+
 def plan_problem(
     problem: MappedProblem,
     deadline_s: float,
@@ -153,12 +179,12 @@ def plan_problem(
             notes.append(f"{config.name} failed ({attempts[-1].status}): "
                          + ("next configuration" if not last else "no plan; safe stop next"))
             continue
-        current, actions, first_ms, rung_start = found
+        current, actions, first_ms, rung_start, view = found
         cost = plan_cost(current, actions, domain_path=domain_path)
         if index > 0:
             notes.append(f"planned by the fallback configuration {config.name}")
         if explain_plan:
-            notes += placement_notes(current, actions, domain_path=domain_path)
+            notes += placement_notes(view, actions, domain_path=domain_path)
         return CleanupPlan(
             solved=True,
             actions=actions,
@@ -167,7 +193,7 @@ def plan_problem(
             problem=current,
             attempts=attempts,
             notes=notes,
-            explanation=explain(current, actions, evidence, domain_path=domain_path)
+            explanation=explain(view, actions, evidence, domain_path=domain_path)
             if explain_plan else [],
             total_ms=(time.perf_counter() - start) * 1000,
             first_plan_ms=None if first_ms is None else (rung_start - start) * 1000 + first_ms,
@@ -194,9 +220,9 @@ def _run_rung(
     attempts: list[Attempt],
     use_worker: bool | None = None,
     cancel: Callable[[], bool] | None = None,
-) -> tuple[MappedProblem, list[PlanAction], float | None, float] | None:
+) -> tuple[MappedProblem, list[PlanAction], float | None, float, MappedProblem] | None:
     """Plan with one configuration (and once more with slots for the fixtures a plan
-    overfilled); the checked plan, or None."""
+    overfilled); the checked plan (and the view it was checked on), or None."""
     rung_start = time.perf_counter()
     current = problem
     bound = None
@@ -216,14 +242,15 @@ def _run_rung(
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms,
                                     detail=_why(result), **mem))
             return None
-        verdict = check_plan(current, result.actions, use_val=use_val, domain_path=domain_path)
+        view = _checked_view(current)  # (its replay is reused for the explanation)
+        verdict = check_plan(view, result.actions, use_val=use_val, domain_path=domain_path)
         cost = plan_cost(current, result.actions, domain_path=domain_path)
         if verdict.ok:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms, cost,
                                     result.first_plan_ms, result.plans_found,
                                     f"stopped at {result.stopped}" if result.stopped else "",
                                     **mem))
-            return current, list(result.actions), result.first_plan_ms, rung_start
+            return current, list(result.actions), result.first_plan_ms, rung_start, view
         attempts.append(Attempt(config.name, "INVALID", result.planner_ms, cost,
                                 result.first_plan_ms, result.plans_found, verdict.reason, **mem))
         if not verdict.overfilled:
