@@ -36,8 +36,16 @@ from planning.check import PlanCheck, forget, plan_cost, states
 from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
-from planning.ladder import CleanupPlan, PlannerConfig, plan_problem
-from planning.mapper import counted_fixtures, direct_contents, hidden_objects, recount, render_shown
+from planning.goals import unmet_goals
+from planning.ladder import CleanupPlan, PlannerConfig, own_facts, plan_problem
+from planning.mapper import (
+    SLOT_PREDICATES,
+    counted_fixtures,
+    direct_contents,
+    hidden_objects,
+    recount,
+    render_shown,
+)
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
 from planning.safety import unmet
@@ -54,12 +62,15 @@ CANCELLED = "cancelled"  # the note's start when `cancelled` stopped the batches
 OnBatch = Callable[[list[PlanAction]], None]
 
 
-def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH) -> set[str]:
+def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH,
+                  unmet_atoms: Sequence[Atom] | None = None) -> set[str]:
     """The scope's items a plan has to move: not safe where they are, or held, and
-    the scope's vessels they are in."""
+    the scope's vessels they are in. `unmet_atoms`: the problem's goal atoms that do
+    not hold (planning.goals.unmet_goals), when the caller has them already."""
     scope = set(problem.scope)
-    unsafe = {v.atom[1] for v in unmet(problem, domain_path=domain_path)
-              if len(v.atom) > 1 and v.atom[1] in scope}
+    if unmet_atoms is None:
+        unmet_atoms = unmet_goals(problem, domain_path=domain_path)
+    unsafe = {a[1] for a in unmet_atoms if len(a) > 1 and a[1] in scope}
     pending = unsafe | {a[1] for a in problem.init if a[0] in _HOLDING and a[1] in scope}
     parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
     for x in list(pending):  # a vessel holding one stays with it (they may move together)
@@ -161,6 +172,10 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
                                                problem.capacity, problem.functions,
                                                fixture_goals=last)
     hidden = gone_items | (gone_fixtures - asked)
+    # The batch's own facts only (planning.ladder.own_facts): its replay, check and
+    # goals then read a batch, not the whole kitchen; the text is the same (it
+    # never showed the facts left out).
+    init = set(own_facts(frozenset(init), hidden, problem.roles))
     domain = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
     name = f"{problem.name}-batch{index + 1}"
     text = render_shown(objects, init, goal, hidden, name=name,
@@ -222,7 +237,8 @@ def plan_in_batches(
     `improve_s` is shared out over the item batches. `items`: the scope's
     items to plan for (default: all; `pending_items` leaves out the safe ones,
     which the final check still judges). `on_batch` gets each batch's checked
-    actions at once; `cancelled` is asked before each batch (True: stop, unsolved)."""
+    actions at once; `cancelled` is asked before each batch and while one is
+    planned (True: stop, unsolved; the planner call in hand is stopped at once)."""
     start = time.perf_counter()
     doors_planned = False
     jobs: list[tuple[list[str], list[str]]] = [
@@ -235,7 +251,6 @@ def plan_in_batches(
     state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     actions: list[PlanAction] = []
     trace = [frozenset(_rests(state))]
-    all_ranks = frozenset(a for a in state if a[0] in _RANKS)  # static: set aside per batch
     attempts = []
     notes = list(problem.notes)
     first_ms: float | None = None
@@ -259,9 +274,11 @@ def plan_in_batches(
         sub = batch_problem(problem, state, batch, doors=doors, index=k)
         result = plan_problem(sub, left, improve_s=per_batch_improve if batch else 0.0,
                               configs=configs, domain_path=domain_path, use_worker=use_worker,
-                              explain_plan=False)
+                              explain_plan=False, cancel=cancelled)
         attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
                      for a in result.attempts]
+        if not result.solved and cancelled is not None and cancelled():
+            return failed(f"{CANCELLED} while planning batch {k + 1} of {len(jobs)}")
         if not result.solved:
             what = f"{len(batch)} items" if batch else f"doors {', '.join(doors)}"
             return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
@@ -274,8 +291,11 @@ def plan_in_batches(
             # only where things rest, step by step (what explanations read): a
             # joined trace of whole states held 0.5 GB at 400 items
             trace.append((trace[-1] - _rests(before - after)) | _rests(after - before))
-        set_aside = all_ranks - sub.init
-        state = batch_trace[-1] | set_aside
+        # the facts the batch left out, as they were, and the batch's own as it left them
+        # (every slot fact was the batch's: a recount restates them all)
+        rest = frozenset(a for a in state - sub.init
+                         if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
+        state = batch_trace[-1] | rest
         actions += result.actions
         if on_batch is not None and result.actions:
             on_batch(list(result.actions))
@@ -283,8 +303,8 @@ def plan_in_batches(
         if k == len(jobs) and not repaired:
             repaired = True
             scope = set(problem.scope)
-            undone = sorted({v.atom[1] for v in unmet(problem, state, domain_path=domain_path)
-                             if len(v.atom) > 1 and v.atom[1] in scope})
+            undone = sorted({a[1] for a in unmet_goals(problem, state, domain_path=domain_path)
+                             if len(a) > 1 and a[1] in scope})
             if undone:
                 notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
                              "one more batch")
@@ -330,8 +350,8 @@ def _final_verdict(problem: MappedProblem, actions: Sequence[PlanAction],
                    final: frozenset[Atom], use_val: bool, domain_path: Path | str) -> PlanCheck:
     """The joined plan's check, given that each batch's plan passed its own (see the
     top): the final state against every goal, and VAL on the whole when asked."""
-    left = unmet(problem, final, domain_path=domain_path)
-    if left:
+    if unmet_goals(problem, final, domain_path=domain_path):
+        left = unmet(problem, final, domain_path=domain_path)  # (the words: only now)
         return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
     if use_val:
         from planning.val import validate

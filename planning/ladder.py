@@ -18,8 +18,8 @@ attempt is recorded (config, status, ms, cost). Tests force failures with
 from __future__ import annotations
 
 import time
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass, field
+from collections.abc import Callable, Iterable, Mapping, Sequence
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from planning import fast_downward
@@ -27,11 +27,11 @@ from planning.bound import lower_bound
 from planning.check import check_plan, plan_cost
 from planning.domain import DOMAIN_PATH
 from planning.explain import explain, placement_notes
-from planning.mapper import recount
+from planning.goals import unmet_goals
+from planning.mapper import SLOT_PREDICATES, recount
 from planning.plan import PlanAction
 from planning.planner_result import PlanResult, PlanStatus
-from planning.problem import MappedProblem
-from planning.safety import unmet
+from planning.problem import Atom, MappedProblem
 
 
 @dataclass(frozen=True)
@@ -65,7 +65,7 @@ class Attempt:
     """One planner call of the ladder."""
 
     config: str
-    status: str  # a PlanStatus name, or INVALID (a plan that failed the check)
+    status: str  # a PlanStatus name, INVALID (a plan that failed the check) or CANCELLED
     ms: float
     cost: int | None = None
     first_plan_ms: float | None = None
@@ -103,6 +103,32 @@ class CleanupPlan:
 _MIN_RUNG_S = 0.05
 
 
+def own_facts(init: frozenset[Atom], hidden: frozenset[str] | set[str],
+              fixtures: Iterable[str], named: Iterable[str] = ()) -> frozenset[Atom]:
+    """The facts of `init` a plan over the shown objects can read or change: those
+    that name no `hidden` object (but the `named` ones: the goal's), every slot
+    fact, and what rests directly in each fixture (its count). The replay of such a
+    plan, its overfill counts, its goals and its explanation are the same on these
+    as on the whole kitchen (planning.check replays the shown objects only; the
+    hidden ones' other facts feed nothing a shown object's rules read), and cost
+    a batch, not the kitchen: at 400 items every one of them read every fact."""
+    gone = set(hidden) - set(named)
+    places = set(fixtures)
+    if not gone:
+        return init
+    return frozenset(a for a in init if a[0] in SLOT_PREDICATES
+                     or not any(x in gone for x in a[1:])
+                     or (a[0] == "at" and (a[2] in places or a[2] not in gone)))
+
+
+def _checked_view(problem: MappedProblem) -> MappedProblem:
+    """`problem` with its own facts only (see `own_facts`), for the check and the
+    explanation; `problem` itself when that leaves nothing out."""
+    named = {x for g in problem.goal for x in g[1:]}
+    init = own_facts(problem.init, problem.hidden, problem.roles, named)
+    return problem if len(init) == len(problem.init) else replace(problem, init=init)
+
+
 def plan_problem(
     problem: MappedProblem,
     deadline_s: float,
@@ -114,13 +140,16 @@ def plan_problem(
     use_val: bool = False,
     use_worker: bool | None = None,
     explain_plan: bool = True,
+    cancel: Callable[[], bool] | None = None,
 ) -> CleanupPlan:
     """One problem, rung by rung of the ladder, within `deadline_s` seconds (wall,
     all rungs); see the module docstring. `improve_s` bounds how long an anytime
     rung improves after its first plan (None: until its share of the deadline);
     `configs` replaces the ladder; `evidence` (item -> why it was typed so) goes
     into the explanation; `use_val` also runs VAL; `explain_plan=False` skips the
-    explanation and placement notes (a batch's: the joined plan gets them).
+    explanation and placement notes (a batch's: the joined plan gets them);
+    `cancel` (asked while the planner runs and between rungs) stops the ladder,
+    unsolved, its attempt CANCELLED.
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
@@ -132,6 +161,9 @@ def plan_problem(
     notes: list[str] = list(problem.notes)
     current = problem
     for index, config in enumerate(ladder):
+        if cancel is not None and cancel():
+            notes.append(f"{config.name}: skipped, cancelled")
+            break
         left = deadline_s - (time.perf_counter() - start)
         if left < _MIN_RUNG_S:
             notes.append(f"{config.name}: skipped, the deadline has passed")
@@ -140,19 +172,19 @@ def plan_problem(
         last = index == len(ladder) - 1
         budget = left if last else max(_MIN_RUNG_S, left * config.share)
         found = _run_rung(current, config, budget, improve_s, domain_path, use_val, attempts,
-                          use_worker)
+                          use_worker, cancel)
         if found is None:
             if not attempts or attempts[-1].config != config.name:
                 attempts.append(Attempt(config.name, "SKIPPED", 0.0, detail="no time left"))
             notes.append(f"{config.name} failed ({attempts[-1].status}): "
                          + ("next configuration" if not last else "no plan; safe stop next"))
             continue
-        current, actions, first_ms, rung_start = found
+        current, actions, first_ms, rung_start, view = found
         cost = plan_cost(current, actions, domain_path=domain_path)
         if index > 0:
             notes.append(f"planned by the fallback configuration {config.name}")
         if explain_plan:
-            notes += placement_notes(current, actions, domain_path=domain_path)
+            notes += placement_notes(view, actions, domain_path=domain_path)
         return CleanupPlan(
             solved=True,
             actions=actions,
@@ -161,7 +193,7 @@ def plan_problem(
             problem=current,
             attempts=attempts,
             notes=notes,
-            explanation=explain(current, actions, evidence, domain_path=domain_path)
+            explanation=explain(view, actions, evidence, domain_path=domain_path)
             if explain_plan else [],
             total_ms=(time.perf_counter() - start) * 1000,
             first_plan_ms=None if first_ms is None else (rung_start - start) * 1000 + first_ms,
@@ -187,33 +219,38 @@ def _run_rung(
     use_val: bool,
     attempts: list[Attempt],
     use_worker: bool | None = None,
-) -> tuple[MappedProblem, list[PlanAction], float | None, float] | None:
+    cancel: Callable[[], bool] | None = None,
+) -> tuple[MappedProblem, list[PlanAction], float | None, float, MappedProblem] | None:
     """Plan with one configuration (and once more with slots for the fixtures a plan
-    overfilled); the checked plan, or None."""
+    overfilled); the checked plan (and the view it was checked on), or None."""
     rung_start = time.perf_counter()
     current = problem
     bound = None
     if config.anytime and improve_s != 0:  # only a search that improves can stop early
-        bound = lower_bound(problem, {v.atom[1] for v in unmet(problem, domain_path=domain_path)
-                                      if len(v.atom) > 1})
+        bound = lower_bound(problem, {a[1] for a in unmet_goals(problem, domain_path=domain_path)
+                                      if len(a) > 1})
     for _ in range(2):
         left = budget_s - (time.perf_counter() - rung_start)
         if left < _MIN_RUNG_S:
             break
-        result = _call(current, config, left, improve_s, domain_path, use_worker, bound)
+        result = _call(current, config, left, improve_s, domain_path, use_worker, bound, cancel)
         mem = {"peak_rss_kb": result.peak_rss_kb, "via": result.via}
+        if cancel is not None and cancel():
+            attempts.append(Attempt(config.name, "CANCELLED", result.planner_ms, **mem))
+            return None
         if not result.solved:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms,
                                     detail=_why(result), **mem))
             return None
-        verdict = check_plan(current, result.actions, use_val=use_val, domain_path=domain_path)
+        view = _checked_view(current)  # (its replay is reused for the explanation)
+        verdict = check_plan(view, result.actions, use_val=use_val, domain_path=domain_path)
         cost = plan_cost(current, result.actions, domain_path=domain_path)
         if verdict.ok:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms, cost,
                                     result.first_plan_ms, result.plans_found,
                                     f"stopped at {result.stopped}" if result.stopped else "",
                                     **mem))
-            return current, list(result.actions), result.first_plan_ms, rung_start
+            return current, list(result.actions), result.first_plan_ms, rung_start, view
         attempts.append(Attempt(config.name, "INVALID", result.planner_ms, cost,
                                 result.first_plan_ms, result.plans_found, verdict.reason, **mem))
         if not verdict.overfilled:
@@ -230,6 +267,7 @@ def _call(
     domain_path: Path | str,
     use_worker: bool | None = None,
     bound: int | None = None,
+    cancel: Callable[[], bool] | None = None,
 ) -> PlanResult:
     try:
         return fast_downward.plan(
@@ -243,6 +281,7 @@ def _call(
             improve_s=improve_s if config.anytime else None,
             use_worker=use_worker,
             bound=bound if config.anytime else None,
+            cancel=cancel,
         )
     except OSError as err:  # the driver could not be started
         return PlanResult(PlanStatus.CRASHED, stdout_tail=f"{err}")

@@ -44,6 +44,12 @@ def test_only_the_last_batch_asks_for_doors_and_devices():
     assert {g[1] for g in first.goal if len(g) > 1} == set(batches[0])
     assert {a[1] for a in first.init if a[0] == "in-scope"} == set(batches[0])
     assert first.goal[-1] == ("hands-empty",) == last.goal[-1]
+    # a batch states its own facts: of a hidden item, only where it rests (the counts)
+    hidden_items = first.hidden - fixtures
+    assert hidden_items
+    about_hidden = {a[0] for a in first.init if any(x in hidden_items for x in a[1:])}
+    assert about_hidden <= {"at"}
+    assert len(first.init) < len(state)
 
 
 def test_a_large_scope_is_planned_in_batches_and_the_joined_plan_checks_on_the_whole():
@@ -92,6 +98,21 @@ def test_cancelling_stops_the_batches_not_yet_planned():
     assert len(handed) == 1
     assert {a.config.rsplit("[batch ", 1)[1].split("/")[0] for a in result.attempts} == {"1"}
     assert any(n.startswith("cancelled before batch 2 of") for n in result.notes)
+
+
+def test_a_cancel_while_a_batch_is_planned_stops_that_planner_call():
+    problem = _problem(25)
+    asked = [0]
+
+    def cancelled() -> bool:  # true from its third question on: inside batch 1's call
+        asked[0] += 1
+        return asked[0] >= 3
+
+    result = plan_cleanup(problem, 120, improve_s=0.0, cancelled=cancelled)
+    assert not result.solved and result.actions == []
+    assert [a.status for a in result.attempts] == ["CANCELLED"]
+    assert "[batch 1/" in result.attempts[0].config
+    assert any(n.startswith("cancelled while planning batch 1 of") for n in result.notes)
 
 
 def test_batches_cost_little_more_than_one_problem():
