@@ -12,12 +12,44 @@ from collections.abc import Sequence
 
 import py_trees
 
+from behaviours.context import RunContext
+from behaviours.interruptions import RequestKind
 from behaviours.skill import SkillBehaviour
 from behaviours.steps import fetch_phases, place_phase, touch
+from sim.skill import Skill
+from sim.skills import hand_inside
 
 
 def _navigate(target: str, phase: str = "navigate") -> SkillBehaviour:
     return SkillBehaviour(f"go to {target}", phase, lambda ctx, t=target: ctx.kitchen.navigate(t))
+
+
+def retract_from_storage() -> SkillBehaviour:
+    """The cleanup's move before its look: a hand the abort caught inside a storage
+    (reaching into the fridge, placing on a cabinet's shelf) backs out the way it
+    came, so the plan starts from hands in the open. A drop leaves the hand where
+    it is and says so."""
+
+    def start(ctx: RunContext) -> Skill | None:
+        landed = ctx.requests.landed
+        if landed is not None and landed.kind is RequestKind.DROP:
+            for hand in ctx.kitchen.hands:
+                inside = hand_inside(ctx.kitchen, hand)
+                if inside is not None:
+                    ctx.note(f"drop: the {hand} hand is left inside {inside}")
+            return None
+        return ctx.kitchen.retract()
+
+    def said(ctx: RunContext, behaviour: list[SkillBehaviour]) -> None:
+        skill = behaviour[0].skill
+        for moved in getattr(skill, "moved", []):
+            ctx.note(f"retract: {moved}")
+
+    box: list[SkillBehaviour] = []
+    node = SkillBehaviour("back out of storage", "retract", start,
+                          on_success=lambda ctx: said(ctx, box))
+    box.append(node)
+    return node
 
 
 def action_subtree(name: str, args: Sequence[str]) -> py_trees.behaviour.Behaviour:

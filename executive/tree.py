@@ -27,6 +27,7 @@ from behaviours.abort import (
     WaitUntilStopped,
     WatchStops,
 )
+from behaviours.cleanup import retract_from_storage
 from behaviours.replan import Replan
 from behaviours.steps import build_step
 from behaviours.verify import Verify
@@ -41,7 +42,7 @@ def build_tree(recipe: Recipe, inbox: Any, max_cleanup_attempts: int = 3
     execute = py_trees.composites.Sequence(name="execute cleanup", memory=True, children=[])
     attempt = py_trees.composites.Sequence(
         name="replan, execute, verify", memory=True,
-        children=[WaitUntilStopped(), Replan(execute), execute, Verify()])
+        children=[WaitUntilStopped(), retract_from_storage(), Replan(execute), execute, Verify()])
     cleanup = RestartOnNestedAbort(py_trees.decorators.Retry(
         name="cleanup", child=attempt, num_failures=max_cleanup_attempts))
     choose = py_trees.composites.Selector(

@@ -52,7 +52,7 @@ from sim.pieces import peel as peel_off
 from sim.quiet import quiet_native_output
 from sim.robot import BASE_FORCE, HAND_FORCE, HELD_MASS, base_reading, link_pose, load_robot
 from sim.skill import Skill, SkillStatus
-from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, TurnKnob, Wait
+from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, Retract, TurnKnob, Wait
 from sim.urdf_geometry import Visual, joint_index, load_model, measure_fixture, measure_item
 from world.pieces import peel_name, piece_names
 from world.scene import FixtureSpec, ItemSpec, PropSpec, Scene
@@ -733,6 +733,10 @@ class Kitchen:
                 peel_off(self, object, name)
 
         return Cut(self, object, tool, strokes, verb="peel", on_stroke=stroke)
+
+    def retract(self) -> Retract:
+        """Back every hand that is inside a storage out of it (sim.skills.Retract)."""
+        return Retract(self)
 
     def wait(self, seconds: float) -> Skill:
         return Wait(self, seconds)

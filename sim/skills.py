@@ -931,6 +931,53 @@ class Cut(SkillBase):
                 self.k.pass_through(self.tool, name, allowed)
 
 
+def hand_inside(k: KitchenHandles, hand: str) -> str | None:
+    """The storage a hand's grip point is inside now (the fridge, a cabinet's
+    shelf, the oven), if any; a worktop or an open drawer is not inside."""
+    pos = k.hand_reading(hand).pos
+    for name, fb in k.fixtures.items():
+        if not _inside_storage(k, name):
+            continue
+        frame = container_frame(k, name) or fb.pose
+        if fb.geom.holds(frame.inverse_apply(pos), margin=0.02):
+            return name
+    return None
+
+
+class Retract(SkillBase):
+    """Phase "retract": every hand inside a storage backs out the way it came (up
+    as high as its level allows, out through the front, to rest), one after the
+    other; nothing to do when no hand is inside. `moved` says which did."""
+
+    def __init__(self, kitchen: KitchenHandles) -> None:
+        super().__init__(kitchen, "retract", "retract")
+        self.moved: list[str] = []
+        self._queue: list[tuple[str, str]] = []
+
+    def _start(self) -> SkillStatus | None:
+        self._queue = [(h, f) for h in self.k.hands if (f := hand_inside(self.k, h)) is not None]
+        if not self._queue:
+            return self._succeed()
+        self._begin()
+        return None
+
+    def _begin(self) -> None:
+        hand, fixture = self._queue[0]
+        here = self.k.hand_reading(hand)
+        self._set_path(*way_out(self.k, fixture, here.pos, quat_yaw(here.orn), self._rest(hand)))
+        held = self.k.hands[hand].item
+        self.moved.append(f"{hand} hand" + (f" (holding {held})" if held else "")
+                          + f" backed out of {fixture}")
+
+    def _update(self) -> SkillStatus:
+        if self._follow(self._queue[0][0]):
+            self._queue.pop(0)
+            if not self._queue:
+                return self._succeed()
+            self._begin()
+        return SkillStatus.RUNNING
+
+
 class Wait(SkillBase):
     """Phase "wait": succeeds once `seconds` of simulated time have passed."""
 
