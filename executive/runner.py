@@ -188,6 +188,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         report = build_report(recipe, ctx, knowledge.records, final_world, violations, outcome,
                               str(DOMAIN_PATH.relative_to(DOMAIN_PATH.parent.parent)),
                               reasons(ctx, outcome, stopped, violations))
+        report["final_state"]["penetrations"] = kitchen.penetrations()
         report["tree_snapshots"] = [label for label, _ in snapshots.taken]
         report["knowledge_notes"] = knowledge.notes
         report["scene_notes"] = kitchen.notes

@@ -63,6 +63,7 @@ __all__ = ["HANDS", "Kitchen", "write_png"]
 # The kitchen draws its own floor; AbeSim's ceiling would hide the room from the camera.
 SKIPPED_PROPS = frozenset({"Floor", "Ceiling"})
 GRIP_FORCE = 5000.0  # N the grasp constraint may exert: a held item does not turn in the hand
+PENETRATION_M = 0.01  # contacts deeper than this are bodies inside one another
 SQUARE_UP = math.cos(math.radians(35))  # tilted less than this, a grasp squares the item
 
 class Kitchen:
@@ -680,6 +681,28 @@ class Kitchen:
         self.heat.remove(name)
 
     # ---------------------------------------------------------------- perception
+
+    def penetrations(self, depth: float = PENETRATION_M) -> list[str]:
+        """Bodies sunk into one another deeper than `depth`, read from the contact
+        points physics keeps (an item inside a shelf's wall, a hand in a door):
+        what a motion set by force would leave, and what the sweep checks for."""
+        c = self._p
+        names = {it.body: n for n, it in self.items.items()}
+        names.update({fb.body: n for n, fb in self.fixtures.items()})
+        names.update({body: n for n, body in self.props.items()})
+        names[self.floor] = "the floor"
+        hands = {h.link: f"the {n} hand" for n, h in self.hands.items()}
+        found: dict[tuple[str, str], float] = {}
+        for contact in c.getContactPoints():
+            if contact[8] >= -depth:
+                continue
+            sides = []
+            for body, link in ((contact[1], contact[3]), (contact[2], contact[4])):
+                sides.append(hands.get(link, "the robot") if body == self.robot
+                             else names.get(body, f"body {body}"))
+            pair = (min(sides), max(sides))
+            found[pair] = max(found.get(pair, 0.0), -contact[8])
+        return [f"{a} into {b} by {d * 1000:.0f} mm" for (a, b), d in sorted(found.items())]
 
     def snapshot(self) -> WorldState:
         """What the robot sees now, read from the simulation only."""

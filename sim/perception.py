@@ -204,6 +204,31 @@ PLACE_CLEARANCE = 0.05  # m a placed item keeps from a level's edges: a load lag
 # level's edge can be a wall's inner face (a drawer tray's front is inside its panel)
 
 
+MIN_CLEARANCE = 0.01  # m: where nothing fits with PLACE_CLEARANCE (a big bowl in a fridge)
+
+
+def _doors_in_the_way(k: KitchenHandles, fixture: str, frame: Pose
+                      ) -> list[tuple[Vec3, Vec3]]:
+    """The fixture's doors (every moving link) as obstacles reaching all the way
+    back through it: a load goes in from the front, so no spot behind a door's
+    span will do. (AbeSim's fridge has a fridge and a freezer side, one door
+    each: a bowl set half behind the shut freezer door would hit it going in.)"""
+    fb = k.fixtures[fixture]
+    c = k.client
+    boxes: list[tuple[Vec3, Vec3]] = []
+    inner_front = max((lv.y1 for lv in fb.geom.levels), default=fb.geom.front())
+    for link in range(c.getNumJoints(fb.body)):
+        lo, hi = c.getAABB(fb.body, link)
+        corners = [frame.inverse_apply((x, y, z)) for x in (lo[0], hi[0])
+                   for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
+        llo = tuple(min(p[i] for p in corners) for i in range(3))
+        lhi = tuple(max(p[i] for p in corners) for i in range(3))
+        if lhi[1] < inner_front:
+            continue  # not across the front: inside (a shelf), or a drawer's tray
+        boxes.append(((llo[0], -10.0, llo[2]), (lhi[0], lhi[1], lhi[2])))
+    return boxes
+
+
 def _inset(level: Level, by: float) -> Level:
     """A level shrunk by `by` on every side (unchanged where that leaves no room)."""
     if level.x1 - level.x0 <= 2 * by or level.y1 - level.y0 <= 2 * by:
@@ -246,9 +271,12 @@ def find_placement(
             quats.append(o)
     drop = 0.002 if start else 0.008
     fb = k.fixtures.get(destination)
-    for level in container_levels(k, destination):
-        if not start and fb is not None:
-            level = _inset(level, PLACE_CLEARANCE)
+    insets = (PLACE_CLEARANCE, MIN_CLEARANCE) if not start and fb is not None else (0.0,)
+    levels = container_levels(k, destination)
+    if not start and fb is not None:
+        boxes = boxes + _doors_in_the_way(k, destination, frame)
+    for inset, level in ((i, lv) for i in insets for lv in levels):
+        level = _inset(level, inset) if inset else level  # wide loads: closer to the walls
         near = prefer
         if near is None and (fb is None or fb.geom.surface):
             # vessels fill from the middle; worktops from the front centre

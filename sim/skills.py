@@ -250,7 +250,15 @@ def _doorway(k: KitchenHandles, fixture: str, point: Vec3) -> Vec3:
     return fb.pose.apply((local[0], max(local[1], front + DOORWAY_MARGIN), local[2]))
 
 
-def _travel(k: KitchenHandles, fixture: str, point: Vec3) -> Vec3:
+def load_top(k: KitchenHandles, hand: str) -> float:
+    """How far above a hand's grip point the hand and what it carries reach (a
+    bowl held by its rim carries pieces that stand above the hand)."""
+    grip = k.hand_reading(hand).pos[2]
+    tops = [body_aabb(k.client, k.items[n].body)[1][2] - grip for n in k.hands[hand].carried]
+    return max([HAND_TOP, *(t + 0.02 for t in tops)])
+
+
+def _travel(k: KitchenHandles, fixture: str, point: Vec3, top: float = HAND_TOP) -> Vec3:
     """`point` raised as high as a hand can travel on its level of the storage:
     under the level above (or the storage's top), so it passes over what stands
     in front of its target rather than through it."""
@@ -262,19 +270,20 @@ def _travel(k: KitchenHandles, fixture: str, point: Vec3) -> Vec3:
     if not below:
         return _up(point, SHELF_LIFT)
     level = max(below, key=lambda lv: lv.z)
-    room = level.z + level.height - HAND_TOP - local[2]  # up to the hand's top under the ceiling
+    room = level.z + level.height - top - local[2]  # up to the load's top under the ceiling
     return _up(point, max(SHELF_LIFT, min(room, APPROACH * 4)))
 
 
 def way_in(k: KitchenHandles, fixture: str | None, here: Vec3, target: Vec3,
-           yaw: float, lift: float = APPROACH) -> list[tuple[Vec3, float]]:
+           yaw: float, lift: float = APPROACH, top: float = HAND_TOP
+           ) -> list[tuple[Vec3, float]]:
     """Waypoints from a hand at `here` to a pose in or on a fixture: up first,
     so what the hand carries clears worktops and what stands on them, then
     through a storage's opening (in front of it as high as its level allows,
     in, then down), or over the target and down."""
     if _inside_storage(k, fixture):
         assert fixture is not None
-        above = _travel(k, fixture, target)
+        above = _travel(k, fixture, target, top)
         path = [(_doorway(k, fixture, above), yaw), (above, yaw), (target, yaw)]
     else:
         above = _up(target, lift)
@@ -285,12 +294,13 @@ def way_in(k: KitchenHandles, fixture: str | None, here: Vec3, target: Vec3,
 
 
 def way_out(k: KitchenHandles, fixture: str | None, here: Vec3, yaw: float,
-            rest: tuple[Vec3, float], lift: float = APPROACH) -> list[tuple[Vec3, float]]:
+            rest: tuple[Vec3, float], lift: float = APPROACH, top: float = HAND_TOP
+            ) -> list[tuple[Vec3, float]]:
     """Waypoints from a hand pose in or on a fixture back to rest: the way in,
     reversed (up, out through the opening, over to the rest pose, down)."""
     if _inside_storage(k, fixture):
         assert fixture is not None
-        above = _travel(k, fixture, here)
+        above = _travel(k, fixture, here, top)
         path = [(above, yaw), (_doorway(k, fixture, above), yaw)]
     else:
         path = [(_up(here, lift), yaw)]
@@ -689,6 +699,9 @@ class Grasp(SkillBase):
         fx, fy = math.cos(yaw), math.sin(yaw)
         deep = abs(fx) * (hi_x - lo_x) / 2 + abs(fy) * (hi_y - lo_y) / 2
         back = max(0.0, PALM_HALF - deep)
+        # over what a vessel holds, too (a cut onion's pieces stand above a bowl's
+        # rim): the palm closes above them, not on them
+        top = max([top, *(o.aabb[1][2] for o in state.items.values() if o.at == item)])
         grip = (pose.pos[0] - fx * back, pose.pos[1] - fy * back, top + 0.02)
         self.fixture = fixture
         self.vessel = ist.at if ist.at in k.items else None
@@ -709,7 +722,7 @@ class Grasp(SkillBase):
                 bottom = body_aabb(self.k.client, self.k.items[self.item].body)[0][2]
                 lift = rim_lift(self.k, self.vessel, bottom)
                 self._set_path(*way_out(self.k, self.fixture, pos, yaw, self._rest(self.hand),
-                                        lift))
+                                        lift, load_top(self.k, self.hand)))
                 self.phase = "lift"
             return SkillStatus.RUNNING
         if self._follow(self.hand):
@@ -773,7 +786,7 @@ class Place(SkillBase):
         vessel = dest if dest in k.items else None
         lift = rim_lift(k, vessel, hand_pos[2] - hang)
         self._set_path(*way_in(k, fixture, self._hand_now(self.hand)[0], _up(hand_pos, 0.02),
-                               hand_yaw, lift))
+                               hand_yaw, lift, load_top(k, self.hand)))
         self._path.append((hand_pos, hand_yaw))
         return None
 
@@ -858,6 +871,7 @@ class Cut(SkillBase):
         self.tool = tool
         self.strokes = max(0, int(strokes))
         self.strokes_done = 0
+        self._vessel: str | None = None  # the vessel the object lies in, if any
         self.hand: str | None = None
         self._above: Vec3 = (0.0, 0.0, 0.0)
         self._down = True
@@ -877,6 +891,8 @@ class Cut(SkillBase):
         fixture = state.fixture_of(self.object)
         if fixture is None:
             return self._fail(f"{self.object} is not on a fixture")
+        at = state.items[self.object].at
+        self._vessel = at if at in k.items else None
         if not self._require_at(state, fixture) or not self._accessible(state, fixture):
             return self._fail(self.failure or "")
         hand_pos = k.hand_reading(self.hand).pos
@@ -913,21 +929,23 @@ class Cut(SkillBase):
                         self.on_stroke(self.strokes_done)
                         self._blade_passes(True)  # the pieces are new bodies
                     if self.strokes_done >= self.strokes:
-                        self._set_path((_up(self._above, APPROACH), yaw),
-                                       self._rest(self.hand))
-                        self._blade_passes(False)
+                        # up clear of the pieces, over, then down to rest: a long
+                        # blade swung back diagonally would sweep the bowl away
+                        self._set_path(*way_out(k, None, self._above, yaw, self._rest(self.hand)))
                         self.phase = "retract"
                 self._down = not self._down
             return SkillStatus.RUNNING
         if self._follow(self.hand):
+            self._blade_passes(False)  # out and clear: the knife collides again
             return self._succeed()
         return SkillStatus.RUNNING
 
 
     def _blade_passes(self, allowed: bool) -> None:
-        """Let the tool go through the object and the pieces cut from it (or not)."""
+        """Let the tool go through the object, the pieces cut from it and the vessel
+        it lies in (or not): a stroke cuts down to the bowl, it does not shove it."""
         for name, it in self.k.items.items():
-            if name == self.object or it.spec.origin == self.object:
+            if name in (self.object, self._vessel) or it.spec.origin == self.object:
                 self.k.pass_through(self.tool, name, allowed)
 
 
@@ -964,7 +982,8 @@ class Retract(SkillBase):
     def _begin(self) -> None:
         hand, fixture = self._queue[0]
         here = self.k.hand_reading(hand)
-        self._set_path(*way_out(self.k, fixture, here.pos, quat_yaw(here.orn), self._rest(hand)))
+        self._set_path(*way_out(self.k, fixture, here.pos, quat_yaw(here.orn), self._rest(hand),
+                                top=load_top(self.k, hand)))
         held = self.k.hands[hand].item
         self.moved.append(f"{hand} hand" + (f" (holding {held})" if held else "")
                           + f" backed out of {fixture}")

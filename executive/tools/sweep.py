@@ -4,7 +4,8 @@ at every phase entry, each in a fresh simulation, and count how each ends.
 An executive is judged by its worst moment. A run passes when it ends
 verified safe (exit 0), or, only where no cleanup can exist, with exact
 violations (exit 1); it fails on an exception, a hang (tick limit), an item
-left on the floor, or, after an abort, a robot still holding something.
+left on the floor, bodies sunk into one another (penetration, from contact points), a
+hot item shut in a cupboard, or, after an abort, a robot still holding something.
 A drop is expected to leave things as they are: it passes when it ends
 with a report and the exit code that report implies. A pause (with `pauses`)
 is resumed a second later and passes when the recipe then ends as the
@@ -22,6 +23,7 @@ from dataclasses import dataclass, field
 
 from executive.inputs.recipe import AbortTrigger, Recipe
 from executive.runner import RunOptions, run_recipe
+from world.state import HOT_C
 
 
 @dataclass
@@ -111,6 +113,14 @@ def judge(report: dict, code: int, kind: str,
         return "resumed-same", ""
     if on_floor:
         return "item-on-floor", ", ".join(on_floor)
+    if final.get("penetrations"):
+        return "penetration", "; ".join(final["penetrations"])
+    fixtures = final["fixtures"]
+    hot = [n for n, s in final["items"].items() if s.get("temperature", 0.0) > HOT_C
+           and s["at"] in fixtures and fixtures[s["at"]]["open"] is False
+           and fixtures[s["at"]]["on"] is None]  # shut in a cupboard, a fridge, a drawer
+    if hot:
+        return "hot-in-cupboard", ", ".join(hot)
     if kind == "drop":
         expected = 0 if report["safe"] else 1
         ok = report["outcome"] == "dropped" and code == expected and report["plan"] in ([], None)

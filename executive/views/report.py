@@ -25,7 +25,8 @@ def _item(state: ItemState, typ: str) -> dict[str, Any]:
     return out
 
 
-def final_state(world: WorldState, types: dict[str, str]) -> dict[str, Any]:
+def final_state(world: WorldState, types: dict[str, str],
+                penetrations: list[str] | None = None) -> dict[str, Any]:
     return {
         "robot": {"at": world.robot.at, "left": world.robot.left, "right": world.robot.right},
         "items": {name: _item(state, types.get(name, "unknown"))
@@ -34,6 +35,7 @@ def final_state(world: WorldState, types: dict[str, str]) -> dict[str, Any]:
             name: {"open": state.open, "on": state.on}
             for name, state in sorted(world.fixtures.items())
         },
+        "penetrations": list(penetrations or []),
     }
 
 
