@@ -29,6 +29,7 @@ from sim.bodies import (
     DOOR_FORCE,
     KNOB_FORCE,
     BodyBuilder,
+    body_aabb,
     body_pose,
 )
 from sim.boxed_models import boxed_urdf, frozen_urdf
@@ -63,6 +64,7 @@ __all__ = ["HANDS", "Kitchen", "write_png"]
 # The kitchen draws its own floor; AbeSim's ceiling would hide the room from the camera.
 SKIPPED_PROPS = frozenset({"Floor", "Ceiling"})
 GRIP_FORCE = 5000.0  # N the grasp constraint may exert: a held item does not turn in the hand
+CARRY_REACH = 0.42  # m ahead of the base a carried load may reach (a fixture's front: 0.55)
 PENETRATION_M = 0.01  # contacts deeper than this are bodies inside one another
 SQUARE_UP = math.cos(math.radians(35))  # tilted less than this, a grasp squares the item
 
@@ -461,9 +463,27 @@ class Kitchen:
         h.local = self.base_pose().inverse_apply(pos)
         h.yaw = wrap_angle(yaw - self._base[2])
 
+    def rest_local(self, hand: str) -> Vec3:
+        """Where a hand rests (and carries) in the base frame: drawn in, for a long
+        load, so nothing it holds reaches more than CARRY_REACH ahead of the base
+        (a 63 cm knife held at rest would poke into the cabinet it stands at)."""
+        x, y, z = HAND_REST[hand]
+        h = self.hands[hand]
+        if not h.carried:
+            return x, y, z
+        base = self.base_reading()
+        grip = base.inverse_apply(self.hand_reading(hand).pos)
+        ahead = 0.0
+        for name in h.carried:
+            lo, hi = body_aabb(self._p, self.items[name].body)
+            for cx in (lo[0], hi[0]):
+                for cy in (lo[1], hi[1]):
+                    ahead = max(ahead, base.inverse_apply((cx, cy, 0.0))[0] - grip[0])
+        return min(x, max(-0.1, CARRY_REACH - ahead)), y, z
+
     def rest_world(self, hand: str) -> Vec3:
         """Where a hand rests (and carries) relative to the current base."""
-        return self.base_pose().apply(HAND_REST[hand])
+        return self.base_pose().apply(self.rest_local(hand))
 
     # ---------------------------------------------------------------- joints
 

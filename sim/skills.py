@@ -32,7 +32,7 @@ from sim.geometry import (
     wrap_angle,
     yaw_quat,
 )
-from sim.handles import HAND_REST, HANDS
+from sim.handles import HANDS
 from sim.perception import OPEN_FRACTION, container_frame, find_placement
 from sim.skill import SkillStatus
 from world.state import WorldState
@@ -460,7 +460,7 @@ class Navigate(SkillBase):
         """Move both hands (in the base frame) towards rest; True when both are."""
         home = True
         for name, h in self.k.hands.items():
-            h.local, there = step_towards(h.local, HAND_REST[name], HAND_SPEED * dt)
+            h.local, there = step_towards(h.local, self.k.rest_local(name), HAND_SPEED * dt)
             h.yaw, turned = step_angle(h.yaw, 0.0, HAND_TURN * dt)
             home = home and there and turned
         return home
@@ -952,12 +952,15 @@ class Cut(SkillBase):
 def hand_inside(k: KitchenHandles, hand: str) -> str | None:
     """The storage a hand's grip point is inside now (the fridge, a cabinet's
     shelf, the oven), if any; a worktop or an open drawer is not inside."""
-    pos = k.hand_reading(hand).pos
+    points = [k.hand_reading(hand).pos]
+    for item in k.hands[hand].carried:  # or what it holds: a long knife's blade
+        lo, hi = body_aabb(k.client, k.items[item].body)
+        points += [(x, y, (lo[2] + hi[2]) / 2) for x in (lo[0], hi[0]) for y in (lo[1], hi[1])]
     for name, fb in k.fixtures.items():
         if not _inside_storage(k, name):
             continue
         frame = container_frame(k, name) or fb.pose
-        if fb.geom.holds(frame.inverse_apply(pos), margin=0.02):
+        if any(fb.geom.holds(frame.inverse_apply(p), margin=0.02) for p in points):
             return name
     return None
 
