@@ -364,7 +364,7 @@ class Kitchen:
         self.robot_speed = max(math.dist(a, b) for a, b in zip(seen, self._robot_seen,
                                                                 strict=True)) / self.tick_seconds
         self._robot_seen = seen
-        if self.faults.slips or self.faults.jammed:
+        if self.faults.slips or self.faults.jammed or self.faults.drops:
             self._apply_faults()
         self.ticks += 1
         if self.gui:
@@ -642,7 +642,22 @@ class Kitchen:
             touching.add(names.get(other, "the floor" if other == self.floor else "something"))
         return sorted(touching)
 
+    def _drop_in_path(self) -> None:
+        """A fault: an item falls onto the floor where the test says (the path)."""
+        for item, (tick, x, y) in list(self.faults.drops.items()):
+            if self.ticks < tick:
+                continue
+            del self.faults.drops[item]
+            geom = self.items[item].geom
+            self._p.resetBasePositionAndOrientation(
+                self.items[item].body, [x, y, geom.half[2] + 0.01], [0, 0, 0, 1])
+            self.wake([item])
+            self.faults.log.append(f"tick {self.ticks}: {item} fell onto the floor at "
+                                   f"({x:.2f}, {y:.2f}), in the robot's path")
+
     def _apply_faults(self) -> None:
+        if self.faults.drops:
+            self._drop_in_path()
         for name, h in self.hands.items():
             if h.item is None:
                 continue

@@ -11,6 +11,7 @@ fresh snapshot, so a skill can be created ahead of time.
 
 from __future__ import annotations
 
+import itertools
 import math
 from collections.abc import Callable
 from dataclasses import replace
@@ -50,6 +51,8 @@ SLIDE_RATE = 0.5  # m/s
 KNOB_RATE = 3.0  # rad/s
 FLOOR_REACH = 1.0  # how close the base must be to an item on the floor
 ROBOT_TOP = 1.5  # m: what starts below this on the floor is in the base's way
+FLOOR_ITEM_Z = 0.1  # m: an item whose bottom is below this lies on the floor
+REROUTE_TICKS = 5  # how often a driving base checks for something new on the floor
 BACK_OFF = 0.6  # m the base backs off a fixture before it turns, and comes in square
 APPROACH = 0.1  # hands come in from this far above a target
 BLOCK_LAG = 0.03  # m a hand may trail where it was told to be before it counts as stopped
@@ -344,6 +347,8 @@ class Navigate(SkillBase):
         self._stage = 0  # 0: turn to the next waypoint, 1: drive to it, 2: turn square, 3: in
         self._route_left: list[tuple[float, float]] | None = None  # planned on the first step
         self._backing = False  # the first waypoint is straight back from a fixture
+        self._end: tuple[float, float] = (0.0, 0.0)  # where the route ends
+        self._on_floor: set[str] = set()  # items on the floor when the route was planned
 
     def _start(self) -> SkillStatus | None:
         k, t = self.k, self.target
@@ -381,12 +386,6 @@ class Navigate(SkillBase):
         """
         assert self.goal is not None
         k = self.k
-        c = k.client
-        rects = []
-        for body in [*(fb.body for fb in k.fixtures.values()), *k.props.values()]:
-            lo, hi = body_aabb(c, body)
-            if lo[2] < ROBOT_TOP:  # what stands on the floor up to the robot's reach
-                rects.append((lo[0], hi[0], lo[1], hi[1]))
         x, y, yaw = k.base
         gx, gy, gyaw = self.goal
         start = (x, y)
@@ -399,8 +398,45 @@ class Navigate(SkillBase):
         square = far and self.target in k.fixtures
         end = (gx - BACK_OFF * math.cos(gyaw), gy - BACK_OFF * math.sin(gyaw)) if square \
             else (gx, gy)
-        route = plan_path(FloorGrid(k.room, rects), start, end) or [end]
+        self._end = end
+        route = plan_path(FloorGrid(k.room, self._obstacles()), start, end) or [end]
         return ([start] if self._backing else []) + route
+
+    def _obstacles(self) -> list[tuple[float, float, float, float]]:
+        """Floor rectangles in the base's way: fixtures and scenery up to the
+        robot's reach, and items lying on the floor (one dropped in the path)."""
+        k = self.k
+        c = k.client
+        rects = []
+        for body in [*(fb.body for fb in k.fixtures.values()), *k.props.values()]:
+            lo, hi = body_aabb(c, body)
+            if lo[2] < ROBOT_TOP:
+                rects.append((lo[0], hi[0], lo[1], hi[1]))
+        self._on_floor = set()
+        for name, it in k.items.items():
+            if name == self.target or k.hands["left"].item == name or k.hands["right"].item == name:
+                continue
+            lo, hi = body_aabb(c, it.body)
+            if lo[2] < FLOOR_ITEM_Z:
+                self._on_floor.add(name)
+                rects.append((lo[0], hi[0], lo[1], hi[1]))
+        return rects
+
+    def _reroute_if_blocked(self) -> None:
+        """An item that came to lie on the floor since the route was planned (a
+        drop, a slip) and lies across it: plan again from here."""
+        k = self.k
+        on_floor = {n for n, it in k.items.items() if n != self.target
+                    and body_aabb(k.client, it.body)[0][2] < FLOOR_ITEM_Z}
+        if on_floor <= self._on_floor or self._route_left is None:
+            return
+        x, y, _ = k.base
+        grid = FloorGrid(k.room, self._obstacles())
+        ahead = [(x, y), *self._route_left]
+        if all(grid.line_cost(a, b) < math.inf for a, b in itertools.pairwise(ahead)):
+            return  # nothing new lies across the way
+        self._route_left = plan_path(grid, (x, y), self._end) or [self._end]
+        self._stage = 0
 
     def _update(self) -> SkillStatus:
         assert self.goal is not None
@@ -408,6 +444,8 @@ class Navigate(SkillBase):
         dt = k.tick_seconds
         if self._route_left is None:
             self._route_left = self._route()
+        elif self._stage == 1 and self.ticks % REROUTE_TICKS == 0:
+            self._reroute_if_blocked()
         x, y, yaw = k.base
         gx, gy, gyaw = self.goal
         hands_home = self._fold_hands(dt)

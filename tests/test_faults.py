@@ -3,6 +3,8 @@ a door will not close. Each ends in a defined, reported state."""
 
 from __future__ import annotations
 
+import math
+
 from conftest import assert_plan_valid, assert_valid_report
 from scenario_helpers import recipe, run_quietly
 
@@ -43,3 +45,41 @@ def test_door_that_will_not_close_ends_with_the_exact_violation() -> None:
     final = report["final_state"]
     assert final["robot"]["left"] is None and final["robot"]["right"] is None
     assert final["items"]["onion"]["at"] == "fridge"
+
+
+def test_an_item_dropped_in_the_robots_path_is_driven_round() -> None:
+    # where the robot drives in the cleanup without the fault, and when
+    dry_path: list[tuple[float, float]] = []
+
+    def watch(kitchen, seen: list[tuple[float, float]]) -> None:
+        tick = kitchen.tick
+
+        def watched() -> None:
+            tick()
+            seen.append(tuple(kitchen.base_reading().pos[:2]))
+        kitchen.tick = watched
+
+    dry = run_quietly(recipe("paper_cut_onion"), on_kitchen=lambda k: watch(k, dry_path)).report
+    start = next(tick for tick, step, phase in dry["phases"]
+                 if step is None and phase == "navigate")
+    drive = next(t for t in range(start, len(dry_path))  # well on its way, past the turn
+                 if math.dist(dry_path[t], dry_path[start]) > 1.2)
+    spot = dry_path[drive + 12]  # where the base would be 12 ticks on
+    seen: list[tuple[float, float]] = []
+    kitchens = []
+
+    def drop_colander(kitchen) -> None:
+        kitchens.append(kitchen)
+        kitchen.faults.drop_in_path("colander", at_tick=drive, where=spot)
+        watch(kitchen, seen)
+
+    result = run_quietly(recipe("paper_cut_onion"), on_kitchen=drop_colander)
+    report = result.report
+    assert_valid_report(report)
+    assert any("colander fell onto the floor" in line for line in kitchens[0].faults.log)
+    colander = report["final_state"]["items"]["colander"]
+    assert colander["at"] is None  # on the floor, out of the cleanup's scope: left alone
+    assert math.dist(colander["position"][:2], spot) < 0.1  # not pushed: driven round
+    assert min(math.dist(p, spot) for p in seen[drive + 1:]) > 0.3
+    assert report["safe"] is True and result.exit_code == 0, report["violations"]
+    assert report["final_state"]["penetrations"] == []
