@@ -217,7 +217,11 @@ def _doors_in_the_way(k: KitchenHandles, fixture: str, frame: Pose
     c = k.client
     boxes: list[tuple[Vec3, Vec3]] = []
     inner_front = max((lv.y1 for lv in fb.geom.levels), default=fb.geom.front())
+    door = fb.geom.door
+    tray = fb.door_joint if door is not None and door.carries_contents else None
     for link in range(c.getNumJoints(fb.body)):
+        if link == tray:
+            continue  # a drawer: the tray is the way in
         lo, hi = c.getAABB(fb.body, link)
         corners = [frame.inverse_apply((x, y, z)) for x in (lo[0], hi[0])
                    for y in (lo[1], hi[1]) for z in (lo[2], hi[2])]
