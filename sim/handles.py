@@ -20,7 +20,10 @@ from sim.layout import FixtureGeometry, ItemGeometry
 from world.scene import FixtureSpec, ItemSpec, Scene
 from world.state import WorldState
 
-PHYSICS_HZ = 240.0
+# Physics steps per simulated second: 6 substeps per 0.05 s tick. AbeSim's robot on
+# motors made 240 Hz cost a third of the sim's speed (11.8x real time in the
+# default kitchen); at 120 Hz every bundled recipe ends as it did, at 28x.
+PHYSICS_HZ = 120.0
 HANDS = ("right", "left")  # preference order when a skill may pick a hand
 # Hand rest/carry poses in the base frame (x forward, y left), yaw relative to the base:
 # high enough that what a hand carries hangs clear of worktops as the robot

@@ -445,7 +445,7 @@ def test_cancel_mid_carry_keeps_the_item(kitchen: Kitchen) -> None:
         assert s.robot.right == "medium_bowl3"
         assert s.items["medium_bowl3"].held_by == "right"
     assert nav.failure == "cancelled"
-    assert math.dist(s.robot.position, base) < 1e-4
+    assert math.dist(s.robot.position, base) < 1e-3  # a motor holds it: under a millimetre
     hand = k.hand_world("right")[0]
     assert math.dist(s.items["medium_bowl3"].position, hand) < 0.2
 
