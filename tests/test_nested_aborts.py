@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
 
 from conftest import assert_plan_valid, assert_valid_report
@@ -31,6 +32,20 @@ class FollowUp(AbortQueue):
         elif requests:
             self.countdown = self.delay
         return requests
+
+
+class FollowUpOnce(FollowUp):
+    """FollowUp that also waits for `ready()` (a slowed planner call has begun), so
+    a loaded machine's slow first batch cannot make it land too early."""
+
+    def __init__(self, delay: int, ready: Callable[[], bool]) -> None:
+        super().__init__(delay)
+        self.ready = ready
+
+    def drain(self) -> list[StopRequest]:
+        if self.countdown == 1 and not self.ready():
+            return AbortQueue.drain(self)  # hold the follow-up until it is ready
+        return super().drain()
 
 
 def test_second_abort_within_the_window_escalates_to_the_safe_stop() -> None:
@@ -106,7 +121,8 @@ def test_a_nested_abort_cancels_the_batches_still_being_planned(tmp_path: Path) 
         "    time.sleep(6)\n"
         f"sys.exit(subprocess.call([sys.executable, {str(driver_path())!r}, *sys.argv[1:]]))\n")
     config = PlannerConfig("unit-ff", alias=None, search=UNIT_FF.search, driver=slow)
-    result = _streamed_tidy_up(inbox=FollowUp(delay=60), planner_configs=(config,))
+    result = _streamed_tidy_up(inbox=FollowUpOnce(delay=60, ready=flag.exists),
+                               planner_configs=(config,))
     report = result.report
     assert flag.exists()
     assert len(report["nested_requests"]) == 1 and not report["escalated_to_safe_stop"]
