@@ -35,9 +35,9 @@ DOCS = ROOT / "docs"
 SCENARIO = ROOT / "recipes" / "paper_cut_onion.yaml"
 MAX_BYTES = 150_000
 CAMERA_SIZE = (800, 560)
-# A closer viewpoint than --snapshots' overview: the counter, drawer, oven and
-# fridge the scenario uses, with the robot large enough to see what it holds.
-CAMERA = {"target": [-1.4, -2.4, 0.3], "distance": 8.3, "yaw": 120.0, "pitch": -48.0}
+# The room from above the table: the cabinet where the knife is picked up, the
+# counter with the onion and the fridge it goes into, and the robot between them.
+CAMERA = {"target": [-0.6, 0.6, 0.4], "distance": 9.0, "yaw": 90.0, "pitch": -52.0}
 GUI_SCREEN = "1024x768x24"  # pybullet's default window size: the screenshot is the window
 
 
