@@ -22,6 +22,8 @@ from pathlib import Path
 from pddl.core import Domain
 from pddl.parser.domain import DomainParser
 
+from planning.cache_home import cache_home
+
 DOMAIN_PATH: Path = Path(__file__).resolve().parent.parent / "pddl" / "kitchen.pddl"
 # The paper's domain: unit costs, any storage will do, no capacity, no robot
 # position (the domain as it was before placement and costs were added). Kept
@@ -84,12 +86,7 @@ CACHE_ENV = "KITCHEN_DOMAIN_CACHE"  # where parsed domains are kept between runs
 
 def cache_dir() -> Path:
     """`$KITCHEN_DOMAIN_CACHE`, else the XDG cache home's `kitchen-executive/domains`."""
-    env = os.environ.get(CACHE_ENV, "").strip()
-    if env:
-        return Path(env).expanduser()
-    xdg = os.environ.get("XDG_CACHE_HOME", "").strip()
-    base = Path(xdg).expanduser() if xdg else Path.home() / ".cache"
-    return base / "kitchen-executive" / "domains"
+    return cache_home("domains", CACHE_ENV)
 
 
 @functools.lru_cache(maxsize=8)

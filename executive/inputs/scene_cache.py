@@ -25,6 +25,7 @@ from collections.abc import Callable
 from importlib import metadata
 from pathlib import Path
 
+from planning.cache_home import cache_home
 from world.scene import Scene
 
 CACHE_ENV = "KITCHEN_SCENE_CACHE"  # where read AbeSim scene files are kept between runs
@@ -35,12 +36,7 @@ _MODELS = _ROOT / "vendor" / "abesim"
 
 def cache_dir() -> Path:
     """`$KITCHEN_SCENE_CACHE`, else the XDG cache home's `kitchen-executive/scenes`."""
-    env = os.environ.get(CACHE_ENV, "").strip()
-    if env:
-        return Path(env).expanduser()
-    xdg = os.environ.get("XDG_CACHE_HOME", "").strip()
-    base = Path(xdg).expanduser() if xdg else Path.home() / ".cache"
-    return base / "kitchen-executive" / "scenes"
+    return cache_home("scenes", CACHE_ENV)
 
 
 @functools.lru_cache(maxsize=1)
