@@ -53,7 +53,17 @@ from sim.pieces import peel as peel_off
 from sim.quiet import quiet_native_output
 from sim.robot import BASE_FORCE, HAND_FORCE, HELD_MASS, base_reading, link_pose, load_robot
 from sim.skill import Skill, SkillStatus
-from sim.skills import Cut, Grasp, MoveDoor, Navigate, Place, Retract, TurnKnob, Wait
+from sim.skills import (
+    Cut,
+    Grasp,
+    MoveDoor,
+    Navigate,
+    Place,
+    Retract,
+    TurnKnob,
+    Wait,
+    hand_inside,
+)
 from sim.urdf_geometry import Visual, joint_index, load_model, measure_fixture, measure_item
 from world.pieces import peel_name, piece_names
 from world.scene import FixtureSpec, ItemSpec, PropSpec, Scene
@@ -90,6 +100,7 @@ class Kitchen:
         self._jam_armed: set[str] = set()
         self._held_dynamics: dict[str, tuple[float, tuple[float, ...]]] = {}
         self._hand_working: dict[str, tuple[str, list[tuple[int, int]]]] = {}
+        self._lips: dict[int, int] = {}  # fault bodies (a shelf lip) -> tick they go
         self._substeps = max(1, round(tick_seconds * PHYSICS_HZ))
         self._closed = False
         self._wall_start: float | None = None
@@ -364,7 +375,8 @@ class Kitchen:
         self.robot_speed = max(math.dist(a, b) for a, b in zip(seen, self._robot_seen,
                                                                 strict=True)) / self.tick_seconds
         self._robot_seen = seen
-        if self.faults.slips or self.faults.jammed or self.faults.drops:
+        if self.faults.slips or self.faults.jammed or self.faults.drops or self.faults.snags \
+                or self._lips:
             self._apply_faults()
         self.ticks += 1
         if self.gui:
@@ -630,6 +642,7 @@ class Kitchen:
         names = {it.body: n for n, it in self.items.items()}
         names.update({fb.body: n for n, fb in self.fixtures.items()})
         names.update({body: n for n, body in self.props.items()})
+        names.update({body: "a snag" for body in self._lips})
         carried = {self.items[n].body for n in h.carried}
         touching: set[str] = set()
         contacts = list(c.getContactPoints(bodyA=self.robot, linkIndexA=h.link))
@@ -655,7 +668,38 @@ class Kitchen:
             self.faults.log.append(f"tick {self.ticks}: {item} fell onto the floor at "
                                    f"({x:.2f}, {y:.2f}), in the robot's path")
 
+    def _snag(self) -> None:
+        """A fault: a held item inside a storage catches on its edge: a static plate
+        stands just in front of it for a while (the way out is blocked), then
+        it comes free."""
+        for body, until in list(self._lips.items()):
+            if self.ticks >= until:
+                self._p.removeBody(body)
+                del self._lips[body]
+                self.faults.log.append(f"tick {self.ticks}: the snag lets go")
+        for name, h in self.hands.items():
+            item = h.item
+            if item is None or item not in self.faults.snags:
+                continue
+            inside = hand_inside(self, name)
+            if inside is None:
+                continue
+            ticks = self.faults.snags.pop(item)
+            lo, hi = body_aabb(self._p, self.items[item].body)
+            base = self.base_reading()
+            centre = base.inverse_apply(((lo[0] + hi[0]) / 2, (lo[1] + hi[1]) / 2, 0.0))
+            deep = max(hi[0] - lo[0], hi[1] - lo[1]) / 2
+            x, y, _ = base.apply((centre[0] - deep - 0.08, centre[1], 0.0))
+            half = [0.01, deep + 0.1, 0.25]
+            col = self._p.createCollisionShape(p.GEOM_BOX, halfExtents=half)
+            plate = int(self._p.createMultiBody(0, col, -1, [x, y, lo[2] + 0.26],
+                                                list(yaw_quat(self._base[2]))))
+            self._lips[plate] = self.ticks + ticks
+            self.faults.log.append(f"tick {self.ticks}: {item} caught on the edge of {inside}")
+
     def _apply_faults(self) -> None:
+        if self.faults.snags or self._lips:
+            self._snag()
         if self.faults.drops:
             self._drop_in_path()
         for name, h in self.hands.items():

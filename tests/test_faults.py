@@ -83,3 +83,33 @@ def test_an_item_dropped_in_the_robots_path_is_driven_round() -> None:
     assert min(math.dist(p, spot) for p in seen[drive + 1:]) > 0.3
     assert report["safe"] is True and result.exit_code == 0, report["violations"]
     assert report["final_state"]["penetrations"] == []
+
+
+def test_a_held_item_that_snags_on_the_fridge_shelf_ends_in_a_defined_state() -> None:
+    from scenario_helpers import ROOT
+
+    from executive.inputs.recipe import parse_recipe
+
+    kitchens = []
+
+    def snag_butter(kitchen) -> None:
+        kitchens.append(kitchen)
+        kitchen.faults.snag("butter", for_ticks=40)
+
+    data = {"name": "butter", "scene": str(ROOT / "scenes" / "yaml_kitchen.yaml"),
+            "steps": [{"fetch": {"object": "butter", "to": "kitchen_counter"}}]}
+    result = run_quietly(parse_recipe(data, "inline", ROOT), on_kitchen=snag_butter)
+    report = result.report
+    assert_valid_report(report)
+    log = kitchens[0].faults.log
+    assert any("butter caught on the edge of fridge" in line for line in log), log
+    # the grasp's way out is blocked: the step fails as such, each cleanup attempt's
+    # back-out is blocked too, and after its three attempts the run ends with the
+    # exact violations, the butter still in the hand inside the fridge
+    assert report["outcome"] == "failed" and report["reason"]["code"] == "grasp_failed"
+    assert "path blocked: the right hand (holding butter) is stopped by a snag" in (
+        report["reason"]["message"])
+    assert sum("back out of storage: retract failed" in line for line in report["log"]) == 3
+    assert report["violations"] == ["butter: perishable not in fridge", "fridge: door open",
+                                    "right hand holds butter"]
+    assert result.exit_code == 1 and report["final_state"]["penetrations"] == []
