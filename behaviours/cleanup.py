@@ -17,7 +17,7 @@ from behaviours.interruptions import RequestKind
 from behaviours.skill import SkillBehaviour
 from behaviours.steps import fetch_phases, place_phase, touch
 from sim.skill import Skill
-from sim.skills import hand_inside
+from sim.skills import Retract, hand_inside
 
 
 def _navigate(target: str, phase: str = "navigate") -> SkillBehaviour:
@@ -30,7 +30,10 @@ def retract_from_storage() -> SkillBehaviour:
     came, so the plan starts from hands in the open. A drop leaves the hand where
     it is and says so."""
 
+    started: list[Retract] = []  # the skill of the current attempt, for its events
+
     def start(ctx: RunContext) -> Skill | None:
+        started.clear()
         landed = ctx.requests.landed
         if landed is not None and landed.kind is RequestKind.DROP:
             for hand in ctx.kitchen.hands:
@@ -38,18 +41,15 @@ def retract_from_storage() -> SkillBehaviour:
                 if inside is not None:
                     ctx.note(f"drop: the {hand} hand is left inside {inside}")
             return None
-        return ctx.kitchen.retract()
+        started.append(ctx.kitchen.retract())
+        return started[0]
 
-    def said(ctx: RunContext, behaviour: list[SkillBehaviour]) -> None:
-        skill = behaviour[0].skill
-        for moved in getattr(skill, "moved", []):
-            ctx.note(f"retract: {moved}")
+    def said(ctx: RunContext) -> None:
+        for skill in started:
+            for moved in skill.moved:
+                ctx.note(f"retract: {moved}")
 
-    box: list[SkillBehaviour] = []
-    node = SkillBehaviour("back out of storage", "retract", start,
-                          on_success=lambda ctx: said(ctx, box))
-    box.append(node)
-    return node
+    return SkillBehaviour("back out of storage", "retract", start, on_success=said)
 
 
 def action_subtree(name: str, args: Sequence[str]) -> py_trees.behaviour.Behaviour:

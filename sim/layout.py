@@ -492,6 +492,18 @@ def _half(full: Vec3, f: float) -> Vec3:
 # ---------------------------------------------------------------- free space
 
 
+def centre_bounds(level: Level, half: Vec3) -> tuple[float, float, float, float] | None:
+    """Where on `level` the centre of a box of `half` extents may lie (x0, x1, y0,
+    y1), or None when the box is too tall or too wide for it."""
+    if 2 * half[2] > level.height + 1e-9:
+        return None
+    cx0, cx1 = level.x0 + half[0], level.x1 - half[0]
+    cy0, cy1 = level.y0 + half[1], level.y1 - half[1]
+    if cx0 > cx1 + 1e-9 or cy0 > cy1 + 1e-9:
+        return None
+    return cx0, cx1, cy0, cy1
+
+
 def find_spot(
     level: Level,
     half: Vec3,
@@ -506,12 +518,10 @@ def find_spot(
     Candidates go from the back row forward, each row left to right (first
     fit packs tightest), or nearest to `prefer` first when it is given.
     """
-    if 2 * half[2] > level.height + 1e-9:
+    bounds = centre_bounds(level, half)
+    if bounds is None:
         return None
-    cx0, cx1 = level.x0 + half[0], level.x1 - half[0]
-    cy0, cy1 = level.y0 + half[1], level.y1 - half[1]
-    if cx0 > cx1 + 1e-9 or cy0 > cy1 + 1e-9:
-        return None
+    cx0, cx1, cy0, cy1 = bounds
     z0, z1 = level.z + 0.004, level.z + 2 * half[2]
     relevant = [
         (lo, hi) for lo, hi in obstacles if lo[2] < z1 and hi[2] > z0

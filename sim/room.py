@@ -27,7 +27,7 @@ from typing import TYPE_CHECKING
 import numpy as np
 
 from sim.geometry import Vec3, yaw_quat
-from sim.layout import ItemGeometry, Level
+from sim.layout import ItemGeometry, Level, centre_bounds
 from sim.perception import container_frame, container_levels, local_half, obstacles
 from world.state import WorldState
 
@@ -68,12 +68,10 @@ def first_spot(level: Level, half: Vec3, obstacles: Sequence[Box3] | np.ndarray,
     clear of some box's right side (or the first column) and its row the
     first one clear of some box's front (or the first row). Those columns and
     rows are found with find_spot's own comparisons, so the answer is the same."""
-    if 2 * half[2] > level.height + 1e-9:
+    bounds = centre_bounds(level, half)
+    if bounds is None:
         return None
-    cx0, cx1 = level.x0 + half[0], level.x1 - half[0]
-    cy0, cy1 = level.y0 + half[1], level.y1 - half[1]
-    if cx0 > cx1 + 1e-9 or cy0 > cy1 + 1e-9:
-        return None
+    cx0, cx1, cy0, cy1 = bounds
     nx = max(1, int((cx1 - cx0) / step) + 1)
     ny = max(1, int((cy1 - cy0) / step) + 1)
     # the grid as find_spot computes it, float for float

@@ -11,6 +11,7 @@ satisfy it.
 from __future__ import annotations
 
 import json
+import os
 import re
 import shutil
 import subprocess
@@ -106,6 +107,8 @@ def test_linked_file_exists_in_the_repository(
 
 def test_linked_files_are_tracked_by_git() -> None:
     if not _in_git_checkout():
+        # a source tarball cannot tell; CI always runs from a clone, where it must
+        assert not os.environ.get("CI"), "CI runs outside a git checkout: cannot check"
         pytest.skip("not a git checkout")
     untracked = []
     for document, is_image, target, path in _local_targets():
