@@ -19,6 +19,7 @@ joined plan fails in the end fails the attempt, and the retry looks again.
 from __future__ import annotations
 
 import concurrent.futures
+import os
 import queue
 import threading
 
@@ -35,6 +36,18 @@ from planning.planner import CleanupOutcome, PlanSource
 from world.state import WorldState
 
 _EXECUTOR = concurrent.futures.ThreadPoolExecutor(max_workers=2, thread_name_prefix="planner")
+
+
+def _fresh_executor() -> None:
+    # A forked process (the sweep's cases, executive/tools/sweep_fork.py) has none of
+    # its parent's threads, but the executor it inherits counts them as idle and
+    # would queue the plan for no one: the child gets an executor of its own.
+    global _EXECUTOR
+    _EXECUTOR = concurrent.futures.ThreadPoolExecutor(max_workers=2,
+                                                      thread_name_prefix="planner")
+
+
+os.register_at_fork(after_in_child=_fresh_executor)
 _ANSWER_GRACE_S = 2.0  # past the planner's own bound, the future is given up
 
 

@@ -114,7 +114,7 @@ def _parser() -> argparse.ArgumentParser:
     plan.add_argument("--ontology", default="local", metavar="local|URL")
 
     sweep = sub.add_parser("sweep", help="abort every bundled recipe at every k-th tick "
-                           "and every phase, each in a fresh simulation; print the counts")
+                           "and every phase; print the counts")
     sweep.add_argument("recipes", nargs="*", type=Path, metavar="RECIPE",
                        help="default: every recipe in recipes/")
     sweep.add_argument("--every", type=int, default=1, metavar="K",
@@ -128,6 +128,9 @@ def _parser() -> argparse.ArgumentParser:
                        help="each phase name once per recipe (the sampled CI sweep)")
     sweep.add_argument("--jobs", type=int, default=1, metavar="N",
                        help="run N cases at once in worker processes")
+    sweep.add_argument("--fresh", action="store_true",
+                       help="replay every tick case in a fresh simulation instead of forking "
+                            "it from one run of the recipe")
     sweep.add_argument("--quiet", action="store_true", help="only the table")
 
     sub.add_parser("bench", help="benchmark abort handling (python -m executive bench --help)",
@@ -360,7 +363,7 @@ def _run(args: argparse.Namespace) -> int:
 def _sweep(args: argparse.Namespace) -> int:
     from executive.bundled import RECIPES_DIR
     from executive.inputs.recipe import load_recipe
-    from executive.tools.sweep import sweep
+    from executive.tools.sweep import FORK_DEFAULT, sweep
 
     if args.every < 1:
         raise InputError(["command line:1: --every must be at least 1"])
@@ -368,7 +371,7 @@ def _sweep(args: argparse.Namespace) -> int:
     recipes = [load_recipe(p) for p in paths]
     result = sweep(recipes, args.every, phases=not args.no_phases, drops=not args.no_drops,
                    distinct_phases=args.distinct_phases, jobs=max(1, args.jobs),
-                   pauses=args.pause,
+                   pauses=args.pause, fork=FORK_DEFAULT and not args.fresh,
                    progress=None if args.quiet else (lambda line: print(line, flush=True)))
     print(f"{'recipe':<20} {'runs':>5} {'passed':>7}  verdicts")
     for name in dict.fromkeys(c.recipe for c in result.cases):

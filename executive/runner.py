@@ -76,6 +76,9 @@ class RunOptions:
     groot2: int | None = None  # Groot2's live view on this REP port (PUB on the next)
     btlog: Path | None = None  # write BT.CPP's .btlog file for Groot2 to replay
     started: float | None = None  # perf_counter of the process start (CLI); None: this call
+    # Called at the top of every tick, before the tree is ticked (ctx.tick is the new
+    # tick's number): the sweep forks its abort cases here (executive/tools/sweep_fork.py).
+    before_tick: Callable[[RunContext, py_trees.behaviour.Behaviour], None] | None = None
 
 
 @dataclass
@@ -270,6 +273,8 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
     grace_tick_done = False
     while True:
         ctx.tick += 1
+        if options.before_tick is not None:
+            options.before_tick(ctx, root)
         periods.tick(ctx.background_busy)
         root.tick_once()
         kitchen.tick()

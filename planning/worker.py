@@ -46,7 +46,7 @@ from planning.plan import parse_plan
 from planning.planner_result import PlanResult, PlanStatus, status_for_exit_code
 
 __all__ = ["GRACE_S", "PlanningWorker", "close", "default_worker", "launch", "plan", "start",
-           "try_plan"]
+           "try_plan", "use_worker"]
 
 GRACE_S = 0.5  # how long past its deadline the worker may take before it is killed
 _START_TIMEOUT_S = 30.0
@@ -145,6 +145,13 @@ class PlanningWorker:
                 with contextlib.suppress(subprocess.TimeoutExpired):
                     proc.wait(timeout=1.0)
             self._reap()
+
+    def idle(self) -> bool:
+        """No request in hand (none is being served or waited for)."""
+        if not self._lock.acquire(blocking=False):
+            return False
+        self._lock.release()
+        return True
 
     # -- protocol -----------------------------------------------------------------
     def _read_line(self, deadline: float,
@@ -322,6 +329,15 @@ def default_worker() -> PlanningWorker:
             _DEFAULT = PlanningWorker()
             atexit.register(_DEFAULT.close)
         return _DEFAULT
+
+
+def use_worker(worker: PlanningWorker) -> None:
+    """Make `worker` the process-wide one: a sweep case forked from a running
+    recipe (executive/tools/sweep_fork.py) plans on a worker of its own, never
+    on its parent's."""
+    global _DEFAULT
+    with _DEFAULT_LOCK:
+        _DEFAULT = worker
 
 
 def launch(*domains: Path | str) -> None:

@@ -1,16 +1,21 @@
 """The sampled abort-everywhere sweep (CI): every bundled recipe, aborted at
-every k-th tick and at the first entry of each of its phases, and dropped
-there too, each in a fresh simulation. `python -m executive sweep` runs the
+every k-th tick (cases forked from one run of the recipe) and at the first
+entry of each of its phases, and dropped there too (each in a fresh
+simulation). `python -m executive sweep` runs the
 full one (every tick, every phase of every step)."""
 
 from __future__ import annotations
 
+import dataclasses
+import time
 from pathlib import Path
 
 import pytest
 
-from executive.inputs.recipe import load_recipe
-from executive.tools.sweep import PAUSE_FOR_S, judge, plan_cases, run_case, sweep
+from executive.inputs.recipe import AbortTrigger, load_recipe
+from executive.runner import RunOptions, run_recipe
+from executive.tools.sweep import PAUSE_FOR_S, end_state, judge, plan_cases, run_case, sweep
+from executive.tools.sweep_fork import run_forked
 
 ROOT = Path(__file__).resolve().parent.parent
 EVERY = 300
@@ -78,3 +83,48 @@ def test_the_pause_sweep_pauses_at_every_phase_and_judges_a_resumed_run() -> Non
 def test_pause_verdicts(report: dict, verdict: str) -> None:
     expected = ({"onion": "fridge"}, {"left": None, "right": None})
     assert judge(report, 0, "pause", expected)[0] == verdict
+
+
+def test_a_forked_tick_case_ends_as_the_same_abort_in_a_fresh_run_does() -> None:
+    # The full sweep forks its every-tick cases from one run (sweep_fork); a fork must
+    # hold the kitchen a fresh run holds at that tick: same plan, same end.
+    fetch = load_recipe(ROOT / "recipes" / "paper_fetch_bowl.yaml")
+    ticks = (150, 195)  # holding the bowl at the cabinet; carrying it
+    forked: dict[int, dict] = {}
+
+    def judge_case(run, error):
+        assert run is not None, error
+        return {"plan": run.report["plan"], "end": list(end_state(run.report)),
+                "outcome": run.report["outcome"], "abort_tick":
+                (run.report["abort"] or {}).get("requested_tick")}
+
+    reference = run_forked(fetch, lambda t: t in ticks, RunOptions(
+        echo=None, keyboard=False, signals=False, improve_s=0.0), 2, judge_case,
+        lambda tick, out: forked.setdefault(tick, out))
+    assert reference.report["outcome"] == "completed"  # the parent ran on undisturbed
+    assert sorted(forked) == list(ticks)
+    for tick in ticks:
+        fresh = run_recipe(dataclasses.replace(fetch, abort=AbortTrigger(at_tick=tick)),
+                           RunOptions(echo=None, keyboard=False, signals=False, improve_s=0.0))
+        assert forked[tick]["outcome"] == "aborted"
+        assert forked[tick]["abort_tick"] == fresh.report["abort"]["requested_tick"] == tick
+        assert forked[tick]["plan"] == fresh.report["plan"] == [
+            ["put-right", ["mediumBowl3", "kitchenCabinet"]]]
+        assert forked[tick]["end"] == [*end_state(fresh.report)]
+
+
+def test_a_forked_case_that_raises_or_hangs_is_counted_not_lost() -> None:
+    fetch = load_recipe(ROOT / "recipes" / "paper_fetch_bowl.yaml")
+    got: dict[int, dict] = {}
+
+    def judge_case(run, error):
+        if run.report["abort"]["requested_tick"] == 30:
+            raise RuntimeError("judge broke")
+        time.sleep(30)  # the other one hangs
+        return {"verdict": "safe"}
+
+    run_forked(fetch, lambda t: t in (30, 31), RunOptions(
+        echo=None, keyboard=False, signals=False, improve_s=0.0, max_ticks=400), 2,
+        judge_case, lambda tick, out: got.setdefault(tick, out), case_timeout_s=3.0)
+    assert got[30]["verdict"] == "exception" and "judge broke" in got[30]["detail"]
+    assert got[31]["verdict"] == "hang"

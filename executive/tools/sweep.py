@@ -1,5 +1,7 @@
 """The abort-everywhere sweep: abort (and drop) a recipe at every k-th tick and
-at every phase entry, each in a fresh simulation, and count how each ends.
+at every phase entry, and count how each ends. A phase case runs in a fresh
+simulation; a tick case is forked from one run of the recipe at its tick
+(executive/tools/sweep_fork.py), or run fresh too (`fork=False`).
 
 An executive is judged by its worst moment. A run passes when it ends
 verified safe (exit 0), or, only where no cleanup can exist, with exact
@@ -15,6 +17,7 @@ undisturbed run did: completed, every item where it was, the same hands.
 from __future__ import annotations
 
 import dataclasses
+import os
 import time
 import traceback
 from collections import Counter
@@ -22,7 +25,8 @@ from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 
 from executive.inputs.recipe import AbortTrigger, Recipe
-from executive.runner import RunOptions, run_recipe
+from executive.runner import RunOptions, RunResult, run_recipe
+from executive.tools.sweep_fork import run_forked
 from world.state import HOT_C
 
 
@@ -58,6 +62,7 @@ def _options(max_ticks: int) -> RunOptions:
                       improve_s=0.0)
 
 
+FORK_DEFAULT = hasattr(os, "fork")  # the every-tick cases forked from one run (Linux, macOS)
 PAUSE_FOR_S = 1.0  # how long each sweep pause holds before its scripted resume
 
 
@@ -80,20 +85,29 @@ def plan_cases(recipe: Recipe, every: int, max_ticks: int = 8000,
                                                pauses=()), _options(max_ticks))
     total = reference.report["ticks"]
     triggers = [AbortTrigger(at_tick=t) for t in range(1, total + 1, max(1, every))]
-    if phases:
-        seen: set[tuple[int, str] | str] = set()
-        for _tick, step, phase in reference.report["phases"]:
-            key = phase if distinct_phases else (step, phase)
-            if step is None or key in seen:
-                continue
-            seen.add(key)
-            triggers.append(AbortTrigger(in_step=step, phase=phase))
-            if drops:
-                triggers.append(AbortTrigger(kind="drop", in_step=step, phase=phase))
-            if pauses:
-                triggers.append(AbortTrigger(kind="pause", in_step=step, phase=phase,
-                                             for_s=PAUSE_FOR_S))
+    triggers += phase_cases(reference.report, phases, drops, distinct_phases, pauses)
     return triggers, end_state(reference.report)
+
+
+def phase_cases(reference: dict, phases: bool = True, drops: bool = True,
+                distinct_phases: bool = False, pauses: bool = False) -> list[AbortTrigger]:
+    """The triggers at the phase entries of an undisturbed run's report (see plan_cases)."""
+    triggers: list[AbortTrigger] = []
+    if not phases:
+        return triggers
+    seen: set[tuple[int, str] | str] = set()
+    for _tick, step, phase in reference["phases"]:
+        key = phase if distinct_phases else (step, phase)
+        if step is None or key in seen:
+            continue
+        seen.add(key)
+        triggers.append(AbortTrigger(in_step=step, phase=phase))
+        if drops:
+            triggers.append(AbortTrigger(kind="drop", in_step=step, phase=phase))
+        if pauses:
+            triggers.append(AbortTrigger(kind="pause", in_step=step, phase=phase,
+                                         for_s=PAUSE_FOR_S))
+    return triggers
 
 
 def judge(report: dict, code: int, kind: str,
@@ -164,21 +178,37 @@ def _run_case_job(job: Job) -> SweepCase:
 
 def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: bool = True,
           max_ticks: int = 8000, progress: Callable[[str], None] | None = None,
-          distinct_phases: bool = False, jobs: int = 1, pauses: bool = False) -> SweepResult:
+          distinct_phases: bool = False, jobs: int = 1, pauses: bool = False,
+          fork: bool = FORK_DEFAULT) -> SweepResult:
     """Run the cases; with `jobs` > 1 in that many worker processes (each run owns
-    its own simulation and planner, so they are independent)."""
+    its own simulation and planner, so they are independent). With `fork` (where
+    the OS has it), the every-tick cases are forked from one run of each recipe
+    (executive/tools/sweep_fork.py) instead of each replaying its ticks; the
+    phase-entry cases always run fresh."""
     result = SweepResult()
     work: list[Job] = []
-    for recipe in recipes:
-        triggers, expected = plan_cases(recipe, every, max_ticks, phases, drops,
-                                        distinct_phases, pauses)
-        work += [(recipe, trigger, max_ticks, expected) for trigger in triggers]
+    planned = 0
 
     def report(case: SweepCase) -> None:
         result.cases.append(case)
         if progress is not None:
-            progress(f"{case.recipe} {len(result.cases)}/{len(work)} "
+            total = f"{planned}+" if forking else str(planned)
+            progress(f"{case.recipe} {len(result.cases)}/{total} "
                      f"{case.trigger.describe()}: {case.verdict} {case.detail}".rstrip())
+
+    forking = fork
+    for recipe in recipes:
+        if fork:
+            reference = _forked_ticks(recipe, every, max_ticks, max(1, jobs), report)
+            triggers = phase_cases(reference.report, phases, drops, distinct_phases, pauses)
+            expected = end_state(reference.report)
+        else:
+            triggers, expected = plan_cases(recipe, every, max_ticks, phases, drops,
+                                            distinct_phases, pauses)
+        work += [(recipe, trigger, max_ticks, expected) for trigger in triggers]
+        planned += len(triggers)
+    forking = False
+    planned = len(result.cases) + len(work)
 
     if jobs <= 1:
         for job in work:
@@ -190,3 +220,23 @@ def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: boo
         for case in pool.imap(_run_case_job, work, chunksize=4):
             report(case)
     return result
+
+
+def _forked_ticks(recipe: Recipe, every: int, max_ticks: int, jobs: int,
+                  report: Callable[[SweepCase], None]) -> RunResult:
+    """The every-k-th-tick abort cases of `recipe`, forked from its one undisturbed run
+    (which is returned)."""
+    step = max(1, every)
+
+    def judge_case(run: RunResult | None, error: str) -> dict[str, str]:
+        if run is None:
+            return {"verdict": "exception", "detail": error}
+        verdict, detail = judge(run.report, run.exit_code, "abort")
+        return {"verdict": verdict, "detail": detail}
+
+    def on_case(tick: int, out: dict) -> None:
+        report(SweepCase(recipe.name, AbortTrigger(at_tick=tick), out["verdict"],
+                         out.get("detail", ""), out.get("seconds", 0.0)))
+
+    return run_forked(recipe, lambda tick: (tick - 1) % step == 0, _options(max_ticks), jobs,
+                      judge_case, on_case)
