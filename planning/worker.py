@@ -65,6 +65,7 @@ class PlanningWorker:
 
     def __init__(self) -> None:
         self._proc: subprocess.Popen[bytes] | None = None
+        self._owner = os.getpid()  # the process that started it (and can wait for it)
         self._ready = False  # its "ready" line has been read
         self._domains: tuple[str, ...] = ()  # parsed by the server before it is ready
         self._buf = b""
@@ -76,7 +77,7 @@ class PlanningWorker:
     # -- life cycle ---------------------------------------------------------------
     @property
     def pid(self) -> int | None:
-        return self._proc.pid if self._proc is not None and self._proc.poll() is None else None
+        return self._proc.pid if self._alive() else None
 
     def launch(self, *domains: Path | str) -> None:
         """Start the worker without waiting for it (idempotent): it imports the
@@ -103,7 +104,7 @@ class PlanningWorker:
         self._ready = True
 
     def _spawn(self) -> None:
-        if self._proc is not None and self._proc.poll() is None:
+        if self._alive():
             return
         if self._proc is not None:
             self._reap()
@@ -120,6 +121,7 @@ class PlanningWorker:
             close_fds=True,
         )
         self._proc, self._buf, self._ready = proc, b"", False
+        self._owner = os.getpid()
 
     def _reap(self) -> None:
         proc, self._proc, self._ready = self._proc, None, False
@@ -139,12 +141,26 @@ class PlanningWorker:
             proc = self._proc
             if proc is None:
                 return
-            if proc.poll() is None and proc.stdin is not None:
+            if self._alive() and proc.stdin is not None:
                 with contextlib.suppress(OSError):
                     proc.stdin.close()  # EOF: the server returns
                 with contextlib.suppress(subprocess.TimeoutExpired):
                     proc.wait(timeout=1.0)
             self._reap()
+
+    def _alive(self) -> bool:
+        proc = self._proc
+        if proc is None:
+            return False
+        if os.getpid() == self._owner:
+            return proc.poll() is None
+        # A forked process (the sweep's cases) uses its parent's worker but cannot wait
+        # for it: Popen.poll() would call it dead (ECHILD) and start another.
+        try:
+            os.kill(proc.pid, 0)
+        except OSError:
+            return False
+        return True
 
     def idle(self) -> bool:
         """No request in hand (none is being served or waited for)."""
@@ -267,7 +283,7 @@ class PlanningWorker:
             tail = (log.read_bytes().decode("utf-8", "replace")[-_TAIL_CHARS:]
                     if log.exists() else "")
             if resp is None:
-                alive = self._proc is not None and self._proc.poll() is None
+                alive = self._alive()
                 self._reap()  # killed (overran) or dead: a new worker next time
                 if alive:
                     return PlanResult(PlanStatus.TIMEOUT, planner_ms=elapsed,
@@ -319,6 +335,16 @@ def _result(resp: dict, elapsed: float, tail: str) -> PlanResult:
 
 _DEFAULT: PlanningWorker | None = None
 _DEFAULT_LOCK = threading.Lock()
+
+
+def _fresh_lock() -> None:
+    # A forked child (the sweep's cases) must not inherit the lock held by a thread
+    # of its parent's (the plans made ahead, planning/forecast.py).
+    global _DEFAULT_LOCK
+    _DEFAULT_LOCK = threading.Lock()
+
+
+os.register_at_fork(after_in_child=_fresh_lock)
 
 
 def default_worker() -> PlanningWorker:

@@ -16,6 +16,7 @@ from executive.inputs.recipe import AbortTrigger, load_recipe
 from executive.runner import RunOptions, run_recipe
 from executive.tools.sweep import PAUSE_FOR_S, end_state, judge, plan_cases, run_case, sweep
 from executive.tools.sweep_fork import run_forked
+from planning import worker as planning_worker
 
 ROOT = Path(__file__).resolve().parent.parent
 EVERY = 300
@@ -95,6 +96,7 @@ def test_a_forked_tick_case_ends_as_the_same_abort_in_a_fresh_run_does() -> None
     def judge_case(run, error):
         assert run is not None, error
         return {"plan": run.report["plan"], "end": list(end_state(run.report)),
+                "own_worker": planning_worker.default_worker().restarts > 0,
                 "outcome": run.report["outcome"], "abort_tick":
                 (run.report["abort"] or {}).get("requested_tick")}
 
@@ -107,6 +109,7 @@ def test_a_forked_tick_case_ends_as_the_same_abort_in_a_fresh_run_does() -> None
         fresh = run_recipe(dataclasses.replace(fetch, abort=AbortTrigger(at_tick=tick)),
                            RunOptions(echo=None, keyboard=False, signals=False, improve_s=0.0))
         assert forked[tick]["outcome"] == "aborted"
+        assert not forked[tick]["own_worker"]  # it planned on the pool's warm worker
         assert forked[tick]["abort_tick"] == fresh.report["abort"]["requested_tick"] == tick
         assert forked[tick]["plan"] == fresh.report["plan"] == [
             ["put-right", ["mediumBowl3", "kitchenCabinet"]]]
