@@ -18,10 +18,11 @@ from typing import TYPE_CHECKING, Any
 from behaviours.interruptions import RequestInbox, RequestKind, RequestSource
 from behaviours.lifecycle import Lifecycle, LifecycleState
 from planning.planner import CleanupOutcome, CleanupPlanner, PlanSource, Verdict
-from sim.room import look
+from sim.room import look, measure_room
 
 if TYPE_CHECKING:
     from sim.kitchen import Kitchen
+    from sim.skill import Skill
     from world.state import WorldState
 
 
@@ -217,6 +218,21 @@ class RunContext:
         every verdict judges, so "full" means the simulation found no room."""
         scope = self.scope_request()
         return look(self.kitchen, lambda world: self.planner.room_wanted(world, scope))
+
+    def anticipate(self, skill: Skill | None) -> None:
+        """A recipe phase begins: hand the planner this state, and the one `skill`
+        will leave, to plan ahead for (planning.forecast), so that an abort landing
+        in either finds its plan made. Only before the first request: a cleanup
+        plans from its own looks."""
+        if (self.requests.landed is not None or self.cleanup.attempts
+                or not self.planner.settings.anticipate):
+            return
+        scope = self.scope_request()
+        world = self.look()
+        after = skill.expected(world) if skill is not None else None
+        if after is not None:  # its room as the look after the skill will measure it
+            after = measure_room(self.kitchen, after, self.planner.room_wanted(after, scope))
+        self.planner.anticipate([world] if after is None else [world, after], scope)
 
     def judge(self, world: WorldState) -> Verdict:
         """The safety verdict on `world` over the run's scope, recorded."""

@@ -53,6 +53,8 @@ class SkillBehaviour(UsesRunContext, py_trees.behaviour.Behaviour):
         ctx.phase_log.append((ctx.tick, self.step_index, self.phase))
         self.held = ctx.requests.paused
         self.skill = None if self.held else self._start(ctx)
+        if self.step_index is not None:  # what an abort in or after this phase needs
+            ctx.anticipate(self.skill)
         self.feedback_message = ("paused" if self.held else
                                  self.skill.phase if self.skill else "nothing to do")
 

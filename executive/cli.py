@@ -61,6 +61,9 @@ def _parser() -> argparse.ArgumentParser:
                      help="write the run as one self-contained HTML page")
     run.add_argument("--gui", action="store_true")
     run.add_argument("--planner-timeout", type=float, default=10.0, metavar="S")
+    run.add_argument("--no-plan-ahead", action="store_true",
+                     help="do not plan, while the recipe runs, the cleanup of each state it "
+                          "passes (an abort then always plans from scratch)")
     run.add_argument("--improve", type=float, default=0.5, metavar="S",
                      help="after the first plan, search S seconds for a cheaper one "
                      "(0: take the first plan)")
@@ -337,6 +340,7 @@ def _run(args: argparse.Namespace) -> int:
         max_ticks=args.max_ticks, speed=args.speed, pause_timeout=args.pause_timeout,
         token=args.token or os.environ.get(TOKEN_ENV) or None,
         improve_s=args.improve if args.improve > 0 else 0.0, robot=args.robot,
+        plan_ahead=not args.no_plan_ahead,
         zenoh=zenoh, groot2=args.groot2, btlog=args.btlog, started=started,
         echo=(lambda line: print(line, flush=True)))
     if args.quiet:

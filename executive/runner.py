@@ -67,6 +67,7 @@ class RunOptions:
     on_kitchen: Callable[[Kitchen], None] | None = None  # tests arm sim faults here
     view: RunView | None = None  # None: PlainView(echo)
     improve_s: float | None = 0.5  # cost-aware plan improvement after the first plan
+    plan_ahead: bool = True  # plan the cleanup of each state the recipe passes (planning.forecast)
     planner_configs: Any = None  # the planner's fallback ladder; tests force faults here
     batch_items: int | None = None  # see planning.cleanup.plan_cleanup (tests stream small scopes)
     pause_timeout: float | None = None  # a pause longer than this (sim seconds) aborts
@@ -148,7 +149,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
             settings=PlannerSettings(timeout_s=options.planner_timeout,
                                      improve_s=options.improve_s,
                                      configs=options.planner_configs,
-                                     batch_items=options.batch_items))
+                                     batch_items=options.batch_items,
+                                     anticipate=options.plan_ahead))
         scope = CleanupScope(options.cleanup,
                              {s.index: s.named_items(recipe.scene) for s in recipe.steps})
         ctx = RunContext(kitchen=kitchen, inbox=inbox, planner=planner, scope=scope)
@@ -180,6 +182,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
                 echo(f"groot2: publishing the tree on 127.0.0.1:{options.groot2}")
             ctx.timings_ms["run_start"] = (time.perf_counter() - started) * 1000
             stopped = _tick_loop(ctx, root, kitchen, inbox, snapshots, options, echo, view)
+        planner.forecast.stop()  # (nothing planned ahead outlives the run)
         final_world = ctx.look()
         violations = ctx.judge(final_world).violations
         snapshots.take("end", ctx.tick)

@@ -41,7 +41,7 @@ NOTHING_TO_DO = "nothing to do"  # the `config` of a cleanup that needed no plan
 
 __all__ = [
     "COSTED", "DEFAULT_LADDER", "NOTHING_TO_DO", "UNIT_FF", "Attempt", "CleanupPlan",
-    "PlannerConfig", "plan_cleanup",
+    "PlannerConfig", "batched", "plan_cleanup",
 ]
 
 
@@ -65,7 +65,7 @@ def plan_cleanup(
     of the items still to move only; None: batches of BATCH_ITEMS above
     BATCH_ABOVE items; 0: one problem whatever its size. `on_batch` and
     `cancelled` stream the batches (planning.batches.plan_in_batches); one
-    problem is never streamed. The other arguments go to
+    problem is never streamed, but `cancelled` stops its planner call too. The other arguments go to
     planning.ladder.plan_problem (and to every batch).
     """
     if deadline_s <= 0:
@@ -79,7 +79,7 @@ def plan_cleanup(
                            notes=[*problem.notes, "nothing to clean: every goal holds"])
     above = BATCH_ABOVE if batch_items is None else batch_items
     size = BATCH_ITEMS if batch_items is None else batch_items
-    if size > 0 and len(problem.scope) > above:
+    if batched(problem, batch_items):
         pending = pending_items(problem, domain_path, left)  # items already safe need no batch
         if len(pending) < len(problem.scope) or len(pending) > above:
             return _since(start, plan_in_batches(
@@ -90,7 +90,14 @@ def plan_cleanup(
     return _since(start, plan_problem(
         problem, _left(start, deadline_s), improve_s=improve_s,
         configs=configs, evidence=evidence, domain_path=domain_path, use_val=use_val,
-        use_worker=use_worker))
+        use_worker=use_worker, cancel=cancelled))
+
+
+def batched(problem: MappedProblem, batch_items: int | None = None) -> bool:
+    """Whether plan_cleanup may plan `problem` in batches (its scope is large)."""
+    above = BATCH_ABOVE if batch_items is None else batch_items
+    size = BATCH_ITEMS if batch_items is None else batch_items
+    return size > 0 and len(problem.scope) > above
 
 
 def _left(start: float, deadline_s: float) -> float:

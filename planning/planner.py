@@ -20,19 +20,23 @@ from __future__ import annotations
 import enum
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 
 from planning import mapper, safety
-from planning.cleanup import plan_cleanup
+from planning.cleanup import batched, plan_cleanup
 from planning.domain import DOMAIN_PATH
 from planning.errors import MappingError
+from planning.forecast import Forecast
 from planning.ladder import CleanupPlan, PlannerConfig
 from planning.pddl_names import PddlNames
 from planning.plan import PlanAction
 from planning.problem import MappedProblem
 from planning.safe_stop import safe_stop_actions
 from world.state import WorldState
+
+# The note of a cleanup whose plan was made before the abort, for the state it found.
+PLANNED_AHEAD = "planned ahead: the run had planned this very state before the abort"
 
 
 class PlanSource(enum.StrEnum):
@@ -52,6 +56,7 @@ class PlannerSettings:
     use_val: bool = False  # VAL on every plan as well (slower: tests and the bench)
     batch_items: int | None = None  # see planning.cleanup.plan_cleanup
     prune: bool = True  # leave out of the planner's problem what no plan needs
+    anticipate: bool = True  # plan ahead for the states the run passes (planning.forecast)
 
 
 @dataclass
@@ -103,6 +108,47 @@ class CleanupPlanner:
         self.evidence = dict(evidence or {})
         self.settings = settings or PlannerSettings()
         self.domain_path = domain_path
+        self.forecast = Forecast()
+
+    def anticipate(self, worlds: Sequence[WorldState], scope: Iterable[str] | None) -> None:
+        """Plan, in the background and in this order, the cleanups an abort in each
+        of `worlds` would need (planning.forecast): mapped and planned as plan()
+        would, so that an abort that lands in one of them finds it made. Returns
+        at once."""
+        if not self.settings.anticipate or not worlds:
+            return
+        chosen = None if scope is None else list(scope)
+        names = PddlNames.of_world(worlds[0])
+
+        def problem_of(world: WorldState) -> Callable[[], MappedProblem | None]:
+            def mapped() -> MappedProblem | None:
+                try:
+                    problem = self._map(world, chosen, PddlNames.of_world(world),
+                                        prune=self.settings.prune)
+                except MappingError:
+                    return None
+                # A large scope is streamed batch by batch when the abort comes (its
+                # first batch sooner than a whole plan made ahead): not planned ahead.
+                return None if batched(problem, self.settings.batch_items) else problem
+            return mapped
+
+        evidence = names.keys(self.evidence)
+        self.forecast.ahead([problem_of(w) for w in worlds],
+                            lambda problem, cancelled: self._plan_problem(
+                                problem, evidence, cancelled))
+
+    def _plan_problem(self, problem: MappedProblem, evidence: Mapping[str, str] | None,
+                      cancelled: Callable[[], bool] | None,
+                      on_batch: Callable[[list[PlanAction]], None] | None = None
+                      ) -> CleanupPlan:
+        """plan_cleanup with this planner's settings: the abort's call and the call
+        made ahead are one call."""
+        s = self.settings
+        return plan_cleanup(problem, deadline_s=s.timeout_s, improve_s=s.improve_s,
+                            configs=s.configs, evidence=evidence,
+                            domain_path=self.domain_path, use_val=s.use_val,
+                            use_worker=s.use_worker, batch_items=s.batch_items,
+                            on_batch=on_batch, cancelled=cancelled)
 
     def plan(self, world: WorldState, scope: Iterable[str] | None, *,
              on_batch: Callable[[list[PlanAction]], None] | None = None,
@@ -119,13 +165,13 @@ class CleanupPlanner:
         t0 = time.perf_counter()
         problem = self._map(world, scope, names, prune=self.settings.prune)
         t1 = time.perf_counter()
-        s = self.settings
         handed = None if on_batch is None else (lambda acts: on_batch(names.actions(acts)))
-        result = plan_cleanup(problem, deadline_s=s.timeout_s, improve_s=s.improve_s,
-                              configs=s.configs, evidence=names.keys(self.evidence),
-                              domain_path=self.domain_path, use_val=s.use_val,
-                              use_worker=s.use_worker, batch_items=s.batch_items,
-                              on_batch=handed, cancelled=cancelled)
+        ahead = self.forecast.take(problem.text)
+        if ahead is not None:
+            result = replace(ahead, notes=[*ahead.notes, PLANNED_AHEAD],
+                             first_plan_ms=(time.perf_counter() - t1) * 1000)
+        else:
+            result = self._plan_problem(problem, names.keys(self.evidence), cancelled, handed)
         planning_ms = (time.perf_counter() - t1) * 1000
         common = {
             "scope": sorted(names.scene(n) for n in problem.scope),

@@ -10,7 +10,10 @@ nothing teleports.
 from __future__ import annotations
 
 import enum
-from typing import Protocol
+from typing import TYPE_CHECKING, Protocol
+
+if TYPE_CHECKING:
+    from world.state import WorldState
 
 
 class SkillStatus(enum.Enum):
@@ -27,3 +30,7 @@ class Skill(Protocol):
     def step(self) -> SkillStatus: ...
 
     def cancel(self) -> None: ...
+
+    def expected(self, world: WorldState) -> WorldState | None:
+        """The look the skill leaves when it succeeds (None: not said)."""
+        ...

@@ -36,6 +36,7 @@ from sim.geometry import (
 from sim.handles import HANDS
 from sim.perception import OPEN_FRACTION, container_frame, find_placement
 from sim.skill import SkillStatus
+from world import outcomes
 from world.state import WorldState
 
 if TYPE_CHECKING:
@@ -73,6 +74,11 @@ class SkillBase:
         self._cancelled = False
         self._path: list[tuple[Vec3, float]] = []
         self._trailing: dict[str, int] = {}
+
+    def expected(self, world: WorldState) -> WorldState | None:
+        """The look this skill leaves when it succeeds, from `world` before it runs
+        (world/outcomes.py; what the planner plans ahead for); None: not said."""
+        return None
 
     # -- the Skill protocol
 
@@ -349,6 +355,10 @@ class Navigate(SkillBase):
         self._backing = False  # the first waypoint is straight back from a fixture
         self._end: tuple[float, float] = (0.0, 0.0)  # where the route ends
         self._on_floor: set[str] = set()  # items on the floor when the route was planned
+
+    def expected(self, world: WorldState) -> WorldState | None:
+        fixture = self.target if self.target in world.fixtures else world.fixture_of(self.target)
+        return None if fixture is None else outcomes.after_move(world, fixture)
 
     def _start(self) -> SkillStatus | None:
         k, t = self.k, self.target
@@ -635,6 +645,9 @@ class MoveDoor(_JointSkill):
             self._rate = SLIDE_RATE if slide else HINGE_RATE
             self._tolerance = 0.01 if slide else 0.04
 
+    def expected(self, world: WorldState) -> WorldState | None:
+        return outcomes.after_door(world, self.fixture, self.opening)
+
     def _grip_point(self, value: float) -> Vec3:
         fb = self.k.fixtures[self.fixture]
         door = fb.geom.door
@@ -674,6 +687,9 @@ class TurnKnob(_JointSkill):
             self._rate = KNOB_RATE
             self._tolerance = 0.08
 
+    def expected(self, world: WorldState) -> WorldState | None:
+        return outcomes.after_knob(world, self.fixture, self.on)
+
     def _grip_point(self, value: float) -> Vec3:
         fb = self.k.fixtures[self.fixture]
         knob = fb.geom.knob
@@ -706,6 +722,9 @@ class Grasp(SkillBase):
         self.fixture: str | None = None  # where the item is, once started
         self.vessel: str | None = None  # the vessel it lies in, if any
         self._dwell = 0
+
+    def expected(self, world: WorldState) -> WorldState | None:
+        return outcomes.after_grasp(world, self.item, self.wanted_hand)
 
     def _start(self) -> SkillStatus | None:
         k, item = self.k, self.item
@@ -781,6 +800,9 @@ class Place(SkillBase):
         self.hand: str | None = None
         self.fixture: str | None = None  # the fixture the destination is in or is
         self._dwell = 0
+
+    def expected(self, world: WorldState) -> WorldState | None:
+        return outcomes.after_place(world, self.item, self.destination)
 
     def _start(self) -> SkillStatus | None:
         k, item, dest = self.k, self.item, self.destination

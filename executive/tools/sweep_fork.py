@@ -20,6 +20,7 @@ from __future__ import annotations
 
 import contextlib
 import dataclasses
+import gc
 import json
 import os
 import signal
@@ -129,6 +130,7 @@ def run_forked(reference: Recipe, at: Callable[[int], bool], options: RunOptions
             collect(block=True)
         slot = pool.free.pop()
         child = _Child(slot, ctx.tick, time.perf_counter(), tmp / f"tick-{ctx.tick}.json")
+        gc.freeze()  # the child's collections must not touch (and so copy) every page
         pid = os.fork()
         if pid == 0:
             in_child.append(child)
@@ -137,6 +139,7 @@ def run_forked(reference: Recipe, at: Callable[[int], bool], options: RunOptions
                 if isinstance(node, ScriptedAbort) and node.trigger.at_tick == NEVER:
                     node.trigger = AbortTrigger(at_tick=ctx.tick)
             return
+        gc.unfreeze()
         running[pid] = child
 
     try:

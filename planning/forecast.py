@@ -1,0 +1,189 @@
+"""Cleanups planned ahead: while the recipe runs, the planner's idle core plans
+the cleanup an abort would need now, so that an abort landing in that state
+finds its plan made.
+
+The run hands over a world state whenever it changes in a way a plan can
+see (a phase begins: executive behaviours call CleanupPlanner.anticipate).
+One background thread maps it and plans it exactly as an abort would (same
+settings, same ladder, same check); a newer state cancels the older one's
+planning. The abort maps its own fresh look as always and asks `take` for
+that exact problem text: a plan made for it is used as it is (it was
+checked against that very problem); one still being planned is waited for
+(it started earlier than a fresh call would); any other is cancelled, so
+the worker is free, and the abort plans as it always did. Nothing is
+guessed: a different state is a different problem text, and misses cost
+only the cancel.
+"""
+
+from __future__ import annotations
+
+import concurrent.futures
+import contextlib
+import os
+import threading
+import weakref
+from collections import OrderedDict
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+from planning.ladder import CleanupPlan
+from planning.problem import MappedProblem
+
+KEPT = 8  # plans kept for states seen lately (an abort's state is one of the last)
+
+# Maps a world state to its problem (None: it cannot be mapped), and plans a problem
+# (with a cancel to ask) as the abort would.
+MapJob = Callable[[], MappedProblem | None]
+PlanJob = Callable[[MappedProblem, Callable[[], bool]], CleanupPlan]
+
+
+@dataclass
+class _Job:
+    """Problems to plan ahead, in order; each text's event is set once it is planned
+    (or given up)."""
+
+    planned: dict[str, threading.Event]
+    cancel: threading.Event = field(default_factory=threading.Event)
+    future: concurrent.futures.Future[None] | None = None
+
+
+class Forecast:
+    """Plans ahead for one planner; thread-safe. One thread maps the states handed
+    over, another plans them: a state the planner already has, or is planning,
+    is not planned again, and a state unlike any being planned cancels those
+    (the run has moved on)."""
+
+    def __init__(self) -> None:
+        self._lock = threading.Lock()
+        self._known: OrderedDict[str, CleanupPlan] = OrderedDict()
+        self._jobs: list[_Job] = []  # queued or being planned, oldest first
+        self._mapping: concurrent.futures.Future[None] | None = None  # the latest
+        self._mapper: concurrent.futures.ThreadPoolExecutor | None = None
+        self._planner: concurrent.futures.ThreadPoolExecutor | None = None
+        self.made = 0  # plans made ahead
+        self.used = 0  # of them taken by an abort
+        _LIVE.add(self)
+
+    def ahead(self, problems_of: Sequence[MapJob], plan: PlanJob) -> None:
+        """Plan with `plan`, in the background and in this order, the problems that
+        `problems_of` map (the state now, then the one the running skill will leave)."""
+        with self._lock:
+            if self._mapper is None:
+                self._mapper = concurrent.futures.ThreadPoolExecutor(
+                    max_workers=1, thread_name_prefix="forecast-map")
+                self._planner = concurrent.futures.ThreadPoolExecutor(
+                    max_workers=1, thread_name_prefix="forecast-plan")
+            self._mapping = self._mapper.submit(self._queue, list(problems_of), plan)
+
+    def _queue(self, problems_of: list[MapJob], plan: PlanJob) -> None:
+        problems: dict[str, MappedProblem] = {}
+        for problem_of in problems_of:
+            problem = problem_of()
+            if problem is not None:
+                problems.setdefault(problem.text, problem)
+        with self._lock:
+            live = [j for j in self._jobs if not j.cancel.is_set()]
+            coming = {t for j in live for t in j.planned}
+            if not coming & problems.keys():
+                for job in live:  # nothing of the new state is being planned: moved on
+                    job.cancel.set()
+            todo = [p for t, p in problems.items() if t not in self._known and t not in coming]
+            if not todo:
+                return
+            job = _Job({p.text: threading.Event() for p in todo})
+            self._jobs.append(job)
+            assert self._planner is not None
+            job.future = self._planner.submit(self._plan, job, todo, plan)
+
+    def _plan(self, job: _Job, problems: list[MappedProblem], plan: PlanJob) -> None:
+        try:
+            for problem in problems:
+                if job.cancel.is_set():
+                    break
+                result = plan(problem, job.cancel.is_set)
+                if result.solved and not job.cancel.is_set():
+                    with self._lock:
+                        self._known[problem.text] = result
+                        while len(self._known) > KEPT:
+                            self._known.popitem(last=False)
+                        self.made += 1
+                job.planned[problem.text].set()
+        finally:
+            for event in job.planned.values():
+                event.set()
+            with self._lock:
+                if job in self._jobs:
+                    self._jobs.remove(job)
+
+    def take(self, text: str) -> CleanupPlan | None:
+        """The plan made ahead for the problem `text`, waiting for it if it is being
+        made; else None. Either way nothing is being planned ahead when it returns,
+        so the worker is free for the abort's own call."""
+        mapping = self._mapping
+        if mapping is not None:
+            with contextlib.suppress(Exception):  # (a state handed over just now)
+                mapping.result()
+        with self._lock:
+            found = self._known.get(text)
+            waiting = [j.planned[text] for j in self._jobs
+                       if text in j.planned and not j.cancel.is_set()]
+        if found is None and waiting:
+            waiting[0].wait()
+        self.stop()
+        with self._lock:
+            found = self._known.get(text)
+            if found is not None:
+                self.used += 1
+        return found
+
+    def planned(self) -> set[str]:
+        """The problem texts with a plan made ahead, now."""
+        with self._lock:
+            return set(self._known)
+
+    def wait_idle(self) -> None:
+        """Until every state handed over is mapped and planned (tests, the bench)."""
+        while True:
+            mapping = self._mapping
+            if mapping is not None:
+                with contextlib.suppress(Exception):
+                    mapping.result()
+            with self._lock:
+                jobs = list(self._jobs)
+            if not jobs and mapping is self._mapping:
+                return
+            for job in jobs:
+                if job.future is not None:
+                    with contextlib.suppress(Exception):
+                        job.future.result()
+
+    def stop(self) -> None:
+        """Cancel what is being planned ahead, and wait until it has stopped."""
+        with self._lock:
+            jobs = list(self._jobs)
+        for job in jobs:
+            job.cancel.set()
+        for job in jobs:
+            if job.future is not None:
+                with contextlib.suppress(Exception):  # one that raised is a miss, no more
+                    job.future.result()
+
+    def _forget_threads(self) -> None:
+        # In a forked child (the sweep's cases): the threads and their jobs are the parent's.
+        self._lock = threading.Lock()
+        self._jobs = []
+        self._mapping = None
+        self._mapper = None
+        self._planner = None
+
+
+_LIVE: weakref.WeakSet[Forecast] = weakref.WeakSet()
+
+
+def _after_fork() -> None:
+    for forecast in list(_LIVE):
+        forecast._forget_threads()
+
+
+if hasattr(os, "register_at_fork"):
+    os.register_at_fork(after_in_child=_after_fork)
