@@ -12,8 +12,10 @@ What a fork cannot share is the planner worker's pipes: two processes
 writing requests to one worker would read each other's answers. So the
 parent keeps one warm worker per concurrent child, each used by one child
 at a time; a worker a child leaves busy or dead is replaced. Nor can it
-share threads: nothing of the run is threaded before its first abort, and
-the planner's thread pool is made anew in a forked child (behaviours/replan.py).
+share threads: the planner's thread pool (behaviours/replan.py) and the
+threads that plan ahead (planning/forecast.py, whose plans made so far the
+child keeps) are made anew in a forked child, and the worker module's lock
+too (planning/worker.py).
 """
 
 from __future__ import annotations
