@@ -16,11 +16,10 @@ import pickle
 import re
 import sys
 import tempfile
-from importlib import metadata
 from pathlib import Path
 
+from pddl.__version__ import __version__ as PDDL_VERSION
 from pddl.core import Domain
-from pddl.parser.domain import DomainParser
 
 from planning.cache_home import cache_home
 
@@ -101,16 +100,16 @@ def _cached_parse(text: str) -> Domain:
     """The library's parse costs ~0.3 s, a third of a run's start: it is kept on disk,
     keyed by the text and the library's and Python's versions. A file that cannot be
     read or written is a miss, never an error."""
-    try:
-        version = metadata.version("pddl")
-    except metadata.PackageNotFoundError:
-        version = "?"
-    key = hashlib.sha256(f"{version}|{sys.version}|{text}".encode()).hexdigest()[:32]
+    key = hashlib.sha256(f"{PDDL_VERSION}|{sys.version}|{text}".encode()).hexdigest()[:32]
     path = cache_dir() / f"{key}.pickle"
     with contextlib.suppress(Exception):
         found = pickle.loads(path.read_bytes())
         if isinstance(found, Domain):
             return found
+    # (imported here: its grammar costs ~50 ms to load, and a run whose domain is in
+    # the cache never parses)
+    from pddl.parser.domain import DomainParser
+
     domain = DomainParser()(text)
     with contextlib.suppress(OSError, pickle.PicklingError):
         path.parent.mkdir(parents=True, exist_ok=True)

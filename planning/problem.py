@@ -14,7 +14,6 @@ from pddl.logic.base import And
 from pddl.logic.functions import EqualTo as FunctionEqualTo
 from pddl.logic.functions import NumericFunction, NumericValue
 from pddl.logic.predicates import Predicate
-from pddl.parser.problem import ProblemParser
 
 from planning.errors import MappingError
 
@@ -140,6 +139,8 @@ def problem_from_pddl(text: str) -> MappedProblem:
     Only what the mapper itself produces is accepted: typed objects, ground
     init atoms and a goal that is a conjunction of ground atoms.
     """
+    from pddl.parser.problem import ProblemParser  # (its grammar: ~20 ms, rarely needed)
+
     parsed = ProblemParser()(text)
     objects: dict[str, str] = {}
     for const in parsed.objects:

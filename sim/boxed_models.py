@@ -8,24 +8,34 @@ Each of those links is a panel (a shelf, a wall, a door, a worktop), so a box
 the size of its mesh's bounds is the same surface for physics at a fraction
 of the cost. The meshes stay as the look.
 
-The boxed copy of a URDF is written once per process into a temporary folder
-(pybullet loads URDFs from files only), with the meshes named by absolute
-path so they still come from the vendored model.
+The boxed copy of a URDF is written once into the model cache (pybullet
+loads URDFs from files only; reading the meshes' bounds and writing the copy
+was a tenth of a run's start), keyed by the model folder's files and this
+module, with the meshes named by absolute path so they still come from the
+vendored model. Where the cache cannot be written, a temporary folder of the
+process's own serves.
 """
 
 from __future__ import annotations
 
 import atexit
+import contextlib
+import hashlib
 import math
+import os
 import shutil
 import tempfile
 import xml.etree.ElementTree as ET
+from collections.abc import Callable
 from functools import lru_cache
 from pathlib import Path
 
 import pybullet as p
 
+from planning.cache_home import cache_home
 from sim.geometry import Vec3, rotate
+
+CACHE_ENV = "KITCHEN_MODEL_CACHE"  # where boxed and frozen URDF copies are kept
 
 _folder: Path | None = None
 
@@ -36,6 +46,32 @@ def scratch_folder() -> Path:
         _folder = Path(tempfile.mkdtemp(prefix="kitchen-boxed-models-"))
         atexit.register(shutil.rmtree, _folder, True)
     return _folder
+
+
+def kept_urdf(name: str, source: Path, extra: str, write: Callable[[Path], None]) -> Path:
+    """The cached file `write` makes from the model at `source` (its folder's files,
+    this module and `extra` key it), made now if it is not there yet."""
+    folder = source.resolve().parent
+    digest = hashlib.sha256(f"{source.resolve()}|{extra}|".encode())
+    for path in sorted([*folder.iterdir(), Path(__file__)]):
+        with contextlib.suppress(OSError):
+            st = path.stat()
+            digest.update(f"{path.name}|{st.st_size}|{st.st_mtime_ns}|".encode())
+    try:
+        home = cache_home("models", CACHE_ENV)
+        out = home / f"{name}-{digest.hexdigest()[:20]}.urdf"
+        if out.is_file():
+            return out
+        home.mkdir(parents=True, exist_ok=True)
+        with tempfile.NamedTemporaryFile(dir=home, suffix=".part", delete=False) as part:
+            pass
+        write(Path(part.name))
+        os.replace(part.name, out)
+        return out
+    except OSError:
+        out = scratch_folder() / f"{name}.urdf"
+        write(out)
+        return out
 
 
 @lru_cache(maxsize=64)
@@ -92,17 +128,19 @@ def _box_for(collision: ET.Element, mesh: ET.Element) -> None:
 def boxed_urdf(path: Path) -> Path:
     """A copy of the URDF at `path` whose collision meshes are boxes (see above)."""
     folder = path.resolve().parent
-    tree = ET.parse(path)
-    for mesh in tree.iter("mesh"):  # absolute, and resolved before boxing
-        mesh.set("filename", str((folder / str(mesh.get("filename"))).resolve()))
-    for collision in tree.iter("collision"):
-        geometry = collision.find("geometry")
-        mesh = geometry.find("mesh") if geometry is not None else None
-        if mesh is not None:
-            _box_for(collision, mesh)
-    out = scratch_folder() / f"{folder.name}-{path.stem}.urdf"
-    tree.write(out, encoding="unicode")
-    return out
+
+    def write(out: Path) -> None:
+        tree = ET.parse(path)
+        for mesh in tree.iter("mesh"):  # absolute, and resolved before boxing
+            mesh.set("filename", str((folder / str(mesh.get("filename"))).resolve()))
+        for collision in tree.iter("collision"):
+            geometry = collision.find("geometry")
+            mesh = geometry.find("mesh") if geometry is not None else None
+            if mesh is not None:
+                _box_for(collision, mesh)
+        tree.write(out, encoding="unicode")
+
+    return kept_urdf(f"{folder.name}-{path.stem}", path, "boxed", write)
 
 
 def _frozen_origin(joint: ET.Element, value: float) -> None:
@@ -132,13 +170,14 @@ def frozen_urdf(path: Path, joints: tuple[tuple[str, float], ...] = ()) -> Path:
     (0 for the others): an obstacle robot that never moves then costs physics
     nothing per step, where its free joints cost as much as the rest of the
     kitchen's bodies together."""
-    tree = ET.parse(boxed_urdf(path))
-    values = dict(joints)
-    for joint in tree.iter("joint"):
-        if joint.get("type") in ("prismatic", "revolute", "continuous"):
-            _frozen_origin(joint, values.get(str(joint.get("name")), 0.0))
-            joint.set("type", "fixed")
-    key = abs(hash(joints)) % 10**8
-    out = scratch_folder() / f"{path.resolve().parent.name}-{path.stem}-frozen-{key}.urdf"
-    tree.write(out, encoding="unicode")
-    return out
+    def write(out: Path) -> None:
+        tree = ET.parse(boxed_urdf(path))
+        values = dict(joints)
+        for joint in tree.iter("joint"):
+            if joint.get("type") in ("prismatic", "revolute", "continuous"):
+                _frozen_origin(joint, values.get(str(joint.get("name")), 0.0))
+                joint.set("type", "fixed")
+        tree.write(out, encoding="unicode")
+
+    return kept_urdf(f"{path.resolve().parent.name}-{path.stem}-frozen", path,
+                     f"frozen {joints!r}", write)

@@ -22,7 +22,6 @@ import pickle
 import sys
 import tempfile
 from collections.abc import Callable
-from importlib import metadata
 from pathlib import Path
 
 from planning.cache_home import cache_home
@@ -41,14 +40,16 @@ def cache_dir() -> Path:
 
 @functools.lru_cache(maxsize=1)
 def _code_version() -> str:
-    """A digest of everything but the file that a read scene depends on."""
-    digest = hashlib.sha256(sys.version.encode())
-    with contextlib.suppress(metadata.PackageNotFoundError):
-        digest.update(metadata.version("pybullet").encode())
+    """A digest of everything but the file that a read scene depends on: the code
+    and the models by size and modification time (as Python's own bytecode cache
+    judges a source: reading and hashing them all was 40-70 ms of a run's start)."""
+    import pybullet  # (the layout's physics: its API version)
+
+    digest = hashlib.sha256(f"{sys.version}|{pybullet.getAPIVersion()}".encode())
     for folder in _CODE:
         for path in sorted(folder.glob("*.py")):
-            digest.update(path.name.encode())
-            digest.update(path.read_bytes())
+            st = path.stat()
+            digest.update(f"{path}|{st.st_size}|{st.st_mtime_ns}".encode())
     for path in sorted(p for p in _MODELS.rglob("*") if p.is_file()):
         st = path.stat()
         digest.update(f"{path.relative_to(_MODELS)}|{st.st_size}|{st.st_mtime_ns}".encode())
