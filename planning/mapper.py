@@ -21,7 +21,7 @@ from __future__ import annotations
 
 import math
 import re
-from collections.abc import Iterable, Mapping
+from collections.abc import Hashable, Iterable, Mapping
 from dataclasses import replace
 
 from pddl.core import Domain
@@ -275,19 +275,56 @@ def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
     """The domain's placement rules (its derived place0..place3), evaluated on the
     static facts and stated as the basic rank0..rank3 facts the planner uses;
     for `items` only when given (each item's places depend on its own facts and
-    the fixtures' alone)."""
-    ev = evaluator() if domain is load_domain() else Evaluator(domain)
+    the fixtures' alone).
+
+    So items alike (one type, the same facts of their own) have the same places:
+    the rules are evaluated once per kind of item, on one of them, and kept for
+    the fixtures' facts they were evaluated on (a big kitchen's hundred items
+    are a dozen kinds, and the run maps the same fixtures again and again)."""
     all_items = {n for n, t in objects.items()
                  if set(type_ancestors(t, domain)) & set(ITEM_TYPES)}
     wanted = all_items if items is None else all_items & set(items)
-    objects = {n: t for n, t in objects.items() if n in wanted or n not in all_items}
     static = [a for a in init if (a[0] in _RANK_INPUTS or a[0].startswith(ROLE_PREFIX))
               and all(x in objects for x in a[1:])]
-    return {
-        ("rank" + atom[0].removeprefix("place"), atom[1], atom[2])
-        for atom in ev.closure(static, objects, only=_PLACES)
-        if atom[0] in _PLACES and atom[1] in wanted
-    }
+    fixtures = {n: t for n, t in objects.items() if n not in all_items}
+    around = frozenset(a for a in static if not any(x in all_items for x in a[1:]))
+    own: dict[str, list[Atom]] = {n: [] for n in wanted}
+    for atom in static:
+        for x in atom[1:]:
+            if x in own:
+                own[x].append(atom)
+    kinds: dict[Hashable, list[str]] = {}
+    for name in sorted(wanted):
+        kind = (objects[name], frozenset(tuple(_ITEM if x == name else x for x in a)
+                                          for a in own[name]))
+        kinds.setdefault(kind, []).append(name)
+    kept = _PLACES_KEPT.setdefault((id(domain), around, frozenset(fixtures.items())), {})
+    if len(_PLACES_KEPT) > _PLACES_KEPT_MAX:
+        _PLACES_KEPT.clear()
+        kept = _PLACES_KEPT.setdefault((id(domain), around, frozenset(fixtures.items())), {})
+    out: set[Atom] = set()
+    for kind, names in kinds.items():
+        if kind not in kept:
+            kept[kind] = _ranks_of(names[0], kind[0], own[names[0]], around, fixtures, domain)
+        for name in names:
+            out |= {(rank, name, fixture) for rank, fixture in kept[kind]}
+    return out
+
+
+_ITEM = "?item"  # an item's own facts with its name left out: what makes items alike
+_PLACES_KEPT: dict[Hashable, dict[Hashable, frozenset[tuple[str, str]]]] = {}
+_PLACES_KEPT_MAX = 64
+
+
+def _ranks_of(name: str, kind: str, own: list[Atom], around: frozenset[Atom],
+              fixtures: Mapping[str, str], domain: Domain) -> frozenset[tuple[str, str]]:
+    """(rank, fixture) for the item `name` of type `kind` with its own facts `own`."""
+    ev = evaluator() if domain is load_domain() else Evaluator(domain)
+    objects = {**fixtures, name: kind}
+    return frozenset(
+        ("rank" + atom[0].removeprefix("place"), atom[2])
+        for atom in ev.closure([*around, *own], objects, only=_PLACES)
+        if atom[0] in _PLACES and atom[1] == name)
 
 
 _PLACES = ("place0", "place1", "place2", "place3")

@@ -15,12 +15,19 @@ alone but not beside the larger ones packed before it only ends `every`.
 It reads pybullet (frames, item poses), so it runs on the tick thread with
 the snapshot; the result rides in the WorldState (FixtureState.room,
 room_for_all, unfit), which planning reads off the tick thread.
+
+A storage's room is kept per kitchen, keyed by what it depends on as the
+snapshot reads it: the items to pack, the storage's door, and the boxes of
+every item near it that counts as an obstacle. A look in a big kitchen
+(40 storages, 100 items: 0.6-1.4 s of packing) then measures again only the
+storages the robot has changed since the last look.
 """
 
 from __future__ import annotations
 
 import math
-from collections.abc import Callable, Mapping, Sequence
+import weakref
+from collections.abc import Callable, Hashable, Mapping, Sequence
 from dataclasses import dataclass, replace
 from typing import TYPE_CHECKING
 
@@ -166,6 +173,30 @@ def _far(k: KitchenHandles, world: WorldState, storage: str) -> set[str]:
             if math.hypot(s.position[0] - x, s.position[1] - y) > reach}
 
 
+_MEASURED: weakref.WeakKeyDictionary[object, dict[Hashable, Room | None]] = (
+    weakref.WeakKeyDictionary())
+_KEPT = 4096  # rooms kept per kitchen (a key is a storage in one arrangement)
+
+
+_GRAIN = 0.005  # m: boxes that moved less than this are the same obstacles (items settle)
+
+
+def _grain(v: float) -> int:
+    return round(v / _GRAIN)
+
+
+def _room_key(world: WorldState, storage: str, items: Sequence[str],
+              ignore: set[str]) -> Hashable:
+    """What `room_in` reads, as the snapshot has it: the items, the door, and the
+    boxes of the items that are obstacles to it."""
+    state = world.fixtures[storage]
+    near = tuple(sorted(
+        (n, *(_grain(c) for corner in s.aabb for c in corner))
+        for n, s in world.items.items() if n not in ignore))
+    door = None if state.door_joint is None else round(state.door_joint, 3)
+    return (storage, tuple(items), door, near)
+
+
 def measure_room(k: KitchenHandles, world: WorldState,
                  wanted: Mapping[str, Sequence[str]]) -> WorldState:
     """`world` with every storage carrying its room for the items `wanted` names
@@ -185,7 +216,16 @@ def measure_room(k: KitchenHandles, world: WorldState,
         if not items:  # nothing may come: room for all of it, no need to look
             fixtures[storage] = replace(state, room=0, room_for_all=True, unfit=())
             continue
-        room = room_in(k, storage, items, carried | _far(k, world, storage))
+        ignore = carried | _far(k, world, storage)
+        kept = _MEASURED.setdefault(k, {})
+        key = _room_key(world, storage, items, ignore)
+        if key in kept:
+            room = kept[key]
+        else:
+            room = room_in(k, storage, items, ignore)
+            if len(kept) >= _KEPT:
+                kept.clear()
+            kept[key] = room
         if room is not None:
             fixtures[storage] = replace(state, room=room.fits, room_for_all=room.every,
                                         unfit=room.unfit)
