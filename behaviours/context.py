@@ -12,7 +12,7 @@ import enum
 import threading
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import TYPE_CHECKING, Any
 
 from behaviours.interruptions import RequestInbox, RequestKind, RequestSource
@@ -179,6 +179,9 @@ class RunContext:
     # real time instead of spinning, so it does not starve the planner of a core.
     background_busy: bool = False
     wake: threading.Event = field(default_factory=threading.Event)  # set when a worker finishes
+    # Where setting an item down found no free spot: fixture -> {item: what the fixture
+    # held then}. While it holds the same, the looks say it is full for that item.
+    no_room: dict[str, dict[str, frozenset[str]]] = field(default_factory=dict)
 
     def note(self, event: str) -> None:
         """Mark a moment worth a tree snapshot."""
@@ -215,9 +218,33 @@ class RunContext:
     def look(self) -> WorldState:
         """A snapshot with each storage's room measured for what this cleanup may
         bring (tick thread: it reads pybullet); what Replan plans from and
-        every verdict judges, so "full" means the simulation found no room."""
+        every verdict judges, so "full" means the simulation found no room, or
+        the robot, setting the item down there, found no spot."""
         scope = self.scope_request()
-        return look(self.kitchen, lambda world: self.planner.room_wanted(world, scope))
+        world = look(self.kitchen, lambda world: self.planner.room_wanted(world, scope))
+        return self._with_no_room(world) if self.no_room else world
+
+    def found_no_room(self, item: str, fixture: str) -> None:
+        """A place failed for want of a free spot: the packing's count was wrong
+        for this item here (its grip, its tilt), and a plan that tries it again
+        fails again. Until what the fixture holds changes, the looks call it
+        full (for this item, and with no room for more)."""
+        inside = frozenset(self.kitchen.snapshot().inside_transitively(fixture))
+        self.no_room.setdefault(fixture, {})[item] = inside
+        self.say(f"{fixture} has no room for {item}: the next plans leave it out")
+
+    def _with_no_room(self, world: WorldState) -> WorldState:
+        fixtures = dict(world.fixtures)
+        for fixture, items in self.no_room.items():
+            state = fixtures.get(fixture)
+            if state is None:
+                continue
+            inside = frozenset(world.inside_transitively(fixture))
+            full_for = {i for i, then in items.items() if then == inside and i in world.items}
+            if full_for:  # full: for these items, and (the count was wrong) for any more
+                fixtures[fixture] = replace(state, unfit=tuple(sorted({*state.unfit, *full_for})),
+                                            room=0, room_for_all=False)
+        return replace(world, fixtures=fixtures)
 
     def anticipate(self, skill: Skill | None) -> None:
         """A recipe phase begins: hand the planner this state, and the one `skill`

@@ -68,6 +68,9 @@ class SkillBase:
         self.name = name
         self.phase = phase
         self.failure: str | None = None
+        # (item, fixture) when the skill failed because the fixture had no free spot
+        # for the item: the next looks say it is full for that item (behaviours/context.py)
+        self.no_room: tuple[str, str] | None = None
         self.ticks = 0  # step() calls that did work
         self._status: SkillStatus | None = None
         self._started = False
@@ -838,6 +841,8 @@ class Place(SkillBase):
             return self._fail(f"{dest} is on the floor out of reach")
         target = self._plan_spot()
         if target is None:
+            if dest in k.fixtures:
+                self.no_room = (item, dest)
             return self._fail(f"no free space in {dest}")
         hand_pos, hand_yaw = target
         self.fixture = fixture
