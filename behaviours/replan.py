@@ -118,12 +118,20 @@ class PlanStream:
             now() - started > self.ctx.planner.settings.timeout_s + _ANSWER_GRACE_S)
 
 
-class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
-    """RUNNING while the planner works; SUCCESS once a cleanup subtree is in place."""
+LAST_RESORT = ("the cleanup's attempts ran out: the last resort puts down what is held, "
+               "switches devices off and closes doors")
 
-    def __init__(self, execute: py_trees.composites.Sequence) -> None:
-        super().__init__(name="replan")
+
+class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
+    """RUNNING while the planner works; SUCCESS once a cleanup subtree is in place.
+    With `last_resort`, no planner: the safe stop from the state the failed
+    attempts left (hands empty, devices off, doors closed), not counted as an
+    attempt."""
+
+    def __init__(self, execute: py_trees.composites.Sequence, last_resort: bool = False) -> None:
+        super().__init__(name="last resort" if last_resort else "replan")
         self.execute = execute
+        self.last_resort = last_resort
         self.stream: PlanStream | None = None
         self.world: WorldState | None = None
         self.blackboard = self.attach_blackboard_client(name=self.name, namespace=keys.NAMESPACE)
@@ -134,7 +142,8 @@ class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
         or an escalation (those need no planner)."""
         ctx = self.ctx
         record = ctx.cleanup
-        record.attempts += 1
+        if not self.last_resort:
+            record.attempts += 1
         if record.started_wall is None:
             record.started_wall = now()
         previous, self.stream = self.stream, None
@@ -150,8 +159,8 @@ class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
         t0 = now()
         self.world = ctx.look()
         ctx.timings_ms["snapshot"] = (now() - t0) * 1000
-        if ctx.requests.escalated:
-            self.feedback_message = "escalated: safe stop"
+        if ctx.requests.escalated or self.last_resort:
+            self.feedback_message = "last resort" if self.last_resort else "escalated: safe stop"
             return
         scope = ctx.scope_request()
         ctx.wake.clear()
@@ -168,6 +177,8 @@ class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
         is inserted; never blocks."""
         ctx = self.ctx
         stream = self.stream
+        if stream is None and self.last_resort and self.world is not None:
+            return self._safe_stop(LAST_RESORT)
         if stream is None and ctx.requests.escalated:
             return self._safe_stop("a second abort came within the escalation window")
         if stream is None or stream.future is None:  # drop

@@ -9,8 +9,11 @@ and drawn without a simulation.
         ├── abort handler            preempts the recipe when an abort lands
         │   └── recipe NAME          (Sequence with memory: one child per step)
         └── cleanup                  restarts on a nested abort, stops on a drop
-            └── retry                (replan from what is seen, bounded)
-                └── wait until stopped, replan, execute, verify
+            └── clean up, or the last resort  (Selector with memory)
+                ├── retry            (replan from what is seen, bounded)
+                │   └── wait until stopped, replan, execute, verify
+                └── last resort      (when every attempt failed: the safe stop
+                    from where things are, then the verdict)
 """
 
 from __future__ import annotations
@@ -43,8 +46,17 @@ def build_tree(recipe: Recipe, inbox: Any, max_cleanup_attempts: int = 3
     attempt = py_trees.composites.Sequence(
         name="replan, execute, verify", memory=True,
         children=[WaitUntilStopped(), retract_from_storage(), Replan(execute), execute, Verify()])
-    cleanup = RestartOnNestedAbort(py_trees.decorators.Retry(
-        name="cleanup", child=attempt, num_failures=max_cleanup_attempts))
+    retry = py_trees.decorators.Retry(name="cleanup", child=attempt,
+                                      num_failures=max_cleanup_attempts)
+    # An attempt fails when a motion fails or a mendable violation is left; when all
+    # have, the robot must still not stand there holding things with doors open.
+    final = py_trees.composites.Sequence(name="execute last resort", memory=True, children=[])
+    last = py_trees.composites.Sequence(
+        name="last resort", memory=True,
+        children=[WaitUntilStopped(), retract_from_storage(), Replan(final, last_resort=True),
+                  final, Verify()])
+    cleanup = RestartOnNestedAbort(py_trees.composites.Selector(
+        name="clean up, or the last resort", memory=True, children=[retry, last]))
     choose = py_trees.composites.Selector(
         name="task, or clean up", memory=False, children=[AbortHandler(task), cleanup])
     top: list[py_trees.behaviour.Behaviour] = [ScriptedAbort(t, inbox) for t in recipe.triggers]

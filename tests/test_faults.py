@@ -104,12 +104,12 @@ def test_a_held_item_that_snags_on_the_fridge_shelf_ends_in_a_defined_state() ->
     log = kitchens[0].faults.log
     assert any("butter caught on the edge of fridge" in line for line in log), log
     # the grasp's way out is blocked: the step fails as such, each cleanup attempt's
-    # back-out is blocked too, and after its three attempts the run ends with the
-    # exact violations, the butter still in the hand inside the fridge
+    # back-out is blocked too, and so is the last resort's after them; the run ends
+    # with the exact violations, the butter still in the hand inside the fridge
     assert report["outcome"] == "failed" and report["reason"]["code"] == "grasp_failed"
     assert "path blocked: the right hand (holding butter) is stopped by a snag" in (
         report["reason"]["message"])
-    assert sum("back out of storage: retract failed" in line for line in report["log"]) == 3
+    assert sum("back out of storage: retract failed" in line for line in report["log"]) == 4
     assert report["violations"] == ["butter: perishable not in fridge", "fridge: door open",
                                     "right hand holds butter"]
     assert result.exit_code == 1 and report["final_state"]["penetrations"] == []

@@ -147,7 +147,8 @@ def test_live_view_draws_tree_statuses_step_replan_and_keys_in_a_pty() -> None:
     echoed: list[str] = []
     with pty_file() as (stream, terminal):
         view = RecordingLiveView(echoed.append, console=Console(file=stream))
-        result = run_recipe(_recipe("paper_fetch_bowl"), _options(view))
+        # (not planned ahead: the planner must be seen at work after the abort)
+        result = run_recipe(_recipe("paper_fetch_bowl"), _options(view, plan_ahead=False))
         stream.flush()
         stream.close()
         raw = terminal.text()
