@@ -111,6 +111,7 @@
     (left-free)                            ; the left hand holds nothing
     (right-free)
     (opened ?c - clopenable)               ; the door is not closed
+    (ajar ?c - clopenable)                 ; a door left between shut and open (an abort stopped it): neither safe nor reachable through
     (turned-on ?d - device)
     (robot-at ?f - fixture)                ; the fixture the robot stands at
     (filled ?c - container ?k - level)     ; slot k of a counted fixture is taken
@@ -344,10 +345,10 @@
   ; Only rank 3 (a counter) applies to it, so stowed means on a counter.
   (:derived (safe-unknown ?u - unknown) (stowed ?u))
 
-  (:derived (safe-clopenable ?c - clopenable) (not (opened ?c)))
+  (:derived (safe-clopenable ?c - clopenable) (and (not (opened ?c)) (not (ajar ?c))))
 
   (:derived (safe-device ?d - device)
-    (and (not (turned-on ?d)) (not (opened ?d))))
+    (and (not (turned-on ?d)) (not (opened ?d)) (not (ajar ?d))))
 
   ; ---------------------------------------------------------------- actions
 
@@ -361,12 +362,12 @@
   (:action open
     :parameters (?c - clopenable)
     :precondition (and (robot-at ?c) (robot-can-grasp) (not (opened ?c)) (not (powered ?c)))
-    :effect (and (opened ?c) (increase (total-cost) 5)))
+    :effect (and (opened ?c) (not (ajar ?c)) (increase (total-cost) 5)))
 
   (:action close
     :parameters (?c - clopenable)
-    :precondition (and (robot-at ?c) (robot-can-grasp) (opened ?c))
-    :effect (and (not (opened ?c)) (increase (total-cost) 5)))
+    :precondition (and (robot-at ?c) (robot-can-grasp) (or (opened ?c) (ajar ?c)))
+    :effect (and (not (opened ?c)) (not (ajar ?c)) (increase (total-cost) 5)))
 
   (:action turn-off
     :parameters (?d - device)

@@ -203,7 +203,7 @@ def door_batches(problem: MappedProblem, state: frozenset[Atom],
                  size: int = BATCH_ITEMS) -> list[list[str]]:
     """The doors and devices left to close or switch off in `state`, in batches
     of `size` along a nearest-first walk from where the robot stands."""
-    opened = {a[1] for a in state if a[0] in ("opened", "turned-on")}
+    opened = {a[1] for a in state if a[0] in ("opened", "ajar", "turned-on")}
     wanted = {g[1] for g in problem.goal if len(g) > 1 and g[1] in opened}
     at = next((a[1] for a in state if a[0] == "robot-at"), None)
     order: list[str] = []

@@ -47,7 +47,7 @@ def lower_bound(problem: MappedProblem, unmet: set[str]) -> int:
     scope = {a[1] for a in init if a[0] == "in-scope"}
     fixtures = set(problem.roles)
     near = {a[1]: a[2] for a in init if a[0] == "dropped-near"}
-    opened = {a[1] for a in init if a[0] == "opened"}
+    opened = {a[1] for a in init if a[0] in ("opened", "ajar")}
     on = {a[1] for a in init if a[0] == "turned-on"}
     robot = next((a[1] for a in init if a[0] == "robot-at"), None)
     places: dict[str, set[str]] = {}

@@ -181,6 +181,12 @@ def _check_acyclic(facts: set[Atom]) -> None:
             node = parent[node]
 
 
+# A door open at least this fraction of the way is open to reach through; one open
+# less (but more than world's ajar threshold: an abort stopped it) is `ajar`: not
+# safe, and a plan that uses the fixture opens it the rest of the way first.
+WIDE_OPEN = 0.8
+
+
 def _fixture_facts(world: WorldState, types: dict[str, str], domain: Domain) -> set[Atom]:
     facts: set[Atom] = set()
     for name, fixture in world.fixtures.items():
@@ -189,7 +195,8 @@ def _fixture_facts(world: WorldState, types: dict[str, str], domain: Domain) -> 
         if fixture.open:
             if "clopenable" not in ancestors:
                 raise MappingError(f"{name}: door open, but type {types[name]} has no door")
-            facts.add(("opened", name))
+            wide = fixture.door_fraction is None or fixture.door_fraction >= WIDE_OPEN
+            facts.add(("opened" if wide else "ajar", name))
         if fixture.on:
             if "device" not in ancestors:
                 raise MappingError(f"{name}: switched on, but type {types[name]} is no device")
@@ -707,7 +714,7 @@ def needed_fixtures(
     fixtures = set(fixtures)
     touched = set(touched)
     parent = {a[1]: a[2] for a in facts if a[0] == "at"}
-    kept_as = ("robot-at", "opened", "turned-on") if fixture_goals else ("robot-at",)
+    kept_as = ("robot-at", "opened", "ajar", "turned-on") if fixture_goals else ("robot-at",)
     keep = {a[1] for a in facts if a[0] in kept_as}
     keep |= {a[2] for a in facts if a[0] == "dropped-near" and a[1] in touched}
     homes = {x: _home_fixture(x, facts, parent, fixtures) for x in touched}

@@ -23,7 +23,7 @@ Term = tuple[str, ...]  # a ground function term: ("travel-cost", "fridge", "dra
 # Order of the init section: fixtures first, then where things are, then the rest.
 _INIT_ORDER = (
     "immobile", "role-fridge", "role-drawer", "role-cabinet", "role-pantry", "role-counter",
-    "role-trash", "opened", "turned-on", "robot-at", "at", "holding-left", "holding-right",
+    "role-trash", "opened", "ajar", "turned-on", "robot-at", "at", "holding-left", "holding-right",
     "left-free", "right-free", "dropped-near", "in-scope", "cookware", "store-in",
     "rank0", "rank1", "rank2", "rank3", "hot", "bakes",
     "uncapped", "cap-level", "filled", "first-level", "top-level", "next",

@@ -106,7 +106,7 @@ def safe_stop_actions(problem: MappedProblem) -> list[PlanAction]:
     for device in sorted(a[1] for a in sim.state if a[0] == "turned-on"):
         if sim.go(device):
             sim.try_step("turn-off", device)
-    for door in sorted(a[1] for a in sim.state if a[0] == "opened"):
+    for door in sorted(a[1] for a in sim.state if a[0] in ("opened", "ajar")):
         if sim.go(door):
             sim.try_step("close", door)
     return sim.plan

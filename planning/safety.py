@@ -94,7 +94,7 @@ def _explain(atom: Atom, basic: frozenset[Atom], rename: Callable[[str], str]
         found = []
         if ("turned-on", args[0]) in basic:
             found.append(Violation(atom, f"{name}: device on"))
-        if ("opened", args[0]) in basic:
+        if ("opened", args[0]) in basic or ("ajar", args[0]) in basic:
             found.append(Violation(atom, f"{name}: door open"))
         return found or [Violation(atom, f"{name}: device not safe")]
     if predicate == "hands-empty":

@@ -300,3 +300,33 @@ def test_a_cycle_in_the_facts_falls_back_to_the_fixpoint():
     closed = ev.closure(facts, objects)
     assert ev.decide(wanted, facts, objects) == frozenset(a for a in wanted if a in closed)
     assert ("transitive-at", "b", "counter") in closed
+
+
+def test_a_door_an_abort_left_ajar_is_unsafe_and_opened_the_rest_of_the_way_before_use() -> None:
+    # Found by the every-tick sweep: the salad aborted as the fridge door began to
+    # open (7% of the way) was "open" to the planner, which put the bowl straight
+    # in; the door, barely open, left no spot behind it. An ajar door is its own
+    # fact: never safe, closed by `close`, and opened fully before anything goes in.
+    import sys
+    from pathlib import Path
+
+    sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
+    from benchmarks.generated_scenes import generated_scene
+    from planning.planner import CleanupPlanner, PlannerSettings
+
+    scene = generated_scene(4, 3, held=1, open_doors=0.0)
+    world = scene.world
+    held = world.robot.left
+    fridge = dataclasses.replace(world.fixtures["fridge"], open=True, door_fraction=0.07)
+    items = {**world.items, held: dataclasses.replace(world.items[held], kind="Milk")}
+    world = dataclasses.replace(world, fixtures={**world.fixtures, "fridge": fridge}, items=items)
+    types = {**scene.types, held: "perishable"}
+    planner = CleanupPlanner(types, settings=PlannerSettings(improve_s=0.0, anticipate=False))
+    assert "fridge: door open" in planner.judge(world, None).violations
+    outcome = planner.plan(world, None)
+    assert "(ajar fridge)" in outcome.problem_pddl and "(opened fridge)" not in outcome.problem_pddl
+    steps = [(a.name, a.args) for a in outcome.actions]
+    put = next(i for i, (n, args) in enumerate(steps) if n.startswith("put") and "fridge" in args)
+    opened = next(i for i, (n, args) in enumerate(steps) if n == "open" and args == ("fridge",))
+    assert opened < put
+    assert steps.index(("close", ("fridge",))) > put
