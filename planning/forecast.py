@@ -58,8 +58,6 @@ class Forecast:
         self._known: OrderedDict[str, CleanupPlan] = OrderedDict()
         self._jobs: list[_Job] = []  # queued or being planned, oldest first
         self._mapping: concurrent.futures.Future[None] | None = None  # the latest
-        self._mapper: concurrent.futures.ThreadPoolExecutor | None = None
-        self._planner: concurrent.futures.ThreadPoolExecutor | None = None
         self.made = 0  # plans made ahead
         self.used = 0  # of them taken by an abort
         _LIVE.add(self)
@@ -68,12 +66,7 @@ class Forecast:
         """Plan with `plan`, in the background and in this order, the problems that
         `problems_of` map (the state now, then the one the running skill will leave)."""
         with self._lock:
-            if self._mapper is None:
-                self._mapper = concurrent.futures.ThreadPoolExecutor(
-                    max_workers=1, thread_name_prefix="forecast-map")
-                self._planner = concurrent.futures.ThreadPoolExecutor(
-                    max_workers=1, thread_name_prefix="forecast-plan")
-            self._mapping = self._mapper.submit(self._queue, list(problems_of), plan)
+            self._mapping = _threads().mapper.submit(self._queue, list(problems_of), plan)
 
     def _queue(self, problems_of: list[MapJob], plan: PlanJob) -> None:
         problems: dict[str, MappedProblem] = {}
@@ -92,8 +85,7 @@ class Forecast:
                 return
             job = _Job({p.text: threading.Event() for p in todo})
             self._jobs.append(job)
-            assert self._planner is not None
-            job.future = self._planner.submit(self._plan, job, todo, plan)
+            job.future = _threads().planner.submit(self._plan, job, todo, plan)
 
     def _plan(self, job: _Job, problems: list[MappedProblem], plan: PlanJob) -> None:
         try:
@@ -173,14 +165,39 @@ class Forecast:
         self._lock = threading.Lock()
         self._jobs = []
         self._mapping = None
-        self._mapper = None
-        self._planner = None
+
+
+@dataclass
+class _Threads:
+    """The process's two forecast threads, shared by every planner (a run each):
+    one maps, one plans."""
+
+    mapper: concurrent.futures.ThreadPoolExecutor
+    planner: concurrent.futures.ThreadPoolExecutor
+
+
+_THREADS: _Threads | None = None
+_THREADS_LOCK = threading.Lock()
+
+
+def _threads() -> _Threads:
+    global _THREADS
+    with _THREADS_LOCK:
+        if _THREADS is None:
+            _THREADS = _Threads(
+                concurrent.futures.ThreadPoolExecutor(max_workers=1,
+                                                      thread_name_prefix="forecast-map"),
+                concurrent.futures.ThreadPoolExecutor(max_workers=1,
+                                                      thread_name_prefix="forecast-plan"))
+        return _THREADS
 
 
 _LIVE: weakref.WeakSet[Forecast] = weakref.WeakSet()
 
 
 def _after_fork() -> None:
+    global _THREADS, _THREADS_LOCK
+    _THREADS, _THREADS_LOCK = None, threading.Lock()
     for forecast in list(_LIVE):
         forecast._forget_threads()
 
