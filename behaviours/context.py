@@ -259,7 +259,9 @@ class RunContext:
         after = skill.expected(world) if skill is not None else None
         if after is not None:  # its room as the look after the skill will measure it
             after = measure_room(self.kitchen, after, self.planner.room_wanted(after, scope))
-        self.planner.anticipate([world] if after is None else [world, after], scope)
+        # the state it will leave first: the one it is in was, as a rule, the previous
+        # phase's expected outcome, planned then
+        self.planner.anticipate([world] if after is None else [after, world], scope)
 
     def judge(self, world: WorldState) -> Verdict:
         """The safety verdict on `world` over the run's scope, recorded."""

@@ -43,15 +43,19 @@ class _Job:
     (or given up)."""
 
     planned: dict[str, threading.Event]
+    problems: list[MappedProblem]
+    plan: PlanJob
     cancel: threading.Event = field(default_factory=threading.Event)
-    future: concurrent.futures.Future[None] | None = None
+    done: threading.Event = field(default_factory=threading.Event)
+    started: bool = False
 
 
 class Forecast:
     """Plans ahead for one planner; thread-safe. One thread maps the states handed
-    over, another plans them: a state the planner already has, or is planning,
-    is not planned again, and a state unlike any being planned cancels those
-    (the run has moved on)."""
+    over, another plans them, the newest hand-over first (the state a skill will
+    leave is the likeliest an abort finds next): a state the planner already
+    has, or is about to plan, is not planned again, and a hand-over shares no
+    state with an older one cancels that (the run has moved on)."""
 
     def __init__(self) -> None:
         self._lock = threading.Lock()
@@ -76,23 +80,28 @@ class Forecast:
                 problems.setdefault(problem.text, problem)
         with self._lock:
             live = [j for j in self._jobs if not j.cancel.is_set()]
-            coming = {t for j in live for t in j.planned}
-            if not coming & problems.keys():
-                for job in live:  # nothing of the new state is being planned: moved on
+            for job in live:
+                if not job.planned.keys() & problems.keys():  # its states are past
                     job.cancel.set()
+            coming = {t for j in live if not j.cancel.is_set() for t in j.planned}
             todo = [p for t, p in problems.items() if t not in self._known and t not in coming]
             if not todo:
                 return
-            job = _Job({p.text: threading.Event() for p in todo})
-            self._jobs.append(job)
-            job.future = _threads().planner.submit(self._plan, job, todo, plan)
+            self._jobs.append(_Job({p.text: threading.Event() for p in todo}, todo, plan))
+        _threads().planner.submit(self._plan_newest)
 
-    def _plan(self, job: _Job, problems: list[MappedProblem], plan: PlanJob) -> None:
+    def _plan_newest(self) -> None:
+        """One job: the newest not yet begun (each hand-over queues one of these)."""
+        with self._lock:
+            job = next((j for j in reversed(self._jobs) if not j.started), None)
+            if job is None:
+                return
+            job.started = True
         try:
-            for problem in problems:
+            for problem in job.problems:
                 if job.cancel.is_set():
                     break
-                result = plan(problem, job.cancel.is_set)
+                result = job.plan(problem, job.cancel.is_set)
                 if result.solved and not job.cancel.is_set():
                     with self._lock:
                         self._known[problem.text] = result
@@ -106,6 +115,7 @@ class Forecast:
             with self._lock:
                 if job in self._jobs:
                     self._jobs.remove(job)
+            job.done.set()
 
     def take(self, text: str) -> CleanupPlan | None:
         """The plan made ahead for the problem `text`, waiting for it if it is being
@@ -145,9 +155,7 @@ class Forecast:
             if not jobs and mapping is self._mapping:
                 return
             for job in jobs:
-                if job.future is not None:
-                    with contextlib.suppress(Exception):
-                        job.future.result()
+                job.done.wait()
 
     def stop(self) -> None:
         """Cancel what is being planned ahead, and wait until it has stopped."""
@@ -155,10 +163,8 @@ class Forecast:
             jobs = list(self._jobs)
         for job in jobs:
             job.cancel.set()
-        for job in jobs:
-            if job.future is not None:
-                with contextlib.suppress(Exception):  # one that raised is a miss, no more
-                    job.future.result()
+        for job in jobs:  # (a job not begun yet ends at once: it is cancelled)
+            job.done.wait()
 
     def _forget_threads(self) -> None:
         # In a forked child (the sweep's cases): the threads and their jobs are the parent's.
