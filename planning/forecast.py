@@ -48,6 +48,7 @@ class _Job:
     cancel: threading.Event = field(default_factory=threading.Event)
     done: threading.Event = field(default_factory=threading.Event)
     started: bool = False
+    planning: str | None = None  # the text being planned now
 
 
 class Forecast:
@@ -101,6 +102,7 @@ class Forecast:
             for problem in job.problems:
                 if job.cancel.is_set():
                     break
+                job.planning = problem.text
                 result = job.plan(problem, job.cancel.is_set)
                 if result.solved and not job.cancel.is_set():
                     with self._lock:
@@ -127,8 +129,10 @@ class Forecast:
                 mapping.result()
         with self._lock:
             found = self._known.get(text)
+            # Waited for only while it is being planned: one queued behind another
+            # state is planned sooner by the abort's own call.
             waiting = [j.planned[text] for j in self._jobs
-                       if text in j.planned and not j.cancel.is_set()]
+                       if j.planning == text and not j.cancel.is_set()]
         if found is None and waiting:
             waiting[0].wait()
         self.stop()
