@@ -133,11 +133,10 @@ def test_a_forked_case_that_raises_or_hangs_is_counted_not_lost() -> None:
     assert got[31]["verdict"] == "hang"
 
 
-def test_the_salad_cases_the_every_tick_sweep_found_now_pass() -> None:
-    # Aborted mid-cut (tick 749), the large bowl does not go where the room packing
-    # said it would: that storage is then full and the next plan takes the next
-    # best place. Aborted as the fridge door began to open (1266), the ajar door is
-    # opened fully before the bowl goes in. Both used to end with the bowl in hand.
+def test_the_salad_case_the_every_tick_sweep_found_now_passes() -> None:
+    # Aborted as the fridge door began to open (tick 1266), the ajar door is opened
+    # fully before the bowl goes in; it used to end with the bowl in hand. (The
+    # mid-cut case, tick 749, is in tests/test_capacity_geometry.py.)
     salad = load_recipe(ROOT / "recipes" / "onion_salad.yaml")
     got: dict[int, tuple[str, str]] = {}
 
@@ -146,8 +145,7 @@ def test_the_salad_cases_the_every_tick_sweep_found_now_pass() -> None:
         verdict, detail = judge(run.report, run.exit_code, "abort")
         return {"verdict": verdict, "detail": detail}
 
-    run_forked(salad, lambda t: t in (749, 1266), RunOptions(
+    run_forked(salad, lambda t: t == 1266, RunOptions(
         echo=None, keyboard=False, signals=False, improve_s=0.0), 2, judge_case,
         lambda tick, out: got.setdefault(tick, (out["verdict"], out["detail"])))
     assert got[1266] == ("safe", "")
-    assert got[749][0] == "violations" and " full -> " in got[749][1]
