@@ -93,6 +93,8 @@ class KitchenHandles(Protocol):
     heat: HeatModel  # every item's temperature (sim.heat)
     robot_speed: float  # m/s of the fastest of base and hands over the last tick
     room: tuple[float, float, float, float]  # the floor's x0, x1, y0, y1 (sim.floor_plan)
+    passing: set[tuple[str, str]]  # (tool, item) let through one another (pass_through)
+    cutting: dict[str, tuple[str, ...]]  # tool -> what a cut under way (or stopped) is in
 
     @property
     def client(self) -> Any: ...

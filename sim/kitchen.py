@@ -101,6 +101,10 @@ class Kitchen:
         self._held_dynamics: dict[str, tuple[float, tuple[float, ...]]] = {}
         self._hand_working: dict[str, tuple[str, list[tuple[int, int]]]] = {}
         self._lips: dict[int, int] = {}  # fault bodies (a shelf lip) -> tick they go
+        # (tool, item) pairs let through one another now: a cut under way, or one an
+        # abort stopped with the blade still down in what it cut (sim/skills.Retract)
+        self.passing: set[tuple[str, str]] = set()
+        self.cutting: dict[str, tuple[str, ...]] = {}  # tool -> the item and vessel it cuts
         self._substeps = max(1, round(tick_seconds * PHYSICS_HZ))
         self._closed = False
         self._wall_start: float | None = None
@@ -634,6 +638,10 @@ class Kitchen:
         """Let two items overlap (a blade going through what it cuts) or not."""
         self._p.setCollisionFilterPair(self.items[a].body, self.items[b].body, -1, -1,
                                        0 if allowed else 1)
+        if allowed:
+            self.passing.add((a, b))
+        else:
+            self.passing.discard((a, b))
 
     def hand_blockers(self, hand: str) -> list[str]:
         """What the hand, or what it carries, is touching now (names, sorted)."""

@@ -969,6 +969,8 @@ class Cut(SkillBase):
         yaw = k.base[2] + math.pi / 2  # blade across the robot's view
         self._yaw = yaw
         self._set_path((_up(self._above, APPROACH), yaw), (self._above, yaw))
+        # Until the blade is back out: a cut stopped by an abort is lifted clear first
+        k.cutting[self.tool] = tuple(x for x in (self.object, self._vessel) if x)
         return None
 
     def _update(self) -> SkillStatus:
@@ -1002,6 +1004,7 @@ class Cut(SkillBase):
             return SkillStatus.RUNNING
         if self._follow(self.hand):
             self._blade_passes(False)  # out and clear: the knife collides again
+            k.cutting.pop(self.tool, None)
             return self._succeed()
         return SkillStatus.RUNNING
 
@@ -1032,8 +1035,11 @@ def hand_inside(k: KitchenHandles, hand: str) -> str | None:
 
 class Retract(SkillBase):
     """Phase "retract": every hand inside a storage backs out the way it came (up
-    as high as its level allows, out through the front, to rest), one after the
-    other; nothing to do when no hand is inside. `moved` says which did."""
+    as high as its level allows, out through the front, to rest), and a tool an
+    abort stopped mid-cut is lifted straight up out of what it was cutting (its
+    blade still down in the onion and the bowl: moved sideways, the hand would
+    drag the bowl off the counter), one after the other; nothing to do when no
+    hand is inside. `moved` says which did."""
 
     def __init__(self, kitchen: KitchenHandles) -> None:
         super().__init__(kitchen, "retract", "retract")
@@ -1042,6 +1048,8 @@ class Retract(SkillBase):
 
     def _start(self) -> SkillStatus | None:
         self._queue = [(h, f) for h in self.k.hands if (f := hand_inside(self.k, h)) is not None]
+        self._queue += [(h, _CUT) for h in self.k.hands
+                        if h not in {q[0] for q in self._queue} and self._lodged(h)]
         if not self._queue:
             return self._succeed()
         self._begin()
@@ -1050,19 +1058,61 @@ class Retract(SkillBase):
     def _begin(self) -> None:
         hand, fixture = self._queue[0]
         here = self.k.hand_reading(hand)
+        if fixture == _CUT:
+            self._lift_out(hand, here.pos, quat_yaw(here.orn))
+            return
         self._set_path(*way_out(self.k, fixture, here.pos, quat_yaw(here.orn), self._rest(hand),
                                 top=load_top(self.k, hand)))
         held = self.k.hands[hand].item
         self.moved.append(f"{hand} hand" + (f" (holding {held})" if held else "")
                           + f" backed out of {fixture}")
 
+    def _lodged(self, hand: str) -> bool:
+        """Whether what the hand holds is down in, or touching, a free item (a cut the
+        abort stopped: the blade in the onion, on the bowl's rim)."""
+        k = self.k
+        carried = k.hands[hand].carried
+        if not carried:
+            return False
+        if any(t in carried for t, _ in k.passing) or any(t in k.cutting for t in carried):
+            return True
+        return any(b in k.items for b in k.hand_blockers(hand))
+
+    def _lift_out(self, hand: str, here: Vec3, yaw: float) -> None:
+        """Straight up until what the hand holds clears the top of the items it is
+        down in or touching, then to rest."""
+        k = self.k
+        carried = list(k.hands[hand].carried)
+        cut = {b for a, b in k.passing if a in carried and b in k.items}
+        cut |= {b for b in k.hand_blockers(hand) if b in k.items and b not in carried}
+        for tool in carried:  # what it was cutting, and the pieces cut from it so far
+            for name in k.cutting.pop(tool, ()):
+                cut |= {n for n, it in k.items.items() if n == name or it.spec.origin == name}
+        bottom = min(body_aabb(k.client, k.items[t].body)[0][2] for t in carried)
+        top = max((body_aabb(k.client, k.items[b].body)[1][2] for b in cut), default=bottom)
+        up = (here[0], here[1], here[2] + max(0.0, top - bottom) + CUT_CLEARANCE)
+        self._set_path((up, yaw), self._rest(hand))
+        self.moved.append(f"{hand} hand (holding {', '.join(carried)}) lifted clear of "
+                          f"{', '.join(sorted(cut))}")
+
     def _update(self) -> SkillStatus:
-        if self._follow(self._queue[0][0]):
+        hand, what = self._queue[0]
+        if self._follow(hand):
+            if what == _CUT:  # out and clear: the blade collides again
+                for a, b in [pr for pr in self.k.passing if pr[0] in self.k.hands[hand].carried]:
+                    if b in self.k.items:  # (a cut onion is gone: its pieces are items)
+                        self.k.pass_through(a, b, False)
+                    else:
+                        self.k.passing.discard((a, b))
             self._queue.pop(0)
             if not self._queue:
                 return self._succeed()
             self._begin()
         return SkillStatus.RUNNING
+
+
+_CUT = "(a cut)"  # Retract's queue entry for a tool stopped in what it was cutting
+CUT_CLEARANCE = 0.04  # m a lifted blade ends above what it was cutting
 
 
 class Wait(SkillBase):

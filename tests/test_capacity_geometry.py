@@ -187,16 +187,35 @@ def test_an_item_that_fits_nowhere_in_the_fridge_is_left_out_and_the_verdict_say
     assert verdict.violations == ["onion: perishable, fridge full -> left on kitchen_counter"]
 
 
-def test_a_place_that_finds_no_spot_where_the_room_test_saw_one_is_not_tried_again(
-        tmp_path: Path) -> None:
-    # Found by the every-tick sweep: aborting the salad mid-cut, the plan puts the
-    # large bowl (with the onion's pieces) into the fridge, where the packing found
-    # room but the hand, setting it down as held, finds no spot. That storage is
-    # then full for the rest of the cleanup (while it holds the same), so the next
-    # plan takes the next best place instead of the same spot again, and the
-    # verdict says why. (Where the bowl, as gripped, fits nowhere, not even on the
-    # counter, the run ends holding it, and the verdict says that too: the known
-    # failure in docs/CONTRACT.md.)
+def test_a_storage_where_a_place_found_no_spot_is_full_while_it_holds_the_same() -> None:
+    # The packing is an estimate: where the hand, setting an item down as it holds
+    # it, finds no spot, the looks call that storage full for the item (and with
+    # no room for more), so the next plan takes the next best place; once what the
+    # storage holds changes, the packing is believed again.
+    from behaviours.context import CleanupScope, RunContext
+    from executive.requests.abort_sources import AbortQueue
+
+    scene = load_recipe(FIXTURES / "fridge_eight_vegetables.yaml").scene
+    planner = CleanupPlanner(classify_scene(scene, Classifier()).types)
+    with Kitchen(scene) as k:
+        ctx = RunContext(kitchen=k, inbox=AbortQueue(), planner=planner,
+                         scope=CleanupScope("all", {}))
+        assert "onion" not in ctx.look().fixtures["fridge"].unfit  # room for a ninth
+        ctx.found_no_room("onion", "fridge")
+        full = ctx.look().fixtures["fridge"]
+        assert "onion" in full.unfit and full.room == 0 and not full.room_for_all
+        ctx.no_room["fridge"]["onion"] = frozenset({"something else"})  # it holds other things
+        assert "onion" not in ctx.look().fixtures["fridge"].unfit
+
+
+def test_an_abort_mid_cut_lifts_the_knife_clear_before_anything_moves(tmp_path: Path) -> None:
+    # Found by the every-tick sweep: aborted as the knife came down to the onion in
+    # the bowl (tick 749), the cleanup's first motions dragged the bowl up with the
+    # blade and off the counter; picked up from the floor on its side, it fitted
+    # nowhere and the run ended holding it. The knife is now lifted straight up
+    # clear of the onion and the bowl first. (Carrying the bowl of pieces to the
+    # fridge afterwards still goes wrong now and then: a known failure,
+    # docs/CONTRACT.md; the verdict then says so.)
     report_path = tmp_path / "report.json"
     run = subprocess.run([PY, "-m", "executive", "run", str(ROOT / "recipes" / "onion_salad.yaml"),
                           "--abort-at-tick", "749", "--quiet", "--improve", "0",
@@ -204,14 +223,13 @@ def test_a_place_that_finds_no_spot_where_the_room_test_saw_one_is_not_tried_aga
                          cwd=ROOT, capture_output=True, text=True, timeout=300, check=False)
     report = json.loads(report_path.read_text())
     assert_valid_report(report)
-    log = report["log"]
-    noted = next(i for i, line in enumerate(log) if "fridge has no room for largeBowl" in line)
-    later = [line for line in log[noted + 1:] if "place largeBowl at fridge" in line]
-    assert not later  # never tried there again
+    events = [e for _, e in report["events"]]
+    first_plan = next(i for i, (_, e) in enumerate(report["events"]) if e == "cleanup inserted")
+    lifted = events.index(
+        "retract: right hand (holding cookingKnife) lifted clear of largeBowl, onion")
+    assert lifted < first_plan  # before anything else moved
     final = report["final_state"]
-    assert final["items"]["largeBowl"]["at"] != "fridge"
-    assert any(" full -> " in v for v in report["violations"])
     for hand in ("left", "right"):
         if final["robot"][hand]:
             assert f"{hand} hand holds {final['robot'][hand]}" in report["violations"]
-    assert report["safe"] is False and run.returncode == 1
+    assert run.returncode == (0 if report["safe"] else 1)
