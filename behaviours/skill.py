@@ -89,9 +89,8 @@ class SkillBehaviour(UsesRunContext, py_trees.behaviour.Behaviour):
             return self._succeed()
         self.feedback_message = f"failed: {self.skill.failure}"
         ctx.say(f"{self.name}: {self.skill.name} failed: {self.skill.failure}")
-        no_room = getattr(self.skill, "no_room", None)
-        if no_room is not None:  # the plans to come must take the next best place
-            ctx.found_no_room(*no_room)
+        if self.skill.no_room is not None:  # the plans to come must take the next best place
+            ctx.found_no_room(*self.skill.no_room)
         record = ctx.steps.get(self.step_index) if self.step_index is not None else None
         if record is not None:
             record.failure = f"{self.skill.name}: {self.skill.failure}"

@@ -65,8 +65,8 @@ def plan_cleanup(
     of the items still to move only; None: batches of BATCH_ITEMS above
     BATCH_ABOVE items; 0: one problem whatever its size. `on_batch` and
     `cancelled` stream the batches (planning.batches.plan_in_batches); one
-    problem is never streamed, but `cancelled` stops its planner call too. The other arguments go to
-    planning.ladder.plan_problem (and to every batch).
+    problem is never streamed, but `cancelled` stops its planner call too. The
+    other arguments go to planning.ladder.plan_problem (and to every batch).
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
@@ -77,8 +77,7 @@ def plan_cleanup(
         # anytime search left improving a plan of cost 0.
         return CleanupPlan(True, [], 0, NOTHING_TO_DO, problem,
                            notes=[*problem.notes, "nothing to clean: every goal holds"])
-    above = BATCH_ABOVE if batch_items is None else batch_items
-    size = BATCH_ITEMS if batch_items is None else batch_items
+    above, size = _batch_sizes(batch_items)
     if batched(problem, batch_items):
         pending = pending_items(problem, domain_path, left)  # items already safe need no batch
         if len(pending) < len(problem.scope) or len(pending) > above:
@@ -95,9 +94,15 @@ def plan_cleanup(
 
 def batched(problem: MappedProblem, batch_items: int | None = None) -> bool:
     """Whether plan_cleanup may plan `problem` in batches (its scope is large)."""
-    above = BATCH_ABOVE if batch_items is None else batch_items
-    size = BATCH_ITEMS if batch_items is None else batch_items
+    above, size = _batch_sizes(batch_items)
     return size > 0 and len(problem.scope) > above
+
+
+def _batch_sizes(batch_items: int | None) -> tuple[int, int]:
+    """(scopes above this are batched, items per batch): see plan_cleanup."""
+    if batch_items is None:
+        return BATCH_ABOVE, BATCH_ITEMS
+    return batch_items, batch_items
 
 
 def _left(start: float, deadline_s: float) -> float:

@@ -2,17 +2,18 @@
 the cleanup an abort would need now, so that an abort landing in that state
 finds its plan made.
 
-The run hands over a world state whenever it changes in a way a plan can
-see (a phase begins: executive behaviours call CleanupPlanner.anticipate).
-One background thread maps it and plans it exactly as an abort would (same
-settings, same ladder, same check); a newer state cancels the older one's
-planning. The abort maps its own fresh look as always and asks `take` for
-that exact problem text: a plan made for it is used as it is (it was
-checked against that very problem); one still being planned is waited for
-(it started earlier than a fresh call would); any other is cancelled, so
-the worker is free, and the abort plans as it always did. Nothing is
-guessed: a different state is a different problem text, and misses cost
-only the cancel.
+The run hands over world states as each recipe phase begins: the one the
+kitchen is in and the one the phase's skill will leave (behaviours/context.py
+calls CleanupPlanner.anticipate). One background thread maps them, another
+plans them exactly as an abort would (same settings, same ladder, same
+check), the newest hand-over first; a hand-over that shares no state with an
+older one cancels that (the run has moved on). The abort maps its own fresh
+look as always and asks `take` for that exact problem text: a plan made for
+it is used as it is (it was checked against that very problem); one being
+planned at that moment is waited for (it started earlier than a fresh call
+would); anything else is cancelled, so the worker is free, and the abort
+plans as it always did. Nothing is guessed: a different state is a
+different problem text, and a miss costs only the cancel.
 """
 
 from __future__ import annotations

@@ -305,10 +305,9 @@ def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
         kind = (objects[name], frozenset(tuple(_ITEM if x == name else x for x in a)
                                           for a in own[name]))
         kinds.setdefault(kind, []).append(name)
-    kept = _PLACES_KEPT.setdefault((id(domain), around, frozenset(fixtures.items())), {})
-    if len(_PLACES_KEPT) > _PLACES_KEPT_MAX:
+    if len(_PLACES_KEPT) >= _PLACES_KEPT_MAX:
         _PLACES_KEPT.clear()
-        kept = _PLACES_KEPT.setdefault((id(domain), around, frozenset(fixtures.items())), {})
+    kept = _PLACES_KEPT.setdefault((id(domain), around, frozenset(fixtures.items())), {})
     out: set[Atom] = set()
     for kind, names in kinds.items():
         if kind not in kept:

@@ -766,6 +766,7 @@ class Kitchen:
         it = self.items.pop(name)
         self._p.removeBody(it.body)
         self.heat.remove(name)
+        self.passing = {pair for pair in self.passing if name not in pair}
 
     # ---------------------------------------------------------------- perception
 

@@ -185,16 +185,19 @@ def _grain(v: float) -> int:
     return round(v / _GRAIN)
 
 
-def _room_key(world: WorldState, storage: str, items: Sequence[str],
-              ignore: set[str]) -> Hashable:
+def _boxes(world: WorldState) -> list[tuple[str, tuple[int, ...]]]:
+    """Every item's box on the grain, by name: once per look, for every storage's key."""
+    return sorted((n, tuple(_grain(c) for corner in s.aabb for c in corner))
+                  for n, s in world.items.items())
+
+
+def _room_key(world: WorldState, storage: str, items: Sequence[str], ignore: set[str],
+              boxes: list[tuple[str, tuple[int, ...]]]) -> Hashable:
     """What `room_in` reads, as the snapshot has it: the items, the door, and the
     boxes of the items that are obstacles to it."""
     state = world.fixtures[storage]
-    near = tuple(sorted(
-        (n, *(_grain(c) for corner in s.aabb for c in corner))
-        for n, s in world.items.items() if n not in ignore))
     door = None if state.door_joint is None else round(state.door_joint, 3)
-    return (storage, tuple(items), door, near)
+    return (storage, tuple(items), door, tuple(b for b in boxes if b[0] not in ignore))
 
 
 def measure_room(k: KitchenHandles, world: WorldState,
@@ -207,6 +210,8 @@ def measure_room(k: KitchenHandles, world: WorldState,
         if item.held_by is not None:
             carried |= {name, *world.inside_transitively(name)}
     fixtures = dict(world.fixtures)
+    kept = _MEASURED.setdefault(k, {})
+    boxes = _boxes(world)
     for storage in k.fixtures:
         state = fixtures.get(storage)
         if state is None:
@@ -217,8 +222,7 @@ def measure_room(k: KitchenHandles, world: WorldState,
             fixtures[storage] = replace(state, room=0, room_for_all=True, unfit=())
             continue
         ignore = carried | _far(k, world, storage)
-        kept = _MEASURED.setdefault(k, {})
-        key = _room_key(world, storage, items, ignore)
+        key = _room_key(world, storage, items, ignore, boxes)
         if key in kept:
             room = kept[key]
         else:

@@ -26,6 +26,8 @@ class Skill(Protocol):
     name: str  # e.g. "grasp medium_bowl3"
     phase: str  # the skill's current motion phase, e.g. "reach", "grasp", "lift"
     failure: str | None  # why it failed, when step() returned FAILED
+    # (item, fixture) when it failed for want of a free spot for the item there
+    no_room: tuple[str, str] | None
 
     def step(self) -> SkillStatus: ...
 

@@ -1086,7 +1086,7 @@ class Retract(SkillBase):
         cut = {b for a, b in k.passing if a in carried and b in k.items}
         cut |= {b for b in k.hand_blockers(hand) if b in k.items and b not in carried}
         for tool in carried:  # what it was cutting, and the pieces cut from it so far
-            for name in k.cutting.pop(tool, ()):
+            for name in k.cutting.get(tool, ()):
                 cut |= {n for n, it in k.items.items() if n == name or it.spec.origin == name}
         bottom = min(body_aabb(k.client, k.items[t].body)[0][2] for t in carried)
         top = max((body_aabb(k.client, k.items[b].body)[1][2] for b in cut), default=bottom)
@@ -1098,12 +1098,12 @@ class Retract(SkillBase):
     def _update(self) -> SkillStatus:
         hand, what = self._queue[0]
         if self._follow(hand):
-            if what == _CUT:  # out and clear: the blade collides again
-                for a, b in [pr for pr in self.k.passing if pr[0] in self.k.hands[hand].carried]:
-                    if b in self.k.items:  # (a cut onion is gone: its pieces are items)
-                        self.k.pass_through(a, b, False)
-                    else:
-                        self.k.passing.discard((a, b))
+            if what == _CUT:  # out and clear: the blade collides again, the cut is over
+                carried = self.k.hands[hand].carried
+                for a, b in [pr for pr in self.k.passing if pr[0] in carried]:
+                    self.k.pass_through(a, b, False)
+                for tool in carried:
+                    self.k.cutting.pop(tool, None)
             self._queue.pop(0)
             if not self._queue:
                 return self._succeed()

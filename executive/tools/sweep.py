@@ -187,16 +187,15 @@ def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: boo
     phase-entry cases always run fresh."""
     result = SweepResult()
     work: list[Job] = []
-    planned = 0
+    total: list[int] = []  # the number of cases, once known (forked ones come first)
 
     def report(case: SweepCase) -> None:
         result.cases.append(case)
         if progress is not None:
-            total = f"{planned}+" if forking else str(planned)
-            progress(f"{case.recipe} {len(result.cases)}/{total} "
+            of = f"/{total[0]}" if total else ""
+            progress(f"{case.recipe} {len(result.cases)}{of} "
                      f"{case.trigger.describe()}: {case.verdict} {case.detail}".rstrip())
 
-    forking = fork
     for recipe in recipes:
         if fork:
             reference = _forked_ticks(recipe, every, max_ticks, max(1, jobs), report)
@@ -206,9 +205,7 @@ def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: boo
             triggers, expected = plan_cases(recipe, every, max_ticks, phases, drops,
                                             distinct_phases, pauses)
         work += [(recipe, trigger, max_ticks, expected) for trigger in triggers]
-        planned += len(triggers)
-    forking = False
-    planned = len(result.cases) + len(work)
+    total.append(len(result.cases) + len(work))
 
     if jobs <= 1:
         for job in work:

@@ -104,8 +104,11 @@ def run_forked(reference: Recipe, at: Callable[[int], bool], options: RunOptions
     in_child: list[_Child] = []
     tmp = Path(tempfile.mkdtemp(prefix="sweep-fork-"))
 
-    def collect(block: bool) -> None:
-        while running:
+    pool_size = len(pool.workers)
+
+    def collect(keep: int) -> None:
+        """Report the children that ended; wait until at most `keep` still run."""
+        while True:
             for pid, child in list(running.items()):
                 done, _status = os.waitpid(pid, os.WNOHANG)
                 overdue = not done and time.perf_counter() - child.started > case_timeout_s
@@ -115,21 +118,17 @@ def run_forked(reference: Recipe, at: Callable[[int], bool], options: RunOptions
                     os.waitpid(pid, 0)
                 if done or overdue:
                     del running[pid]
-                    on_case(child.tick, _result_of(child, overdue, case_timeout_s))
-                    idle = not overdue and _worker_idle(child)
+                    case, idle = _result_of(child, overdue, case_timeout_s)
+                    on_case(child.tick, case)
                     pool.release(child.slot, idle)
-            if not block or len(running) < pool_size:
+            if len(running) <= keep:
                 return
             time.sleep(_POLL_S)
-
-    pool_size = len(pool.workers)
 
     def before_tick(ctx: RunContext, root: py_trees.behaviour.Behaviour) -> None:
         if in_child or not at(ctx.tick):
             return
-        collect(block=False)
-        if len(running) >= pool_size:
-            collect(block=True)
+        collect(keep=pool_size - 1)
         slot = pool.free.pop()
         child = _Child(slot, ctx.tick, time.perf_counter(), tmp / f"tick-{ctx.tick}.json")
         gc.freeze()  # the child's collections must not touch (and so copy) every page
@@ -154,9 +153,7 @@ def run_forked(reference: Recipe, at: Callable[[int], bool], options: RunOptions
             raise
         if in_child:
             _finish_child(in_child[0], lambda: judge_case(result, ""))
-        while running:
-            collect(block=True)
-            time.sleep(_POLL_S)
+        collect(keep=0)
         return result
     finally:  # (a child never gets here: _finish_child leaves the process)
         for pid in running:
@@ -189,25 +186,19 @@ def _finish_child(child: _Child, verdict: Callable[[], dict[str, Any]]) -> NoRet
         os._exit(code)
 
 
-def _result_of(child: _Child, overdue: bool, timeout_s: float) -> dict[str, Any]:
+def _result_of(child: _Child, overdue: bool, timeout_s: float) -> tuple[dict[str, Any], bool]:
+    """The child's case (with its seconds), and whether it left its worker idle."""
     seconds = time.perf_counter() - child.started
     if overdue:
         return {"verdict": "hang", "detail": f"killed after {timeout_s:.0f} s",
-                "seconds": seconds}
+                "seconds": seconds}, False
     try:
         case = json.loads(child.out.read_text())
     except (OSError, ValueError):
         return {"verdict": "exception", "detail": "the forked case died without a verdict",
-                "seconds": seconds}
-    case.pop("worker_idle", None)
-    return {**case, "seconds": seconds}
-
-
-def _worker_idle(child: _Child) -> bool:
-    try:
-        return bool(json.loads(child.out.read_text()).get("worker_idle"))
-    except (OSError, ValueError):
-        return False
+                "seconds": seconds}, False
+    idle = bool(case.pop("worker_idle", False))
+    return {**case, "seconds": seconds}, idle
 
 
 def _error_text(err: BaseException) -> str:
