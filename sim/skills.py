@@ -1080,7 +1080,7 @@ class Retract(SkillBase):
 
     def _lift_out(self, hand: str, here: Vec3, yaw: float) -> None:
         """Straight up until what the hand holds clears the top of the items it is
-        down in or touching, then to rest."""
+        down in or touching, then over to rest and down."""
         k = self.k
         carried = list(k.hands[hand].carried)
         cut = {b for a, b in k.passing if a in carried and b in k.items}
@@ -1091,7 +1091,9 @@ class Retract(SkillBase):
         bottom = min(body_aabb(k.client, k.items[t].body)[0][2] for t in carried)
         top = max((body_aabb(k.client, k.items[b].body)[1][2] for b in cut), default=bottom)
         up = (here[0], here[1], here[2] + max(0.0, top - bottom) + CUT_CLEARANCE)
-        self._set_path((up, yaw), self._rest(hand))
+        # then over at that height and down, as a finished cut leaves: straight to
+        # rest, the blade swung round as it came down and swept the bowl's rim
+        self._set_path(*way_out(k, None, up, yaw, self._rest(hand), lift=0.0))
         self.moved.append(f"{hand} hand (holding {', '.join(carried)}) lifted clear of "
                           f"{', '.join(sorted(cut))}")
 
