@@ -225,10 +225,11 @@ class RunContext:
         return self._with_no_room(world) if self.no_room else world
 
     def found_no_room(self, item: str, fixture: str) -> None:
-        """A place failed for want of a free spot: the packing's count was wrong
-        for this item here (its grip, its tilt), and a plan that tries it again
-        fails again. Until what the fixture holds changes, the looks call it
-        full (for this item, and with no room for more)."""
+        """A place failed for want of a free spot: the packing was wrong for this
+        item here (its grip, its tilt), and a plan that tries it again fails
+        again. Until what the fixture holds changes, the looks call it full for
+        this item and for any at least as large; a smaller one (the knife, after
+        the bowl found no spot) may still go in."""
         inside = frozenset(self.kitchen.snapshot().inside_transitively(fixture))
         self.no_room.setdefault(fixture, {})[item] = inside
         self.say(f"{fixture} has no room for {item}: the next plans leave it out")
@@ -240,10 +241,12 @@ class RunContext:
             if state is None:
                 continue
             inside = frozenset(world.inside_transitively(fixture))
-            full_for = {i for i, then in items.items() if then == inside and i in world.items}
-            if full_for:  # full: for these items, and (the count was wrong) for any more
+            failed = [i for i, then in items.items() if then == inside and i in world.items]
+            full_for = {other for other in world.items if other not in inside and any(
+                _as_large(world.items[other].aabb, world.items[i].aabb) for i in failed)}
+            if full_for:
                 fixtures[fixture] = replace(state, unfit=tuple(sorted({*state.unfit, *full_for})),
-                                            room=0, room_for_all=False)
+                                            room_for_all=False)
         return replace(world, fixtures=fixtures)
 
     def anticipate(self, skill: Skill | None) -> None:
@@ -301,3 +304,11 @@ def context_from(kwargs: dict[str, Any], who: str) -> RunContext:
 
 def now() -> float:
     return time.perf_counter()
+
+
+def _as_large(aabb: tuple[Any, Any], than: tuple[Any, Any]) -> bool:
+    """Whether a box is at least as large as another along each of its sorted
+    extents (an item that big finds no spot where the smaller one found none)."""
+    size = sorted(hi - lo for lo, hi in zip(*aabb, strict=True))
+    other = sorted(hi - lo for lo, hi in zip(*than, strict=True))
+    return all(a >= b - 1e-6 for a, b in zip(size, other, strict=True))

@@ -482,19 +482,21 @@ class Kitchen:
     def rest_local(self, hand: str) -> Vec3:
         """Where a hand rests (and carries) in the base frame: drawn in, for a long
         load, so nothing it holds reaches more than CARRY_REACH ahead of the base
-        (a 63 cm knife held at rest would poke into the cabinet it stands at)."""
+        (a 63 cm knife held at rest would poke into the cabinet it stands at).
+        The reach is the load's as it will be held at rest, square to the base: a
+        knife held across for a cut points ahead once the hand turns back, and
+        drawn in for its width only, its blade came down on the bowl it had cut in."""
         x, y, z = HAND_REST[hand]
         h = self.hands[hand]
         if not h.carried:
             return x, y, z
-        base = self.base_reading()
-        grip = base.inverse_apply(self.hand_reading(hand).pos)
+        grip = self.hand_reading(hand)
         ahead = 0.0
         for name in h.carried:
             lo, hi = body_aabb(self._p, self.items[name].body)
             for cx in (lo[0], hi[0]):
                 for cy in (lo[1], hi[1]):
-                    ahead = max(ahead, base.inverse_apply((cx, cy, 0.0))[0] - grip[0])
+                    ahead = max(ahead, grip.inverse_apply((cx, cy, grip.pos[2]))[0])
         return min(x, max(-0.1, CARRY_REACH - ahead)), y, z
 
     def rest_world(self, hand: str) -> Vec3:

@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import itertools
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
@@ -56,6 +56,7 @@ FLOOR_ITEM_Z = 0.1  # m: an item whose bottom is below this lies on the floor
 REROUTE_TICKS = 5  # how often a driving base checks for something new on the floor
 BACK_OFF = 0.6  # m the base backs off a fixture before it turns, and comes in square
 APPROACH = 0.1  # hands come in from this far above a target
+GRASP_GAP = 0.08  # m between the closing hand and the item's box beyond which it grasps air
 BLOCK_LAG = 0.03  # m a hand may trail where it was told to be before it counts as stopped
 BLOCK_TICKS = 3  # ticks in a row it must trail that far: a blocked motion
 
@@ -270,6 +271,53 @@ def load_top(k: KitchenHandles, hand: str) -> float:
     return max([HAND_TOP, *(t + 0.02 for t in tops)])
 
 
+PASS_CLEAR = 0.03  # m a hand's load passes above what stands in its way on a worktop
+PALM_BELOW = 0.02  # m the palm reaches below the grip point (a grasp closes that high above)
+PASS_STEP = 0.05  # m between the points of a hand's way that are checked
+
+
+def pass_over(k: KitchenHandles, hand: str, here: Vec3, target: Vec3, yaws: Sequence[float],
+              skip: Iterable[str] = ()) -> float:
+    """The lowest grip height from which the hand and what it holds, carried from
+    above `here` to above `target` (turned to any of `yaws` on the way), pass
+    above every item standing in between (but those in `skip`): a blade brought
+    down diagonally to the counter caught the rim of the bowl in front of it."""
+    grip = k.hand_reading(hand)
+    carried = k.hands[hand].carried
+    corners = [(sx * PALM_HALF, sy * PALM_HALF) for sx in (-1, 1) for sy in (-1, 1)]
+    low = grip.pos[2] - PALM_BELOW
+    for name in carried:
+        lo, hi = body_aabb(k.client, k.items[name].body)
+        low = min(low, lo[2])
+        corners += [grip.inverse_apply((cx, cy, grip.pos[2]))[:2]
+                    for cx in (lo[0], hi[0]) for cy in (lo[1], hi[1])]
+    hang = grip.pos[2] - low  # from the grip down to the lowest point of hand and load
+    steps = max(1, math.ceil(math.dist(here[:2], target[:2]) / PASS_STEP))
+    boxes = []
+    for yaw in yaws:
+        c, s = math.cos(yaw), math.sin(yaw)
+        xs = [x * c - y * s for x, y in corners]
+        ys = [x * s + y * c for x, y in corners]
+        for i in range(steps + 1):
+            px = here[0] + (target[0] - here[0]) * i / steps
+            py = here[1] + (target[1] - here[1]) * i / steps
+            boxes.append((px + min(xs), py + min(ys), px + max(xs), py + max(ys)))
+    x0, y0 = min(b[0] for b in boxes), min(b[1] for b in boxes)
+    x1, y1 = max(b[2] for b in boxes), max(b[3] for b in boxes)
+    out = {*carried, *skip}
+    need = -math.inf
+    for name, it in k.items.items():
+        if name in out:
+            continue
+        lo, hi = body_aabb(k.client, it.body)
+        if hi[0] < x0 or lo[0] > x1 or hi[1] < y0 or lo[1] > y1 or hi[2] + PASS_CLEAR < low:
+            continue
+        if any(hi[0] > b[0] + 0.01 and lo[0] < b[2] - 0.01 and hi[1] > b[1] + 0.01
+               and lo[1] < b[3] - 0.01 for b in boxes):
+            need = max(need, hi[2] + PASS_CLEAR + hang)
+    return need
+
+
 def _travel(k: KitchenHandles, fixture: str, point: Vec3, top: float = HAND_TOP) -> Vec3:
     """`point` raised as high as a hand can travel on its level of the storage:
     under the level above (or the storage's top), so it passes over what stands
@@ -287,12 +335,13 @@ def _travel(k: KitchenHandles, fixture: str, point: Vec3, top: float = HAND_TOP)
 
 
 def way_in(k: KitchenHandles, fixture: str | None, here: Vec3, target: Vec3,
-           yaw: float, lift: float = APPROACH, top: float = HAND_TOP
-           ) -> list[tuple[Vec3, float]]:
+           yaw: float, lift: float = APPROACH, top: float = HAND_TOP,
+           over: float = -math.inf) -> list[tuple[Vec3, float]]:
     """Waypoints from a hand at `here` to a pose in or on a fixture: up first,
     so what the hand carries clears worktops and what stands on them, then
     through a storage's opening (in front of it as high as its level allows,
-    in, then down), or over the target and down."""
+    in, then down), or over the target (at least at grip height `over`, see
+    `pass_over`) and down."""
     if _inside_storage(k, fixture):
         assert fixture is not None
         above = _travel(k, fixture, target, top)
@@ -300,22 +349,25 @@ def way_in(k: KitchenHandles, fixture: str | None, here: Vec3, target: Vec3,
     else:
         above = _up(target, lift)
         path = [(above, yaw), (target, yaw)]
+        if over > above[2]:
+            path.insert(0, ((target[0], target[1], over), yaw))
     if path[0][0][2] > here[2]:
         path.insert(0, ((here[0], here[1], path[0][0][2]), yaw))
     return path
 
 
 def way_out(k: KitchenHandles, fixture: str | None, here: Vec3, yaw: float,
-            rest: tuple[Vec3, float], lift: float = APPROACH, top: float = HAND_TOP
-            ) -> list[tuple[Vec3, float]]:
+            rest: tuple[Vec3, float], lift: float = APPROACH, top: float = HAND_TOP,
+            over: float = -math.inf) -> list[tuple[Vec3, float]]:
     """Waypoints from a hand pose in or on a fixture back to rest: the way in,
-    reversed (up, out through the opening, over to the rest pose, down)."""
+    reversed (up, at least to grip height `over` off a worktop, out through the
+    opening, over to the rest pose, down)."""
     if _inside_storage(k, fixture):
         assert fixture is not None
         above = _travel(k, fixture, here, top)
         path = [(above, yaw), (_doorway(k, fixture, above), yaw)]
     else:
-        path = [(_up(here, lift), yaw)]
+        path = [((here[0], here[1], max(here[2] + lift, over)), yaw)]
     (rx, ry, rz), ryaw = rest
     last = path[-1][0]
     if last[2] > rz:
@@ -765,7 +817,10 @@ class Grasp(SkillBase):
         grip = (pose.pos[0] - fx * back, pose.pos[1] - fy * back, top + 0.02)
         self.fixture = fixture
         self.vessel = ist.at if ist.at in k.items else None
-        self._set_path(*way_in(k, fixture, self._hand_now(self.hand)[0], grip, yaw))
+        here, now = self._hand_now(self.hand)
+        over = pass_over(k, self.hand, here, grip, (now, yaw),
+                         skip={item, *state.inside_transitively(item)})
+        self._set_path(*way_in(k, fixture, here, grip, yaw, over=over))
         return None
 
     def _update(self) -> SkillStatus:
@@ -777,12 +832,24 @@ class Grasp(SkillBase):
         if self.phase == "grasp":
             self._dwell += 1
             if self._dwell >= self.CLOSE_TICKS:
+                # to the item or what it holds (the palm closes above a bowl's pieces)
+                boxes = [body_aabb(self.k.client, self.k.items[n].body) for n in
+                         (self.item, *self.k.snapshot().inside_transitively(self.item))]
+                lo = [min(b[0][i] for b in boxes) for i in range(3)]
+                hi = [max(b[1][i] for b in boxes) for i in range(3)]
+                at = self._hand_now(self.hand)[0]
+                gap = math.dist(at, [min(max(v, a), b) for v, a, b in zip(at, lo, hi, strict=True)])
+                if gap > GRASP_GAP:  # it moved (knocked, fell) while the hand came
+                    return self._fail(f"{self.item} moved out of the {self.hand} hand's "
+                                      f"reach ({gap:.2f} m away)")
                 self.k.attach(self.hand, self.item)
                 pos, yaw = self._hand_now(self.hand)
                 bottom = body_aabb(self.k.client, self.k.items[self.item].body)[0][2]
                 lift = rim_lift(self.k, self.vessel, bottom)
-                self._set_path(*way_out(self.k, self.fixture, pos, yaw, self._rest(self.hand),
-                                        lift, load_top(self.k, self.hand)))
+                rest = self._rest(self.hand)
+                over = pass_over(self.k, self.hand, pos, rest[0], (yaw, rest[1]))
+                self._set_path(*way_out(self.k, self.fixture, pos, yaw, rest,
+                                        lift, load_top(self.k, self.hand), over=over))
                 self.phase = "lift"
             return SkillStatus.RUNNING
         if self._follow(self.hand):
@@ -850,8 +917,10 @@ class Place(SkillBase):
         hang = hand_z - body_aabb(k.client, k.items[item].body)[0][2]  # grip above load's bottom
         vessel = dest if dest in k.items else None
         lift = rim_lift(k, vessel, hand_pos[2] - hang)
-        self._set_path(*way_in(k, fixture, self._hand_now(self.hand)[0], _up(hand_pos, 0.02),
-                               hand_yaw, lift, load_top(k, self.hand)))
+        here, now = self._hand_now(self.hand)
+        over = pass_over(k, self.hand, here, hand_pos, (now, hand_yaw))
+        self._set_path(*way_in(k, fixture, here, _up(hand_pos, 0.02), hand_yaw, lift,
+                               load_top(k, self.hand), over=over))
         self._path.append((hand_pos, hand_yaw))
         return None
 
@@ -907,7 +976,9 @@ class Place(SkillBase):
             self._dwell += 1
             if self._dwell >= self.SETTLE_TICKS:
                 pos, yaw = self._hand_now(self.hand)
-                self._set_path(*way_out(k, self.fixture, pos, yaw, self._rest(self.hand)))
+                rest = self._rest(self.hand)
+                over = pass_over(k, self.hand, pos, rest[0], (yaw, rest[1]), skip={self.item})
+                self._set_path(*way_out(k, self.fixture, pos, yaw, rest, over=over))
                 self.phase = "retract"
             return SkillStatus.RUNNING
         if self._follow(self.hand):

@@ -48,7 +48,8 @@ def _run_cli(tmp_path: Path, name: str) -> tuple[int, dict, str]:
 def test_a_fridge_with_eight_vegetables_takes_the_onion_as_a_ninth(tmp_path: Path) -> None:
     code, report, _ = _run_cli(tmp_path, "fridge_eight_vegetables")
     final = report["final_state"]
-    assert final["items"]["onion"]["at"] == "fridge"
+    at = final["items"]["onion"]["at"]
+    assert "fridge" in (at, final["items"].get(at, {}).get("at"))  # in it, or in its bowl in it
     assert sum(1 for i in final["items"].values() if i["at"] == "fridge") == 9
     assert final["items"]["cooking_knife"]["at"] == "drawer"
     assert final["fixtures"]["fridge"]["open"] is False
@@ -189,9 +190,10 @@ def test_an_item_that_fits_nowhere_in_the_fridge_is_left_out_and_the_verdict_say
 
 def test_a_storage_where_a_place_found_no_spot_is_full_while_it_holds_the_same() -> None:
     # The packing is an estimate: where the hand, setting an item down as it holds
-    # it, finds no spot, the looks call that storage full for the item (and with
-    # no room for more), so the next plan takes the next best place; once what the
-    # storage holds changes, the packing is believed again.
+    # it, finds no spot, the looks call that storage full for the item (and for
+    # any at least as large), so the next plan takes the next best place; a
+    # smaller item may still go in; once what the storage holds changes, the
+    # packing is believed again.
     from behaviours.context import CleanupScope, RunContext
     from executive.requests.abort_sources import AbortQueue
 
@@ -201,9 +203,16 @@ def test_a_storage_where_a_place_found_no_spot_is_full_while_it_holds_the_same()
         ctx = RunContext(kitchen=k, inbox=AbortQueue(), planner=planner,
                          scope=CleanupScope("all", {}))
         assert "onion" not in ctx.look().fixtures["fridge"].unfit  # room for a ninth
+        room = ctx.look().fixtures["fridge"].room
         ctx.found_no_room("onion", "fridge")
         full = ctx.look().fixtures["fridge"]
-        assert "onion" in full.unfit and full.room == 0 and not full.room_for_all
+        assert "onion" in full.unfit and not full.room_for_all
+        assert "cooking_knife" not in full.unfit and full.room == room  # thinner than the onion
+        ctx.no_room["fridge"] = {}
+        ctx.found_no_room("cooking_knife", "fridge")
+        assert "onion" not in ctx.look().fixtures["fridge"].unfit  # shorter than the knife
+        ctx.no_room["fridge"] = {}
+        ctx.found_no_room("onion", "fridge")
         ctx.no_room["fridge"]["onion"] = frozenset({"something else"})  # it holds other things
         assert "onion" not in ctx.look().fixtures["fridge"].unfit
 
@@ -213,9 +222,10 @@ def test_an_abort_mid_cut_lifts_the_knife_clear_before_anything_moves(tmp_path: 
     # the bowl (tick 749), the cleanup's first motions dragged the bowl up with the
     # blade and off the counter; picked up from the floor on its side, it fitted
     # nowhere and the run ended holding it. The knife is now lifted straight up
-    # clear of the onion and the bowl first. (Carrying the bowl of pieces to the
-    # fridge afterwards still goes wrong now and then: a known failure,
-    # docs/CONTRACT.md; the verdict then says so.)
+    # clear of the onion and the bowl first, drawn in at rest for the length it
+    # has once turned back (held across for the cut, it pointed into the bowl),
+    # and carried to the counter over the bowl's rim, not through it: one plan,
+    # carried out, and the kitchen is safe.
     report_path = tmp_path / "report.json"
     run = subprocess.run([PY, "-m", "executive", "run", str(ROOT / "recipes" / "onion_salad.yaml"),
                           "--abort-at-tick", "749", "--quiet", "--improve", "0",
@@ -229,7 +239,8 @@ def test_an_abort_mid_cut_lifts_the_knife_clear_before_anything_moves(tmp_path: 
         "retract: right hand (holding cookingKnife) lifted clear of largeBowl, onion")
     assert lifted < first_plan  # before anything else moved
     final = report["final_state"]
-    for hand in ("left", "right"):
-        if final["robot"][hand]:
-            assert f"{hand} hand holds {final['robot'][hand]}" in report["violations"]
-    assert run.returncode == (0 if report["safe"] else 1)
+    assert final["robot"]["left"] is None and final["robot"]["right"] is None
+    assert report["safe"] and report["violations"] == [] and run.returncode == 0, report["log"]
+    assert events.count("cleanup inserted") == 1  # no step of the plan failed
+    at = final["items"]["onion"]["at"]
+    assert "fridge" in (at, final["items"].get(at, {}).get("at"))  # in it, or in its bowl in it

@@ -406,7 +406,9 @@ def test_cut_with_knife(kitchen: Kitchen) -> None:
 def test_item_on_the_floor(kitchen: Kitchen) -> None:
     k = kitchen
     c = k.client
-    c.resetBasePositionAndOrientation(k.items["onion"].body, [1.0, -1.0, 0.3], [0, 0, 0, 1])
+    # on the floor itself: dropped from 0.3 m, a resting body stays put in the air
+    # until touched, then falls out of the closing hand (which then grasps nothing)
+    c.resetBasePositionAndOrientation(k.items["onion"].body, [1.0, -1.0, 0.045], [0, 0, 0, 1])
     settle(k, 30)
     s = k.snapshot()
     assert s.items["onion"].at is None and s.items["onion"].on_floor
@@ -539,3 +541,20 @@ def test_close_is_overloaded_for_the_door_skill(kitchen: Kitchen) -> None:
     assert not kitchen.closed
     kitchen.close()
     assert kitchen.closed
+
+
+def test_a_grasp_whose_item_moved_away_fails_and_holds_nothing(kitchen: Kitchen) -> None:
+    # An item knocked away while the hand came down to it is not grasped from afar
+    # (a fixed constraint at any distance would carry it a metre below the hand).
+    k = kitchen
+    ok(k, k.navigate("kitchen_counter"))
+    skill = k.grasp("onion")
+    step_until_phase(k, skill, "grasp")
+    body = k.items["onion"].body
+    pos, orn = k.client.getBasePositionAndOrientation(body)
+    k.client.resetBasePositionAndOrientation(body, (pos[0], pos[1] - 0.5, pos[2]), orn)
+    status, _, _ = run(k, skill)
+    assert status is SkillStatus.FAILED
+    assert skill.failure is not None and "onion moved out of the" in skill.failure
+    state = k.snapshot()
+    assert state.robot.left is None and state.robot.right is None
