@@ -558,3 +558,20 @@ def test_a_grasp_whose_item_moved_away_fails_and_holds_nothing(kitchen: Kitchen)
     assert skill.failure is not None and "onion moved out of the" in skill.failure
     state = k.snapshot()
     assert state.robot.left is None and state.robot.right is None
+
+
+def test_a_hand_passes_over_what_stands_in_its_way(kitchen: Kitchen) -> None:
+    # The height a hand travels at over a worktop clears what stands between
+    # (a knife brought down diagonally to the counter caught a bowl's rim).
+    from sim.skills import PALM_BELOW, PASS_CLEAR, pass_over
+
+    k = kitchen
+    ok(k, k.navigate("kitchen_counter"))
+    here = k.hand_reading("right").pos
+    onion = k.snapshot().items["onion"]
+    (ox, oy, _), top = onion.position, onion.aabb[1][2]
+    beyond = (2 * ox - here[0], 2 * oy - here[1], here[2])  # the onion is half way
+    need = pass_over(k, "right", here, beyond, (k.base[2],))
+    assert need == pytest.approx(top + PASS_CLEAR + PALM_BELOW, abs=0.01)
+    assert pass_over(k, "right", here, beyond, (k.base[2],), skip={"onion"}) == -math.inf
+    assert pass_over(k, "right", here, here, (k.base[2],)) == -math.inf  # nothing under it
