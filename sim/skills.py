@@ -310,7 +310,7 @@ def pass_over(k: KitchenHandles, hand: str, here: Vec3, target: Vec3, yaws: Sequ
         if name in out:
             continue
         lo, hi = body_aabb(k.client, it.body)
-        if hi[0] < x0 or lo[0] > x1 or hi[1] < y0 or lo[1] > y1 or hi[2] + PASS_CLEAR < low:
+        if hi[0] < x0 or lo[0] > x1 or hi[1] < y0 or lo[1] > y1:
             continue
         if any(hi[0] > b[0] + 0.01 and lo[0] < b[2] - 0.01 and hi[1] > b[1] + 0.01
                and lo[1] < b[3] - 0.01 for b in boxes):
