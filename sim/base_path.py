@@ -23,22 +23,30 @@ Rect = tuple[float, float, float, float]  # x0, x1, y0, y1 on the floor
 
 CELL = 0.1  # m
 ROBOT_RADIUS = 0.45  # m from the base's centre to the folded hands' reach, and a margin
+SIDE_REACH = 0.3  # m from the base's centre to the folded hands' outer side, and a margin
 NEAR_COST = 25.0  # what a cell within ROBOT_RADIUS of an obstacle costs (a free cell: 1)
 
 
 class FloorGrid:
-    """The floor of `bounds`, with `obstacles` closed and their margins dear."""
+    """The floor of `bounds`, with `obstacles` closed and their margins dear;
+    with `core`, also closed within `core` of one (where the hands at the base's
+    sides would touch it: a 20 cm gap between two fixtures is no way through)."""
 
-    def __init__(self, bounds: Rect, obstacles: Iterable[Rect]) -> None:
+    def __init__(self, bounds: Rect, obstacles: Iterable[Rect], core: float = 0.0) -> None:
         x0, x1, y0, y1 = bounds
         self.x0, self.y0 = x0, y0
         self.nx = max(1, math.ceil((x1 - x0) / CELL))
         self.ny = max(1, math.ceil((y1 - y0) / CELL))
         self.cost = [[1.0] * self.ny for _ in range(self.nx)]
-        for ox0, ox1, oy0, oy1 in obstacles:
+        rects = list(obstacles)
+        for ox0, ox1, oy0, oy1 in rects:
             self._mark(ox0 - ROBOT_RADIUS, ox1 + ROBOT_RADIUS, oy0 - ROBOT_RADIUS,
                        oy1 + ROBOT_RADIUS, NEAR_COST)
             self._mark(ox0, ox1, oy0, oy1, math.inf)
+        # what a cell costs where the core is let open (near the start and the goal)
+        self.loose = [column[:] for column in self.cost] if core > 0 else self.cost
+        for ox0, ox1, oy0, oy1 in rects if core > 0 else ():
+            self._mark(ox0 - core, ox1 + core, oy0 - core, oy1 + core, math.inf)
 
     def _mark(self, x0: float, x1: float, y0: float, y1: float, value: float) -> None:
         i0, j0 = self.cell((x0, y0))
@@ -67,14 +75,38 @@ class FloorGrid:
             worst = max(worst, self.cost[i][j])
         return worst
 
+    def line_price(self, a: tuple[float, float], b: tuple[float, float]) -> float:
+        """What a straight drive from a to b costs: each cell's cost times the
+        length driven over it (what the search adds up, sampled)."""
+        length = math.dist(a, b)
+        steps = max(1, int(length / (CELL / 2)))
+        total = 0.0
+        for k in range(steps):
+            f = (k + 0.5) / steps
+            i, j = self.cell((a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f))
+            total += self.cost[i][j]
+        return total * length / steps
+
+
+FUNNEL = 0.7  # m around the start and the goal where a grid's core is open (dear)
+
 
 def plan_path(grid: FloorGrid, start: tuple[float, float],
               goal: tuple[float, float]) -> list[tuple[float, float]] | None:
     """Waypoints from start to goal (goal last, start left out); None if the goal
     cannot be reached. The start and goal cells are open even inside an
     obstacle's footprint: the base is where it is, and a standing spot is
-    where the scene puts the robot to work."""
+    where the scene puts the robot to work; within FUNNEL of them the grid's
+    core is open too (a standing spot may lie that near a neighbour)."""
     s, g = grid.cell(start), grid.cell(goal)
+    near = FUNNEL / CELL
+
+    def cost(cell: tuple[int, int]) -> float:
+        value = grid.cost[cell[0]][cell[1]]
+        if math.isinf(value) and (math.dist(cell, s) <= near or math.dist(cell, g) <= near):
+            return grid.loose[cell[0]][cell[1]]
+        return value
+
     if grid.line_cost(start, goal) <= 1.0:
         return [goal]
     best = {s: 0.0}
@@ -90,7 +122,7 @@ def plan_path(grid: FloorGrid, start: tuple[float, float],
             nxt = (here[0] + di, here[1] + dj)
             if not (0 <= nxt[0] < grid.nx and 0 <= nxt[1] < grid.ny):
                 continue
-            cell_cost = 1.0 if nxt == g else grid.cost[nxt[0]][nxt[1]]
+            cell_cost = 1.0 if nxt == g else cost(nxt)
             if math.isinf(cell_cost):
                 continue
             total = best[here] + step * cell_cost
@@ -111,14 +143,18 @@ def plan_path(grid: FloorGrid, start: tuple[float, float],
 
 def _pull_straight(grid: FloorGrid,
                    points: list[tuple[float, float]]) -> list[tuple[float, float]]:
-    """Drop waypoints a straight line can skip without crossing dearer floor."""
+    """Drop waypoints a straight line can skip for no more than they cost: by
+    price, not by the dearest cell (a path that had to start beside a fixture
+    crossed one dear cell, and its pulled line then ran along the next fixture's
+    band, where a hand caught a fridge)."""
     kept = [points[0]]
     i = 0
     while i < len(points) - 1:
         j = len(points) - 1
         while j > i + 1:
-            along = max(grid.line_cost(points[k], points[k + 1]) for k in range(i, j))
-            if grid.line_cost(points[i], points[j]) <= along:
+            line = grid.line_price(points[i], points[j])
+            if line < math.inf and line <= 1.001 * sum(
+                    grid.line_price(points[k], points[k + 1]) for k in range(i, j)):
                 break
             j -= 1
         kept.append(points[j])

@@ -52,6 +52,7 @@ MAX_ROOM_SIDE = 200.0  # metres; a kitchen that needs more is not a kitchen
 ROOM_MARGIN = 0.3  # floor drawn beyond the outermost footprint
 ROBOT_RADIUS = 0.25  # the base's column (sim.bodies.robot_base)
 ROBOT_HEIGHT = 1.3  # a fixture higher than this above the floor is no obstacle to it
+END_AISLE = 1.2  # m of floor left at each end of an island: the way round it to the next aisle
 OVERLAP_TOLERANCE = 0.02  # metres two placed bodies may touch by (AbeSim's models do)
 
 
@@ -214,8 +215,10 @@ def _lay_islands(specs: list[FixtureSpec], geometries: dict[str, FixtureGeometry
     An island is a band of the room `pitch` deep: a row facing south (-y) and a
     row facing north (+y), back to back on the band's middle line, each with
     its standing zone inside the band; bands stack from the room's south
-    edge, so an aisle is two standing zones wide. Each row is filled west to
-    east, skipping what already stands there (the walls' fixtures and their
+    edge, so an aisle is two standing zones wide, and an island ends
+    END_AISLE short of the room's sides, so the robot can go round it (its
+    fixtures stand a hand's width apart: no way through). Each row is filled
+    west to east, skipping what already stands there (the walls' fixtures and their
     zones); the room grows east, or south by one band, whichever keeps it
     squarer, while fixtures are left over.
     """
@@ -280,13 +283,13 @@ def _fill(queue: list[FixtureSpec], geometries: dict[str, FixtureGeometry],
         spine = yb + STANDING_ZONE + depth
         band = [o for o in occupied if o[2] < yb + pitch and o[3] > yb]
         for yaw in (math.pi, 0.0):  # the south-facing row, then the north-facing one
-            cursor = x0
+            cursor = x0 + END_AISLE
             left: list[FixtureSpec] = []
             for spec in queue:
                 geom = geometries[spec.name]
                 _, _, back, _ = geom.extent()
                 y = spine + back if yaw else spine - back
-                placed = _sweep(geom, y, yaw, cursor, x1, band)
+                placed = _sweep(geom, y, yaw, cursor, x1 - END_AISLE, band)
                 if placed is None:
                     left.append(spec)
                     continue

@@ -34,6 +34,7 @@ from typing import Any
 import pybullet as p
 
 from sim.boxed_models import boxed_urdf, mesh_bounds, scratch_folder
+from sim.floor_plan import MAX_ROOM_SIDE
 from sim.geometry import Pose, Vec3, quat_yaw
 from sim.models import type_knowledge
 
@@ -99,6 +100,12 @@ def robot_urdf(path: Path) -> Path:
             continue
         lo, _ = mesh_bounds(folder / Path(str(mesh.get("filename"))).name)
         _lift_hand(link, PALM_GAP - lo[2])
+    for joint in tree.iter("joint"):  # AbeSim's floor joints stop at 15 m: a big room is larger
+        child, limit = joint.find("child"), joint.find("limit")
+        if child is not None and limit is not None and joint.get("type") == "prismatic" \
+                and child.get("link") in (f"base_{n}" for n in BASE_JOINTS[:2]):
+            limit.set("lower", f"{-MAX_ROOM_SIDE:g}")
+            limit.set("upper", f"{MAX_ROOM_SIDE:g}")
     out = scratch_folder() / f"{folder.name}-{path.stem}-robot.urdf"
     tree.write(out, encoding="unicode")
     return out

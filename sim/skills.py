@@ -17,7 +17,7 @@ from collections.abc import Callable, Iterable, Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
-from sim.base_path import FloorGrid, plan_path
+from sim.base_path import SIDE_REACH, FloorGrid, plan_path
 from sim.bodies import body_aabb
 from sim.geometry import (
     Pose,
@@ -410,6 +410,7 @@ class Navigate(SkillBase):
         self._backing = False  # the first waypoint is straight back from a fixture
         self._end: tuple[float, float] = (0.0, 0.0)  # where the route ends
         self._on_floor: set[str] = set()  # items on the floor when the route was planned
+        self._core = 0.0  # how far off fixtures the route keeps closed (FloorGrid)
 
     def expected(self, world: WorldState) -> WorldState | None:
         fixture = self.target if self.target in world.fixtures else world.fixture_of(self.target)
@@ -464,8 +465,21 @@ class Navigate(SkillBase):
         end = (gx - BACK_OFF * math.cos(gyaw), gy - BACK_OFF * math.sin(gyaw)) if square \
             else (gx, gy)
         self._end = end
-        route = plan_path(FloorGrid(k.room, self._obstacles()), start, end) or [end]
+        route = self._plan(start, end)
         return ([start] if self._backing else []) + route
+
+    def _plan(self, start: tuple[float, float], end: tuple[float, float]
+              ) -> list[tuple[float, float]]:
+        """A way where the hands at the base's sides pass every fixture; if there
+        is none (the base starts, or the goal lies, that close to one), the way
+        that only keeps the base off fixtures."""
+        obstacles = self._obstacles()
+        for core in (SIDE_REACH, 0.0):
+            self._core = core
+            route = plan_path(FloorGrid(self.k.room, obstacles, core), start, end)
+            if route is not None:
+                return route
+        return [end]
 
     def _obstacles(self) -> list[tuple[float, float, float, float]]:
         """Floor rectangles in the base's way: fixtures and scenery up to the
@@ -474,9 +488,12 @@ class Navigate(SkillBase):
         c = k.client
         rects = []
         for body in [*(fb.body for fb in k.fixtures.values()), *k.props.values()]:
-            lo, hi = body_aabb(c, body)
-            if lo[2] < ROBOT_TOP:
-                rects.append((lo[0], hi[0], lo[1], hi[1]))
+            # link by link: the box around a carcass and its door swung open covers
+            # the floor in front of it, where the robot stands to work there
+            for link in range(-1, c.getNumJoints(body)):
+                lo, hi = c.getAABB(body, link)
+                if lo[2] < ROBOT_TOP and hi[0] - lo[0] > 1e-3 and hi[1] - lo[1] > 1e-3:
+                    rects.append((lo[0], hi[0], lo[1], hi[1]))
         self._on_floor = set()
         for name, it in k.items.items():
             if name == self.target or k.hands["left"].item == name or k.hands["right"].item == name:
@@ -496,11 +513,11 @@ class Navigate(SkillBase):
         if on_floor <= self._on_floor or self._route_left is None:
             return
         x, y, _ = k.base
-        grid = FloorGrid(k.room, self._obstacles())
+        grid = FloorGrid(k.room, self._obstacles(), self._core)
         ahead = [(x, y), *self._route_left]
         if all(grid.line_cost(a, b) < math.inf for a, b in itertools.pairwise(ahead)):
             return  # nothing new lies across the way
-        self._route_left = plan_path(grid, (x, y), self._end) or [self._end]
+        self._route_left = self._plan((x, y), self._end)
         self._stage = 0
 
     def _update(self) -> SkillStatus:

@@ -6,6 +6,7 @@ input (exit 2, the fixture and why), never a traceback."""
 
 from __future__ import annotations
 
+import itertools
 import math
 import sys
 from pathlib import Path
@@ -136,3 +137,36 @@ def test_a_scene_that_cannot_be_laid_out_exits_2_naming_the_fixture(
     recipe.write_text("scene: bad.yaml\nsteps: [{wait: {seconds: 1}}]\n")
     assert main(["run", str(recipe), "--quiet"]) == 2
     assert "fixture 'cabinet' overlaps fixture 'counter'" in capsys.readouterr().err
+
+
+def test_the_robot_can_walk_round_every_island_of_a_big_kitchen() -> None:
+    # The islands' fixtures stand a hand's width apart; a route squeezed between
+    # them (the 400-item bench kitchen) caught a hand on a fridge and the cleanup
+    # could not finish. Islands now end short of the room's sides, and a route
+    # keeps the hands at the base's sides off every fixture: one exists from
+    # counter1 to every fixture's standing spot.
+    from sim.base_path import FUNNEL, SIDE_REACH, FloorGrid, plan_path
+    from sim.floor_plan import END_AISLE
+
+    specs = _specs(yaml_kitchen(400))
+    geoms = {s.name: fixture_geometry(s) for s in specs}
+    plan = plan_floor(specs, geoms)
+    bodies = {n: geoms[n].body_rect(p) for n, p in plan.poses.items()}
+    east = max(r[1] for r in bodies.values())  # the islands end short of the room's east side
+    assert plan.room[1] - east >= END_AISLE - 1e-6
+    grid = FloorGrid(plan.room, bodies.values(), SIDE_REACH)
+    start = geoms["counter1"].standing_pose(plan.poses["counter1"])[:2]
+    ends = sorted(bodies)[::7]  # a spread of 23 of the 160
+    for name in ends:
+        goal = geoms[name].standing_pose(plan.poses[name])[:2]
+        route = plan_path(grid, start, goal)
+        assert route is not None, name
+        points = [start, *route]
+        for a, b in itertools.pairwise(points):
+            for k in range(21):
+                px, py = a[0] + (b[0] - a[0]) * k / 20, a[1] + (b[1] - a[1]) * k / 20
+                if min(math.dist((px, py), start), math.dist((px, py), goal)) <= FUNNEL:
+                    continue
+                for other, (r0, r1, s0, s1) in bodies.items():
+                    gap = math.hypot(max(r0 - px, 0.0, px - r1), max(s0 - py, 0.0, py - s1))
+                    assert gap >= SIDE_REACH - 0.08, (name, other, (px, py))

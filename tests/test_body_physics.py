@@ -142,3 +142,14 @@ def test_a_path_goes_round_an_obstacle_and_none_through_a_closed_room() -> None:
     assert all(grid.line_cost(a, b) < math.inf for a, b in itertools.pairwise(points))
     walled = FloorGrid((0.0, 6.0, 0.0, 6.0), [(2.5, 3.5, 0.0, 6.0)])
     assert plan_path(walled, (1.0, 1.0), (5.0, 1.0)) is None
+
+
+def test_the_base_drives_beyond_15_m_in_a_big_room() -> None:
+    # AbeSim's robot stops its floor joints at 15 m; a 400-item kitchen is wider,
+    # and a base held at x = 15 left a hand "stopped by something it cannot pass".
+    with Kitchen(load_scene_file(ROOT / "scenes" / "default.json")) as k:
+        _, y, yaw = k.base
+        k.set_base(18.0, y, yaw)
+        for _ in range(300):
+            k.tick()
+        assert k.base_reading().pos[0] == pytest.approx(18.0, abs=0.05)
