@@ -9,6 +9,7 @@ as a mismatch instead of being papered over.
 
 from __future__ import annotations
 
+import itertools
 from collections.abc import Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
@@ -25,7 +26,7 @@ from sim.geometry import (
     rotated_half_extents,
     up_alignment,
 )
-from sim.layout import ItemGeometry, Level, find_spot
+from sim.layout import Box, ItemGeometry, Level, find_spot
 from world.state import AABB, FixtureState, ItemState, RobotState, WorldState
 
 if TYPE_CHECKING:
@@ -82,19 +83,21 @@ def _locate(
     poses: dict[str, Pose],
     aabbs: dict[str, AABB],
     frames: dict[str, Pose],
+    reach: Containers,
 ) -> str | None:
     """The innermost container whose interior holds the item's centre."""
     pos = poses[name].pos
     bottom = aabbs[name][0][2]
     best: str | None = None
     best_volume = float("inf")
-    for vname, vit in k.items.items():
-        if vname == name or not vit.geom.vessel:
+    vessels, fixtures = reach
+    for vname, box in vessels:
+        if vname == name or not _near(pos, box):
             continue
         vpose = poses[vname]
         if up_alignment(vpose.orn) < 0.7:
             continue  # a toppled vessel holds nothing
-        interior = vit.geom.interior
+        interior = k.items[vname].geom.interior
         if not interior.contains(vpose.inverse_apply(pos), margin=0.005):
             continue
         if bottom < aabbs[vname][0][2] - 0.005:
@@ -103,10 +106,33 @@ def _locate(
             best, best_volume = vname, interior.volume
     if best is not None:
         return best
-    for fname, fb in k.fixtures.items():
-        if fb.geom.holds(frames[fname].inverse_apply(pos), margin=0.01):
+    for fname, box in fixtures:
+        if _near(pos, box) and k.fixtures[fname].geom.holds(frames[fname].inverse_apply(pos),
+                                                            margin=0.01):
             return fname
     return None
+
+
+# The vessels and the fixtures, in order, each with the world box around what it
+# may hold (`_holding_box`): the cheap test that leaves out, before the exact one
+# in a body's frame, the containers far away (a 400-item kitchen has 160
+# fixtures; the look took half a second).
+Containers = tuple[list[tuple[str, AABB]], list[tuple[str, AABB]]]
+
+
+def _near(pos: Vec3, box: AABB) -> bool:
+    (x0, y0, z0), (x1, y1, z1) = box
+    return x0 <= pos[0] <= x1 and y0 <= pos[1] <= y1 and z0 <= pos[2] <= z1
+
+
+def _holding_box(regions: Sequence[Box], frame: Pose, margin: float = 0.03) -> AABB:
+    """The world box around the regions of a container that hold things, grown by
+    more than `_locate` grows them: no point they hold lies outside."""
+    corners = [frame.apply(tuple(b.center[i] + sign[i] * (b.half[i] + margin)
+                                 for i in range(3)))  # type: ignore[arg-type]
+               for b in regions for sign in itertools.product((-1.0, 1.0), repeat=3)]
+    return (tuple(min(c[i] for c in corners) for i in range(3)),  # type: ignore[return-value]
+            tuple(max(c[i] for c in corners) for i in range(3)))
 
 
 def snapshot(k: KitchenHandles) -> WorldState:
@@ -120,10 +146,15 @@ def snapshot(k: KitchenHandles) -> WorldState:
         frame = container_frame(k, n)
         assert frame is not None
         frames[n] = frame
+    reach: Containers = (
+        [(n, _holding_box((it.geom.interior,), poses[n]))
+         for n, it in k.items.items() if it.geom.vessel],
+        [(n, _holding_box(fb.geom.regions or (fb.geom.interior,), frames[n]))
+         for n, fb in k.fixtures.items()])
     items: dict[str, ItemState] = {}
     for n, it in k.items.items():
         hand = held.get(n)
-        at = None if hand is not None else _locate(k, n, poses, aabbs, frames)
+        at = None if hand is not None else _locate(k, n, poses, aabbs, frames, reach)
         items[n] = ItemState(
             name=n, kind=it.spec.kind, at=at, held_by=hand, position=poses[n].pos,
             aabb=aabbs[n], properties=dict(it.spec.properties),

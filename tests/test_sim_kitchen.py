@@ -575,3 +575,25 @@ def test_a_hand_passes_over_what_stands_in_its_way(kitchen: Kitchen) -> None:
     assert need == pytest.approx(top + PASS_CLEAR + PALM_BELOW, abs=0.01)
     assert pass_over(k, "right", here, beyond, (k.base[2],), skip={"onion"}) == -math.inf
     assert pass_over(k, "right", here, here, (k.base[2],)) == -math.inf  # nothing under it
+
+
+def test_the_quick_look_finds_what_the_exact_one_finds(kitchen: Kitchen) -> None:
+    # The snapshot leaves out, by a world box, the containers too far to hold an
+    # item before it tests the item in each one's frame: the same `at` as testing
+    # every container (which took half a second in a 400-item kitchen).
+    import sim.perception as perception
+
+    k = kitchen
+    ok(k, k.navigate("kitchen_counter"))
+    ok(k, k.grasp("onion"))
+    ok(k, k.navigate("kitchen_cabinet"))
+    ok(k, k.open("kitchen_cabinet"))
+    ok(k, k.place("onion", "medium_bowl1"))  # in a bowl in the cabinet
+    quick = where(k.snapshot())
+    exact = perception._near
+    try:
+        perception._near = lambda pos, box: True  # type: ignore[assignment]
+        assert where(k.snapshot()) == quick
+    finally:
+        perception._near = exact
+    assert quick["onion"] == "medium_bowl1" and quick["butter"] == "fridge"
