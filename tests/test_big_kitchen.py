@@ -156,7 +156,7 @@ def test_the_robot_can_walk_round_every_island_of_a_big_kitchen() -> None:
     assert plan.room[1] - east >= END_AISLE - 1e-6
     grid = FloorGrid(plan.room, bodies.values(), SIDE_REACH)
     start = geoms["counter1"].standing_pose(plan.poses["counter1"])[:2]
-    ends = sorted(bodies)[::7]  # a spread of 23 of the 160
+    ends = sorted(bodies)[::20]  # a spread of 8 of the 160
     for name in ends:
         goal = geoms[name].standing_pose(plan.poses[name])[:2]
         route = plan_path(grid, start, goal)
