@@ -15,9 +15,10 @@ world of boxes on a floor.
 
 from __future__ import annotations
 
+import copy
 import heapq
 import math
-from collections.abc import Iterable
+from collections.abc import Iterable, Iterator
 
 Rect = tuple[float, float, float, float]  # x0, x1, y0, y1 on the floor
 
@@ -65,27 +66,31 @@ class FloorGrid:
     def centre(self, cell: tuple[int, int]) -> tuple[float, float]:
         return self.x0 + (cell[0] + 0.5) * CELL, self.y0 + (cell[1] + 0.5) * CELL
 
+    def _costs_along(self, a: tuple[float, float], b: tuple[float, float],
+                     ends: bool) -> Iterator[float]:
+        """The cost of the cell under each point of a straight drive from a to b,
+        every half cell: at both ends and between (`ends`), or at each step's middle."""
+        steps = max(1, int(math.dist(a, b) / (CELL / 2)))
+        for k in range(steps + 1) if ends else range(steps):
+            f = k / steps if ends else (k + 0.5) / steps
+            i, j = self.cell((a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f))
+            yield self.cost[i][j]
+
     def line_cost(self, a: tuple[float, float], b: tuple[float, float]) -> float:
         """The dearest cell a straight drive from a to b crosses."""
-        steps = max(1, int(math.dist(a, b) / (CELL / 2)))
-        worst = 1.0
-        for k in range(steps + 1):
-            f = k / steps
-            i, j = self.cell((a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f))
-            worst = max(worst, self.cost[i][j])
-        return worst
+        return max(1.0, *self._costs_along(a, b, ends=True))
 
     def line_price(self, a: tuple[float, float], b: tuple[float, float]) -> float:
         """What a straight drive from a to b costs: each cell's cost times the
         length driven over it (what the search adds up, sampled)."""
-        length = math.dist(a, b)
-        steps = max(1, int(length / (CELL / 2)))
-        total = 0.0
-        for k in range(steps):
-            f = (k + 0.5) / steps
-            i, j = self.cell((a[0] + (b[0] - a[0]) * f, a[1] + (b[1] - a[1]) * f))
-            total += self.cost[i][j]
-        return total * length / steps
+        costs = list(self._costs_along(a, b, ends=False))
+        return sum(costs) * math.dist(a, b) / len(costs)
+
+    def without_core(self) -> FloorGrid:
+        """This grid with the floor near fixtures only dear, not closed (no copy)."""
+        bare = copy.copy(self)
+        bare.cost = self.loose
+        return bare
 
 
 FUNNEL = 0.7  # m around the start and the goal where a grid's core is open (dear)

@@ -9,7 +9,7 @@ as a mismatch instead of being papered over.
 
 from __future__ import annotations
 
-import itertools
+import math
 from collections.abc import Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
@@ -128,11 +128,14 @@ def _near(pos: Vec3, box: AABB) -> bool:
 def _holding_box(regions: Sequence[Box], frame: Pose, margin: float = 0.03) -> AABB:
     """The world box around the regions of a container that hold things, grown by
     more than `_locate` grows them: no point they hold lies outside."""
-    corners = [frame.apply(tuple(b.center[i] + sign[i] * (b.half[i] + margin)
-                                 for i in range(3)))  # type: ignore[arg-type]
-               for b in regions for sign in itertools.product((-1.0, 1.0), repeat=3)]
-    return (tuple(min(c[i] for c in corners) for i in range(3)),  # type: ignore[return-value]
-            tuple(max(c[i] for c in corners) for i in range(3)))
+    lo, hi = [math.inf] * 3, [-math.inf] * 3
+    for b in regions:
+        c = frame.apply(b.center)
+        h = rotated_half_extents(frame.orn, (b.half[0] + margin, b.half[1] + margin,
+                                             b.half[2] + margin))
+        for i in range(3):
+            lo[i], hi[i] = min(lo[i], c[i] - h[i]), max(hi[i], c[i] + h[i])
+    return (lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2])
 
 
 def snapshot(k: KitchenHandles) -> WorldState:

@@ -473,10 +473,10 @@ class Navigate(SkillBase):
         """A way where the hands at the base's sides pass every fixture; if there
         is none (the base starts, or the goal lies, that close to one), the way
         that only keeps the base off fixtures."""
-        obstacles = self._obstacles()
-        for core in (SIDE_REACH, 0.0):
+        strict = FloorGrid(self.k.room, self._obstacles(), SIDE_REACH)
+        for core, grid in ((SIDE_REACH, strict), (0.0, strict.without_core())):
             self._core = core
-            route = plan_path(FloorGrid(self.k.room, obstacles, core), start, end)
+            route = plan_path(grid, start, end)
             if route is not None:
                 return route
         return [end]
@@ -850,8 +850,10 @@ class Grasp(SkillBase):
             self._dwell += 1
             if self._dwell >= self.CLOSE_TICKS:
                 # to the item or what it holds (the palm closes above a bowl's pieces)
-                boxes = [body_aabb(self.k.client, self.k.items[n].body) for n in
-                         (self.item, *self.k.snapshot().inside_transitively(self.item))]
+                inside = (self.k.snapshot().inside_transitively(self.item)
+                          if self.k.items[self.item].geom.vessel else set())
+                boxes = [body_aabb(self.k.client, self.k.items[n].body)
+                         for n in (self.item, *inside)]
                 lo = [min(b[0][i] for b in boxes) for i in range(3)]
                 hi = [max(b[1][i] for b in boxes) for i in range(3)]
                 at = self._hand_now(self.hand)[0]

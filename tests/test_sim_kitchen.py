@@ -577,7 +577,8 @@ def test_a_hand_passes_over_what_stands_in_its_way(kitchen: Kitchen) -> None:
     assert pass_over(k, "right", here, here, (k.base[2],)) == -math.inf  # nothing under it
 
 
-def test_the_quick_look_finds_what_the_exact_one_finds(kitchen: Kitchen) -> None:
+def test_the_quick_look_finds_what_the_exact_one_finds(kitchen: Kitchen,
+                                                        monkeypatch: pytest.MonkeyPatch) -> None:
     # The snapshot leaves out, by a world box, the containers too far to hold an
     # item before it tests the item in each one's frame: the same `at` as testing
     # every container (which took half a second in a 400-item kitchen).
@@ -590,10 +591,6 @@ def test_the_quick_look_finds_what_the_exact_one_finds(kitchen: Kitchen) -> None
     ok(k, k.open("kitchen_cabinet"))
     ok(k, k.place("onion", "medium_bowl1"))  # in a bowl in the cabinet
     quick = where(k.snapshot())
-    exact = perception._near
-    try:
-        perception._near = lambda pos, box: True  # type: ignore[assignment]
-        assert where(k.snapshot()) == quick
-    finally:
-        perception._near = exact
+    monkeypatch.setattr(perception, "_near", lambda pos, box: True)  # every container tested
+    assert where(k.snapshot()) == quick
     assert quick["onion"] == "medium_bowl1" and quick["butter"] == "fridge"
