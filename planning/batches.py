@@ -196,7 +196,35 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
     tight = {f for f in shown
              if could_come[f] and direct[f] + could_come[f] > problem.capacity.get(f, 0)}
     tight -= counted_fixtures(sub)
-    return recount(sub, tight) if tight else sub
+    if tight:
+        sub = recount(sub, tight)
+    return _roomy_uncapped(sub, shown, direct, could_come)
+
+
+def _roomy_uncapped(sub: MappedProblem, shown: set[str], direct: Mapping[str, int],
+                    could_come: Mapping[str, int]) -> MappedProblem:
+    """`sub` with a planner's text in which the counted fixtures this batch cannot
+    fill (room left even if everything that may come does) are uncapped.
+
+    Every put and pick grounds one conditional effect per slot level, and a
+    20-slot counter gave every batch 20 levels (a third of its translation,
+    measured). For such a fixture (room ...) holds all through the batch
+    either way, so the planner's view is exact; the slot facts stay in the
+    problem's own facts, which the plan's check replays and the next batch
+    starts from."""
+    caps = sub.capacity
+    roomy = {f for f in counted_fixtures(sub) & shown
+             if direct[f] + could_come.get(f, 0) < caps.get(f, 0)}
+    if not roomy:
+        return sub
+    init = [a for a in sub.init
+            if not (a[0] in ("filled", "cap-level") and a[1] in roomy)]
+    init += [("uncapped", f) for f in sorted(roomy)]
+    domain = re.search(r"\(:domain\s+([^\s)]+)", sub.text)
+    text = render_shown(sub.objects, init, sub.goal, sub.hidden, name=sub.name,
+                        domain_name=domain.group(1) if domain else "kitchen",
+                        functions=sub.functions or None)
+    return replace(sub, text=text)
 
 
 def door_batches(problem: MappedProblem, state: frozenset[Atom],
@@ -284,6 +312,8 @@ def plan_in_batches(
             return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
         if first_ms is None:
             first_ms = (time.perf_counter() - start) * 1000
+        if on_batch is not None and result.actions:
+            on_batch(list(result.actions))  # (checked: the robot may start on it now)
         batch_trace = states(result.problem, result.actions, domain_path=domain_path)
         forget(result.problem)
         forget(sub)
@@ -297,8 +327,6 @@ def plan_in_batches(
                          if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
         state = batch_trace[-1] | rest
         actions += result.actions
-        if on_batch is not None and result.actions:
-            on_batch(list(result.actions))
         k += 1
         if k == len(jobs) and not repaired:
             repaired = True

@@ -105,21 +105,77 @@ class _Objects:
         return self._of_type[tags]
 
 
+# What the evaluator reads of a formula again and again (its variables' names and
+# types, a conjunction's parts, a predicate's name and terms), computed once per
+# formula object: the domain's formulas live as long as their evaluator, and
+# recomputing these through the `pddl` objects was half of judging a 400-item
+# kitchen (measured). Keyed by id, holding the object so that the id stays its own.
+_TAGS: dict[int, tuple[object, frozenset[str]]] = {}
+_NAMES: dict[int, tuple[object, str]] = {}
+_PARTS: dict[int, tuple[object, list[Formula]]] = {}
+_VARS: dict[int, tuple[object, frozenset[str]]] = {}
+_SORTED: dict[int, tuple[object, tuple[Variable, ...]]] = {}
+_ATOMS: dict[int, tuple[object, tuple[str, tuple[tuple[bool, str], ...]]]] = {}
+
+
 def _tags(var: Variable) -> frozenset[str]:
-    return frozenset(str(t) for t in var.type_tags)
+    hit = _TAGS.get(id(var))
+    if hit is None:
+        hit = _TAGS[id(var)] = (var, frozenset(str(t) for t in var.type_tags))
+    return hit[1]
+
+
+def _name(term: object) -> str:
+    """A variable's or constant's name, as a plain string."""
+    hit = _NAMES.get(id(term))
+    if hit is None:
+        hit = _NAMES[id(term)] = (term, str(term.name))  # type: ignore[attr-defined]
+    return hit[1]
+
+
+def _atom_form(f: Predicate) -> tuple[str, tuple[tuple[bool, str], ...]]:
+    """A predicate's name and, per term, (is a variable, its name)."""
+    hit = _ATOMS.get(id(f))
+    if hit is None:
+        terms = tuple((isinstance(t, Variable), _name(t)) for t in f.terms)
+        hit = _ATOMS[id(f)] = (f, (str(f.name), terms))
+    return hit[1]
+
+
+def _sorted_variables(f: object) -> tuple[Variable, ...]:
+    """A quantifier's variables, by name (the order every binding uses)."""
+    hit = _SORTED.get(id(f))
+    if hit is None:
+        hit = _SORTED[id(f)] = (f, tuple(sorted(f.variables, key=_name)))  # type: ignore[attr-defined]
+    return hit[1]
 
 
 def _flatten_and(formula: Formula) -> list[Formula]:
+    """The conjuncts of `formula` (itself when not a conjunction); do not mutate."""
+    hit = _PARTS.get(id(formula))
+    if hit is None:
+        hit = _PARTS[id(formula)] = (formula, _flatten(formula))
+    return hit[1]
+
+
+def _flatten(formula: Formula) -> list[Formula]:
     if isinstance(formula, And):
         out: list[Formula] = []
         for op in formula.operands:
-            out += _flatten_and(op)
+            out += _flatten(op)
         return out
     return [formula]
 
 
-def _variables(formula: object) -> set[str]:
+def _variables(formula: object) -> frozenset[str]:
     """Names of the variables occurring free or bound in `formula`."""
+    hit = _VARS.get(id(formula))
+    if hit is None:
+        hit = _VARS[id(formula)] = (formula, frozenset(_variables_of(formula)))
+    return hit[1]
+
+
+def _variables_of(formula: object) -> set[str]:
     if isinstance(formula, Predicate):
         return {str(t.name) for t in formula.terms if isinstance(t, Variable)}
     if isinstance(formula, EqualTo):
@@ -151,13 +207,14 @@ class _Query:
 
     def value(self, term: Term, b: Binding) -> str:
         if isinstance(term, Constant):
-            return str(term.name)
-        return b[str(term.name)]
+            return _name(term)
+        return b[_name(term)]
 
     def holds(self, f: object, b: Binding) -> bool:
         if isinstance(f, Predicate):
-            atom = (str(f.name), *(self.value(t, b) for t in f.terms))
-            if self.lazy is not None and atom[0] in self.lazy.rules:
+            head, terms = _atom_form(f)
+            atom = (head, *(b[n] if var else n for var, n in terms))
+            if self.lazy is not None and head in self.lazy.rules:
                 return self.lazy.derived(atom)
             return atom in self.facts.atoms
         if isinstance(f, EqualTo):
@@ -172,24 +229,30 @@ class _Query:
             antecedent, consequent = f.operands
             return not self.holds(antecedent, b) or self.holds(consequent, b)
         if isinstance(f, ExistsCondition):
-            free = tuple(sorted(f.variables, key=lambda v: str(v.name)))
+            free = _sorted_variables(f)
             return next(self.solve(free, f.condition, self._unshadow(b, free)), None) is not None
         if isinstance(f, ForallCondition):
-            free = tuple(sorted(f.variables, key=lambda v: str(v.name)))
+            free = _sorted_variables(f)
             outer = self._unshadow(b, free)
             return all(self.holds(f.condition, nb) for nb in self._enumerate(free, outer))
         raise DomainError(f"cannot evaluate {f!r}")
 
     @staticmethod
     def _unshadow(b: Binding, free: tuple[Variable, ...]) -> Binding:
-        names = {str(v.name) for v in free}
+        names = {_name(v) for v in free}
+        if not names.intersection(b):
+            return b
         return {k: v for k, v in b.items() if k not in names}
 
     def _enumerate(self, free: tuple[Variable, ...], b: Binding) -> Iterator[Binding]:
+        if not free:
+            yield dict(b)
+            return
         domains = [self.objects.of_type(_tags(v)) for v in free]
+        names = [_name(v) for v in free]
         for values in itertools.product(*domains):
             nb = dict(b)
-            nb.update(zip((str(v.name) for v in free), values, strict=True))
+            nb.update(zip(names, values, strict=True))
             yield nb
 
     def solve(self, free: tuple[Variable, ...], f: object, b: Binding) -> Iterator[Binding]:
@@ -207,11 +270,12 @@ class _Query:
                 yield from self.solve(free, op, b)
             return
         if isinstance(f, ExistsCondition):
-            inner = tuple(sorted(f.variables, key=lambda v: str(v.name)))
-            if {str(v.name) for v in inner} & ({str(v.name) for v in free} | set(b)):
+            inner = _sorted_variables(f)
+            free_names = {_name(v) for v in free}
+            if any(_name(v) in free_names or _name(v) in b for v in inner):
                 yield from self._filter(free, f, b)  # shadowed names: no clever binding
                 return
-            keep = set(b) | {str(v.name) for v in free}
+            keep = set(b) | free_names
             seen: set[tuple[tuple[str, str], ...]] = set()
             for sol in self.solve(free + inner, f.condition, b):
                 projected = {k: v for k, v in sol.items() if k in keep}
@@ -239,62 +303,64 @@ class _Query:
     def _solve_atom(
         self, free: tuple[Variable, ...], f: Predicate, b: Binding
     ) -> Iterator[Binding]:
-        free_names = {str(v.name): v for v in free}
-        if self.lazy is not None and str(f.name) in self.lazy.rules:
+        free_names = {_name(v): v for v in free}
+        head, terms = _atom_form(f)
+        mentioned = _variables(f)
+        if self.lazy is not None and head in self.lazy.rules:
             # not materialised: enumerate its variables and decide each atom
-            mine = tuple(v for n, v in free_names.items() if n in _variables(f))
+            mine = tuple(v for n, v in free_names.items() if n in mentioned)
             rest_vars = tuple(v for v in free if v not in mine)
             for nb in self._enumerate(mine, b):
                 if self.holds(f, nb):
                     yield from self._enumerate(rest_vars, nb)
             return
-        pattern: list[str | None] = []
-        for t in f.terms:
-            if isinstance(t, Variable) and str(t.name) in free_names:
-                pattern.append(None)
-            else:
-                pattern.append(self.value(t, b))
-        rest = tuple(v for n, v in free_names.items() if n not in _variables(f))
-        for args in self.facts.match(str(f.name), tuple(pattern)):
+        pattern = tuple(None if var and n in free_names else (b[n] if var else n)
+                        for var, n in terms)
+        # the positions that bind a free variable, with the type it must have
+        binds = [(i, n, _tags(free_names[n])) for i, (var, n) in enumerate(terms)
+                 if var and n in free_names]
+        rest = tuple(v for n, v in free_names.items() if n not in mentioned)
+        has_type = self.objects.has_type
+        for args in self.facts.match(head, pattern):
             nb = dict(b)
             ok = True
-            for t, value in zip(f.terms, args, strict=True):
-                name = str(t.name)
-                if isinstance(t, Variable) and name in free_names:
-                    if nb.get(name, value) != value or not self.objects.has_type(
-                        value, _tags(free_names[name])
-                    ):
-                        ok = False
-                        break
-                    nb[name] = value
+            for i, name, tags in binds:
+                value = args[i]
+                if nb.get(name, value) != value or not has_type(value, tags):
+                    ok = False
+                    break
+                nb[name] = value
             if ok:
-                yield from self._enumerate(rest, nb)
+                if rest:
+                    yield from self._enumerate(rest, nb)
+                else:
+                    yield nb
 
     def _solve_equal(self, free: tuple[Variable, ...], f: EqualTo, b: Binding) -> Iterator[Binding]:
-        free_names = {str(v.name): v for v in free}
+        free_names = {_name(v): v for v in free}
         sides = [f.left, f.right]
-        unbound = [t for t in sides if isinstance(t, Variable) and str(t.name) in free_names]
-        if len(unbound) == 2 and str(unbound[0].name) != str(unbound[1].name):
+        unbound = [t for t in sides if isinstance(t, Variable) and _name(t) in free_names]
+        if len(unbound) == 2 and _name(unbound[0]) != _name(unbound[1]):
             # (= ?x ?p), both free: one value for both, of both types (linear, where
             # enumerating the pairs is quadratic in the objects).
-            first, second = (free_names[str(t.name)] for t in unbound)
+            first, second = (free_names[_name(t)] for t in unbound)
             rest = tuple(v for v in free if v is not first and v is not second)
             for value in self.objects.of_type(_tags(first)):
                 if self.objects.has_type(value, _tags(second)):
                     nb = dict(b)
-                    nb[str(first.name)] = value
-                    nb[str(second.name)] = value
+                    nb[_name(first)] = value
+                    nb[_name(second)] = value
                     yield from self._enumerate(rest, nb)
             return
         if len(unbound) != 1:
             yield from self._filter(free, f, b)
             return
-        var = free_names[str(unbound[0].name)]
+        var = free_names[_name(unbound[0])]
         other = sides[1] if sides[0] is unbound[0] else sides[0]
         value = self.value(other, b)
         if self.objects.has_type(value, _tags(var)):
             nb = dict(b)
-            nb[str(var.name)] = value
+            nb[_name(var)] = value
             yield from self._enumerate(tuple(v for v in free if v is not var), nb)
 
     def _solve_and(
@@ -304,7 +370,7 @@ class _Query:
             if all(self.holds(c, b) for c in conjuncts):
                 yield b
             return
-        names = {str(v.name) for v in free}
+        names = {_name(v) for v in free}
         pick = self._generator(conjuncts, names,
                                self.lazy.rules if self.lazy is not None else None)
         if pick is None:
@@ -315,8 +381,8 @@ class _Query:
             return
         gen = conjuncts[pick]
         others = conjuncts[:pick] + conjuncts[pick + 1 :]
-        gen_free = tuple(v for v in free if str(v.name) in _variables(gen))
-        rest_free = tuple(v for v in free if str(v.name) not in _variables(gen))
+        gen_free = tuple(v for v in free if _name(v) in _variables(gen))
+        rest_free = tuple(v for v in free if _name(v) not in _variables(gen))
         for nb in self.solve(gen_free, gen, b):
             yield from self._solve_and(rest_free, others, nb)
 
@@ -331,7 +397,7 @@ class _Query:
             if not (_variables(c) & free):
                 continue
             if isinstance(c, Predicate):
-                ranked.append((3 if lazy is not None and str(c.name) in lazy else 0, i))
+                ranked.append((3 if lazy is not None and _atom_form(c)[0] in lazy else 0, i))
             elif isinstance(c, EqualTo):
                 ranked.append((1, i))
             elif isinstance(c, ExistsCondition | Or):
@@ -384,7 +450,7 @@ class _Lazy:
         for p, value in zip(params, args, strict=True):
             if not self.objects.has_type(value, _tags(p)):
                 return False  # the fixpoint binds each parameter within its type
-            b[str(p.name)] = value
+            b[_name(p)] = value
         return self.query.holds(body, b)
 
 
@@ -479,10 +545,11 @@ class Evaluator:
                                                                if isinstance(t, Variable)})
                             for dp in domain.derived_predicates)
         self._needed_cache: dict[frozenset[str], frozenset[str]] = {}
+        self._derived = frozenset(self.rules)
 
     @property
     def derived_predicates(self) -> frozenset[str]:
-        return frozenset(self.rules)
+        return self._derived
 
     def _stratify(self) -> tuple[list[list[str]], list[bool]]:
         """Components in evaluation order, and whether each is recursive."""
@@ -542,8 +609,9 @@ class Evaluator:
                 new: list[Atom] = []
                 for head in comp:
                     for params, body in self.rules[head]:
+                        names = [_name(p) for p in params]
                         for b in query.solve(params, body, {}):
-                            atom = (head, *(b[str(p.name)] for p in params))
+                            atom = (head, *(b[n] for n in names))
                             if atom not in facts.atoms:
                                 new.append(atom)
                 added = [a for a in new if facts.add(a)]
@@ -670,15 +738,16 @@ class Evaluator:
             for op in eff.operands:
                 self._effects(op, b, query, adds, dels)
         elif isinstance(eff, Predicate):
-            adds.add((str(eff.name), *(query.value(t, b) for t in eff.terms)))
+            head, terms = _atom_form(eff)
+            adds.add((head, *(b[n] if var else n for var, n in terms)))
         elif isinstance(eff, Not) and isinstance(eff.argument, Predicate):
-            atom = eff.argument
-            dels.add((str(atom.name), *(query.value(t, b) for t in atom.terms)))
+            head, terms = _atom_form(eff.argument)
+            dels.add((head, *(b[n] if var else n for var, n in terms)))
         elif isinstance(eff, When):
             if query.holds(eff.condition, b):
                 self._effects(eff.effect, b, query, adds, dels)
         elif isinstance(eff, ForallEffect):
-            free = tuple(sorted(eff.variables, key=lambda v: str(v.name)))
+            free = _sorted_variables(eff)
             for nb in query._enumerate(free, b):
                 self._effects(eff.effect, nb, query, adds, dels)
         elif isinstance(eff, Increase):

@@ -137,3 +137,24 @@ def test_door_batches_walk_nearest_first_and_cover_every_open_door():
     door = batch_problem(problem, state, [], doors=batches[0], index=0)
     assert {g[1] for g in door.goal if len(g) > 1} == set(batches[0])
     assert not {a[1] for a in door.init if a[0] == "in-scope"}
+
+
+def test_a_batch_gives_the_planner_no_slots_for_a_fixture_it_cannot_fill():
+    problem = _problem(50)
+    state = frozenset(a for a in problem.init if a[0] not in evaluator().derived_predicates)
+    batches = split_scope(problem)
+    relaxed_any = False
+    for i, batch in enumerate(batches[:3]):
+        sub = batch_problem(problem, state, batch, index=i)
+        counted = {a[1] for a in sub.init if a[0] == "cap-level"}
+        shown_caps = {f for f in counted if f not in sub.hidden}
+        relaxed = {f for f in shown_caps if f"(cap-level {f} " not in sub.text}
+        for f in relaxed:  # the planner reads it as uncapped, the facts keep its slots
+            assert f"(uncapped {f})" in sub.text
+            assert ("uncapped", f) not in sub.init
+        relaxed_any |= bool(relaxed)
+        # the planner's plan for the batch is checked on the batch's own facts
+        result = plan_cleanup(sub, 60, improve_s=0.0, batch_items=0)
+        assert result.solved, result.notes
+        assert check_plan(sub, result.actions).ok
+    assert relaxed_any, "some batch has a counted fixture it cannot fill"

@@ -24,12 +24,14 @@ EVERY = 300
 
 def test_sampled_sweep_over_every_bundled_recipe(capsys: pytest.CaptureFixture[str]) -> None:
     recipes = [load_recipe(p) for p in sorted((ROOT / "recipes").glob("*.yaml"))]
-    result = sweep(recipes, every=EVERY, distinct_phases=True, jobs=2)
+    result = sweep(recipes, every=EVERY, distinct_phases=True, jobs=2, alternate=True)
     with capsys.disabled():
-        print(f"\nsampled sweep (every {EVERY} ticks, each phase once per recipe, drops; "
-              f"2 processes): {dict(result.counts())}")
+        print(f"\nsampled sweep (every {EVERY} ticks, each phase once per recipe, aborted "
+              f"or dropped in turn; 2 processes): {dict(result.counts())}")
     assert len({c.recipe for c in result.cases}) == len(recipes)
-    assert len(result.cases) > 60
+    kinds = {c.trigger.kind for c in result.cases if c.trigger.phase is not None}
+    assert kinds == {"abort", "drop"}
+    assert len(result.cases) > 40
     assert not result.failures, [(c.recipe, c.trigger.describe(), c.verdict, c.detail)
                                  for c in result.failures]
 

@@ -75,7 +75,7 @@ def end_state(report: dict) -> tuple[dict, dict]:
 
 def plan_cases(recipe: Recipe, every: int, max_ticks: int = 8000,
                phases: bool = True, drops: bool = True,
-               distinct_phases: bool = False, pauses: bool = False
+               distinct_phases: bool = False, pauses: bool = False, alternate: bool = False
                ) -> tuple[list[AbortTrigger], tuple[dict, dict]]:
     """Triggers to try: every k-th tick of an undisturbed run, and each phase entry
     (of every step; with `distinct_phases`, the first entry of each phase name only,
@@ -85,13 +85,17 @@ def plan_cases(recipe: Recipe, every: int, max_ticks: int = 8000,
                                                pauses=()), _options(max_ticks))
     total = reference.report["ticks"]
     triggers = [AbortTrigger(at_tick=t) for t in range(1, total + 1, max(1, every))]
-    triggers += phase_cases(reference.report, phases, drops, distinct_phases, pauses)
+    triggers += phase_cases(reference.report, phases, drops, distinct_phases, pauses,
+                            alternate)
     return triggers, end_state(reference.report)
 
 
 def phase_cases(reference: dict, phases: bool = True, drops: bool = True,
-                distinct_phases: bool = False, pauses: bool = False) -> list[AbortTrigger]:
-    """The triggers at the phase entries of an undisturbed run's report (see plan_cases)."""
+                distinct_phases: bool = False, pauses: bool = False,
+                alternate: bool = False) -> list[AbortTrigger]:
+    """The triggers at the phase entries of an undisturbed run's report (see plan_cases).
+    `alternate`: each entry is aborted or dropped, in turn, not both (half the runs:
+    the sampled sweep of the test suite)."""
     triggers: list[AbortTrigger] = []
     if not phases:
         return triggers
@@ -101,8 +105,10 @@ def phase_cases(reference: dict, phases: bool = True, drops: bool = True,
         if step is None or key in seen:
             continue
         seen.add(key)
-        triggers.append(AbortTrigger(in_step=step, phase=phase))
-        if drops:
+        drop_only = alternate and drops and len(seen) % 2 == 0
+        if not drop_only:
+            triggers.append(AbortTrigger(in_step=step, phase=phase))
+        if drops and (drop_only or not alternate):
             triggers.append(AbortTrigger(kind="drop", in_step=step, phase=phase))
         if pauses:
             triggers.append(AbortTrigger(kind="pause", in_step=step, phase=phase,
@@ -179,7 +185,7 @@ def _run_case_job(job: Job) -> SweepCase:
 def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: bool = True,
           max_ticks: int = 8000, progress: Callable[[str], None] | None = None,
           distinct_phases: bool = False, jobs: int = 1, pauses: bool = False,
-          fork: bool = FORK_DEFAULT) -> SweepResult:
+          fork: bool = FORK_DEFAULT, alternate: bool = False) -> SweepResult:
     """Run the cases; with `jobs` > 1 in that many worker processes (each run owns
     its own simulation and planner, so they are independent). With `fork` (where
     the OS has it), the every-tick cases are forked from one run of each recipe
@@ -199,11 +205,12 @@ def sweep(recipes: Iterable[Recipe], every: int, phases: bool = True, drops: boo
     for recipe in recipes:
         if fork:
             reference = _forked_ticks(recipe, every, max_ticks, max(1, jobs), report)
-            triggers = phase_cases(reference.report, phases, drops, distinct_phases, pauses)
+            triggers = phase_cases(reference.report, phases, drops, distinct_phases, pauses,
+                                   alternate)
             expected = end_state(reference.report)
         else:
             triggers, expected = plan_cases(recipe, every, max_ticks, phases, drops,
-                                            distinct_phases, pauses)
+                                            distinct_phases, pauses, alternate)
         work += [(recipe, trigger, max_ticks, expected) for trigger in triggers]
     total.append(len(result.cases) + len(work))
 
