@@ -215,8 +215,13 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
 # An unpaced run (no --speed) ticks at real time while the planner works: as
 # fast as it goes, the loop takes the GIL from the planning thread's mapping and
 # plan check (measured, paper cut-onion abort_to_plan: unpaced 177 ms, a 5 ms
-# floor 72 ms, real time 62 ms). A paced run (--speed, real time) keeps its own
-# period, so its tick period during planning is the normal one.
+# floor 72 ms, real time 62 ms), and where a tick takes more than half a period
+# it waits as long as the tick took (pybullet holds the GIL while it steps: a
+# planner thread got 27% of the interpreter beside a stepping one; mapping and
+# judging 400 items, 0.8 s alone, took 2.4 s beside ticks at real time and
+# 1.4-1.7 s with this wait, measured).
+# A paced run (--speed, real time) keeps its own period, so its tick period
+# during planning is the normal one.
 
 
 class TickPeriods:
@@ -284,7 +289,10 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
         if not options.gui:  # the GUI kitchen paces itself to real time
             pace = period / options.speed if options.speed else 0.0
             if ctx.background_busy and not options.speed:
-                pace = period  # see above: no spinning against the planner
+                # see above: no spinning against the planner, and in a kitchen whose
+                # tick costs more than half of that (400 items: 30 ms of physics,
+                # which holds the GIL) at most half of the wall time
+                pace = max(period, 2 * (time.perf_counter() - last))
             if pace > 0:
                 ctx.wake.wait(max(0.0, pace - (time.perf_counter() - last)))
                 ctx.wake.clear()  # a finished worker cut the wait short: the tree sees it now

@@ -52,6 +52,10 @@ from planning.safety import unmet
 
 BATCH_ITEMS = 8  # items per batch (measured: 6-10 plan fastest per item)
 BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
+# The first batch is smaller: the robot waits for it and for nothing after it (the
+# later batches are planned while it works), and a batch's planner call grows
+# with its items.
+FIRST_BATCH_ITEMS = 3
 _HOLDING = ("holding-left", "holding-right")
 _RANKS = ("rank0", "rank1", "rank2", "rank3")
 _SLOT_HEADS = ("filled", "cap-level", "first-level", "top-level", "next")
@@ -82,13 +86,13 @@ def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH,
 
 
 def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS,
-                items: set[str] | None = None) -> list[list[str]]:
-    """The problem's scope (or `items` of it) in batches of about `size` items: an
-    item and what is inside it stay together (they move together), held items
-    come first, then fixture by fixture, each time the nearest one not yet
-    taken."""
-    if size < 1:
-        raise ValueError(f"batch size must be at least 1, got {size}")
+                items: set[str] | None = None, first: int | None = None) -> list[list[str]]:
+    """The problem's scope (or `items` of it) in batches of about `size` items (the
+    first of about `first`, default `size`): an item and what is inside it stay
+    together (they move together), held items come first, then fixture by
+    fixture, each time the nearest one not yet taken."""
+    if size < 1 or (first is not None and first < 1):
+        raise ValueError(f"batch size must be at least 1, got {min(size, first or size)}")
     scope = set(problem.scope) if items is None else set(items)
     parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
     held = {a[1] for a in problem.init if a[0] in _HOLDING}
@@ -115,12 +119,13 @@ def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS,
     units: dict[str, list[str]] = {}
     for x in sorted(scope):
         units.setdefault(root(x), []).append(x)
-    first = [u for u in sorted(units) if u in held or any(x in held for x in units[u])]
+    first_size = first
+    held_units = [u for u in sorted(units) if u in held or any(x in held for x in units[u])]
     by_home: dict[str | None, list[str]] = {}
     for u in sorted(units):
-        if u not in first:
+        if u not in held_units:
             by_home.setdefault(home(u), []).append(u)
-    order = list(first)
+    order = list(held_units)
     at = robot
     while by_home:
         nxt = min(by_home, key=lambda f: (_walk(problem, at, f), f or ""))
@@ -129,8 +134,9 @@ def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS,
     batches: list[list[str]] = []
     current: list[str] = []
     for i, u in enumerate(order):
-        must_join = u in first and i > 0 and current  # held items all in the first batch
-        if current and len(current) + len(units[u]) > size and not must_join:
+        must_join = u in held_units and i > 0 and current  # held items all in the first batch
+        limit = size if batches or first_size is None else first_size
+        if current and len(current) + len(units[u]) > limit and not must_join:
             batches.append(current)
             current = []
         current += units[u]
@@ -243,6 +249,33 @@ def door_batches(problem: MappedProblem, state: frozenset[Atom],
     return [order[i:i + size] for i in range(0, len(order), size)]
 
 
+def first_pending(problem: MappedProblem, size: int = FIRST_BATCH_ITEMS,
+                  domain_path: Path | str = DOMAIN_PATH) -> tuple[list[str], bool]:
+    """The first batch's items, found without judging the whole kitchen: the
+    scope's units in split_scope's order (held ones first, then fixture by
+    fixture from where the robot stands), judged a few at a time on their own
+    goals, until about `size` items are still to move; and whether any unit
+    was left unjudged. Judging 400 items took 0.6 s alone and over a second
+    beside the ticking simulation (measured), all before the robot's first
+    motion; a few units' goals read only their own facts (planning.goals)."""
+    units = split_scope(problem, 1)
+    chosen: list[str] = []
+    i, chunk = 0, 4
+    while i < len(units) and len(chosen) < size:
+        group = units[i:i + chunk]
+        i += len(group)
+        named = {x for unit in group for x in unit}
+        goal = [g for g in problem.goal if len(g) > 1 and g[1] in named]
+        unmet_atoms = unmet_goals(replace(problem, goal=goal), domain_path=domain_path)
+        pending = pending_items(problem, domain_path, unmet_atoms)
+        for unit in group:
+            if len(chosen) >= size:
+                return chosen, True
+            chosen += [x for x in unit if x in pending]
+        chunk *= 2  # a kitchen mostly in order is judged in a few calls, not one per unit
+    return chosen, i < len(units)
+
+
 def plan_in_batches(
     problem: MappedProblem,
     deadline_s: float,
@@ -255,6 +288,7 @@ def plan_in_batches(
     use_val: bool = False,
     use_worker: bool | None = None,
     items: set[str] | None = None,
+    first: Sequence[str] | None = None,
     on_batch: OnBatch | None = None,
     cancelled: Callable[[], bool] | None = None,
 ) -> CleanupPlan:
@@ -264,17 +298,25 @@ def plan_in_batches(
     one problem closing 45 doors took 3 s, eight at a time 0.1 s each).
     `improve_s` is shared out over the item batches. `items`: the scope's
     items to plan for (default: all; `pending_items` leaves out the safe ones,
-    which the final check still judges). `on_batch` gets each batch's checked
+    which the final check still judges). `first`: the first batch, chosen by
+    `first_pending` before the kitchen was judged as a whole; the other items
+    still to move are found from the state it leaves (the robot starts on it
+    without waiting for that judgement). `on_batch` gets each batch's checked
     actions at once; `cancelled` is asked before each batch and while one is
     planned (True: stop, unsolved; the planner call in hand is stopped at once)."""
     start = time.perf_counter()
     doors_planned = False
-    jobs: list[tuple[list[str], list[str]]] = [
-        (b, []) for b in split_scope(problem, batch_items, items)]
     every = [g[1] for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
-    if len(jobs) <= 1:  # one batch: it closes the doors too, no door batches
-        jobs = [(jobs[0][0] if jobs else [], every)]
-        doors_planned = True
+    later = first is not None  # the batches after the first are still to be found
+    jobs: list[tuple[list[str], list[str]]]
+    if first is not None:
+        jobs = [(list(first), [])]
+    else:
+        jobs = [(b, []) for b in split_scope(problem, batch_items, items,
+                                             first=min(batch_items, FIRST_BATCH_ITEMS))]
+        if len(jobs) <= 1:  # one batch: it closes the doors too, no door batches
+            jobs = [(jobs[0][0] if jobs else [], every)]
+            doors_planned = True
     ev = evaluator(domain_path)
     state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     actions: list[PlanAction] = []
@@ -284,6 +326,9 @@ def plan_in_batches(
     first_ms: float | None = None
     item_jobs = len(jobs)
     per_batch_improve = None if improve_s is None else improve_s / max(1, item_jobs)
+    if later:  # the robot waits for the first batch: no improving it
+        per_batch_improve = None if improve_s is None else 0.0
+    moved_later = 0  # items the batches after a `first` one move
     repaired = False
     k = 0
 
@@ -328,6 +373,16 @@ def plan_in_batches(
         state = batch_trace[-1] | rest
         actions += result.actions
         k += 1
+        if later:
+            later = False
+            after = replace(problem, init=state)
+            pending = pending_items(after, domain_path,
+                                    unmet_goals(problem, state, domain_path=domain_path))
+            more = split_scope(after, batch_items, pending)
+            moved_later = sum(len(b) for b in more)
+            jobs += [(b, []) for b in more]
+            if improve_s is not None:
+                per_batch_improve = improve_s / max(1, len(more))
         if k == len(jobs) and not repaired:
             repaired = True
             scope = set(problem.scope)
@@ -349,8 +404,10 @@ def plan_in_batches(
     if not verdict.ok:
         return failed(f"the joined plan of {len(jobs)} batches fails the check: "
                       f"{verdict.reason}")
-    if items is not None and len(items) < len(problem.scope):
-        notes.append(f"{len(problem.scope) - len(items)} item(s) already safe left where "
+    planned_for = len(items) if items is not None else (
+        len(first) + moved_later if first is not None else len(problem.scope))
+    if planned_for < len(problem.scope):
+        notes.append(f"{len(problem.scope) - planned_for} item(s) already safe left where "
                      "they are")
     plural = "batch" if len(jobs) == 1 else "batches"
     notes.append(f"planned in {len(jobs)} {plural} of at most {batch_items} items or doors")

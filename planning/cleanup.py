@@ -20,7 +20,9 @@ from pathlib import Path
 from planning.batches import (
     BATCH_ABOVE,
     BATCH_ITEMS,
+    FIRST_BATCH_ITEMS,
     OnBatch,
+    first_pending,
     pending_items,
     plan_in_batches,
 )
@@ -71,6 +73,17 @@ def plan_cleanup(
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
     start = time.perf_counter()
+    if batched(problem, batch_items):
+        # The first batch is found without judging the whole kitchen (the rest are
+        # found from the state it leaves), so that the robot starts on it sooner.
+        first, more = first_pending(problem, min(_batch_sizes(batch_items)[1],
+                                                 FIRST_BATCH_ITEMS), domain_path)
+        if more:
+            return _since(start, plan_in_batches(
+                problem, _left(start, deadline_s), batch_items=_batch_sizes(batch_items)[1],
+                improve_s=improve_s, configs=configs, evidence=evidence,
+                domain_path=domain_path, use_val=use_val, use_worker=use_worker,
+                first=first, on_batch=on_batch, cancelled=cancelled))
     left = unmet_goals(problem, domain_path=domain_path)  # (judged once, for both uses)
     if not left:
         # Nothing to mend: the empty plan is the best there is; no planner call, and no

@@ -144,19 +144,30 @@ def room_in(k: KitchenHandles, storage: str, items: Sequence[str],
     unfit: list[str] = []
     ordered = sorted((n for n in items if n in k.items),
                      key=lambda n: _size(k.items[n].geom), reverse=True)
+    # Items of one shape get one answer: a shape that found no spot finds none until
+    # something more is packed, and whether it fits alone never changes (a counter
+    # that may take 300 items of 15 kinds searched 300 times, twice: 0.1-0.2 s a
+    # storage of a 400-item kitchen, measured).
+    no_spot: set[tuple[Vec3, ...]] = set()
+    alone: dict[tuple[Vec3, ...], bool] = {}
     for name in ordered:
         geom = k.items[name].geom
-        halves = list(dict.fromkeys(local_half(geom, yaw_quat(y)) for y in _YAWS))
-        box = _spot(levels, halves, boxes)
+        halves = tuple(dict.fromkeys(local_half(geom, yaw_quat(y)) for y in _YAWS))
+        box = None if halves in no_spot else _spot(levels, halves, boxes)
+        if box is None:
+            no_spot.add(halves)
         if box is None and fits:
             every = False
-            if _spot(levels, halves, fixed) is not None:
+            if halves not in alone:
+                alone[halves] = _spot(levels, halves, fixed) is not None
+            if alone[halves]:
                 continue  # it fits, but not beside the larger ones before it
         if box is None:
             unfit.append(name)
             every = False
             continue
         boxes = np.vstack((box, boxes))  # the newest first: the next is likeliest to meet it
+        no_spot.clear()
         fits += 1
     return Room(fits, every, tuple(sorted(unfit)))
 

@@ -158,3 +158,37 @@ def test_a_batch_gives_the_planner_no_slots_for_a_fixture_it_cannot_fill():
         assert result.solved, result.notes
         assert check_plan(sub, result.actions).ok
     assert relaxed_any, "some batch has a counted fixture it cannot fill"
+
+
+def test_the_first_batch_is_planned_before_the_whole_kitchen_is_judged(monkeypatch):
+    import planning.batches as batches
+    import planning.cleanup as cleanup
+
+    problem = _problem(50)
+    full = len(problem.goal)
+    judged: list[int] = []  # goal atoms per judgement, in order
+    seen_at_first_batch: list[list[int]] = []
+    real = batches.unmet_goals
+
+    def spy(p, facts=None, **kw):
+        judged.append(len(p.goal))
+        return real(p, facts, **kw)
+
+    monkeypatch.setattr(batches, "unmet_goals", spy)
+    monkeypatch.setattr(cleanup, "unmet_goals", spy)
+
+    def on_batch(actions):
+        if not seen_at_first_batch:
+            seen_at_first_batch.append(list(judged))
+
+    first, more = batches.first_pending(problem)
+    pending = batches.pending_items(problem)
+    held = {a[1] for a in problem.init if a[0] in ("holding-left", "holding-right")}
+    assert more and held <= set(first) and set(first) <= pending
+    judged.clear()
+    result = plan_cleanup(problem, 120, improve_s=0.0, on_batch=on_batch)
+    assert result.solved, result.notes
+    assert seen_at_first_batch and seen_at_first_batch[0]
+    assert all(n < full for n in seen_at_first_batch[0])  # only a few units' goals
+    assert full in judged  # the whole kitchen is judged after it (and at the end)
+    assert check_plan(problem, result.actions).ok
