@@ -224,6 +224,15 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
 # during planning is the normal one.
 
 
+# While the cleanup is planned ahead (planning/forecast.py), an unpaced tick
+# takes at least this long: spinning, the loop starved the plan made ahead for
+# a phase until the phase was over, and an abort there planned from scratch
+# (paper cut-onion, CLI, aborted at the carry's start, 5 runs: abort_to_plan
+# 104-141 ms; floor 3 ms: 35-47, 4 ms: 35-43, 5 ms: 46-77, 10 ms: 64-103; the
+# salad's whole run 5.5-6.1 s wall with or without it).
+AHEAD_FLOOR_S = 0.004
+
+
 class TickPeriods:
     """Wall time between tick starts, while the planner works and otherwise: the
     loop must never stall on the planner (the bench shows both)."""
@@ -288,6 +297,8 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
         kitchen.tick()
         if not options.gui:  # the GUI kitchen paces itself to real time
             pace = period / options.speed if options.speed else 0.0
+            if not options.speed and not ctx.background_busy and ctx.planner.forecast.busy:
+                pace = AHEAD_FLOOR_S
             if ctx.background_busy and not options.speed:
                 # see above: no spinning against the planner, and in a kitchen whose
                 # tick costs more than half of that (400 items: 30 ms of physics,

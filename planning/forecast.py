@@ -143,6 +143,12 @@ class Forecast:
                 self.used += 1
         return found
 
+    @property
+    def busy(self) -> bool:
+        """Whether a state handed over is still being mapped or planned."""
+        mapping = self._mapping
+        return bool(self._jobs) or (mapping is not None and not mapping.done())
+
     def planned(self) -> set[str]:
         """The problem texts with a plan made ahead, now."""
         with self._lock:

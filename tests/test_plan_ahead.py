@@ -70,3 +70,27 @@ def test_a_state_already_planned_is_not_planned_again_and_take_leaves_nothing_ru
     made = forecast.take(paper.text)
     assert made is not None and made.solved and forecast.used == 1
     assert [a.name for a in made.actions] == ["put-right"]
+
+
+def test_an_unpaced_loop_does_not_spin_while_the_cleanup_is_planned_ahead() -> None:
+    # Spinning, the tick loop kept the interpreter from the planner's threads: the plan
+    # made ahead for a phase was not ready when the phase ended (executive/runner.py).
+    import itertools
+    import time
+
+    from executive.runner import AHEAD_FLOOR_S
+
+    ticks: list[tuple[float, bool]] = []
+
+    def before_tick(ctx, root) -> None:
+        ticks.append((time.perf_counter(), ctx.planner.forecast.busy
+                      and not ctx.background_busy))
+
+    report = run_recipe(load_recipe(ROOT / "recipes" / "paper_cut_onion.yaml"),
+                        _options(before_tick=before_tick)).report
+    assert report["safe"] is True
+    # a tick lasts at least the floor when the forecast was busy as it ended: it was when
+    # the next tick began busy too (only a tick hands a state over; it ends by itself)
+    spans = [b[0] - a[0] for a, b in itertools.pairwise(ticks) if a[1] and b[1]]
+    assert len(spans) > 10
+    assert min(spans) >= AHEAD_FLOOR_S * 0.95
