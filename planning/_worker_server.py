@@ -106,6 +106,7 @@ def _load(downward_dir: str):
 
 
 _ARG_PARSER = None
+_PROTO_FD: int | None = None  # the protocol pipe (the original stdout)
 
 
 def _search_options(aliases, alias: str | None, search: list[str] | None) -> list[str] | None:
@@ -193,6 +194,12 @@ def _translate_child(domain: str, problem: str, sas: str, options: list[str], lo
     # 1.7 s -> 1.1 s, same peak memory) and, in a fork, copies the parent's pages.
     gc.disable()
     try:
+        # Not the server's pipes: a child holding them kept a client whose server had
+        # died waiting for the end of the pipe until the child was done (a killed
+        # server's 10 s translation, measured).
+        if _PROTO_FD is not None:
+            os.close(_PROTO_FD)
+        os.close(0)
         if parsed is not None:
             _use_parsed_domain(parsed)
         os.dup2(log_fd, 1)
@@ -402,7 +409,9 @@ def main() -> int:
     downward_dir = sys.argv[1]
     search_bin = os.path.join(downward_dir, "builds", "release", "bin", "downward")
     # Our protocol channel is the original stdout; anything printed goes to stderr.
-    proto = os.fdopen(os.dup(1), "w", buffering=1)
+    global _PROTO_FD
+    _PROTO_FD = os.dup(1)
+    proto = os.fdopen(_PROTO_FD, "w", buffering=1)
     os.dup2(2, 1)
     aliases = _load(downward_dir)
     for domain in sys.argv[2:]:

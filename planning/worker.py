@@ -277,13 +277,16 @@ class PlanningWorker:
                 "bound": bound,
             }
             self.requests += 1
-            resp = self._request(req, start + timeout_s + GRACE_S, cancel)
+            deadline = start + timeout_s + GRACE_S
+            resp = self._request(req, deadline, cancel)
             elapsed = (time.perf_counter() - start) * 1000
             log = workdir / "planner.log"
             tail = (log.read_bytes().decode("utf-8", "replace")[-_TAIL_CHARS:]
                     if log.exists() else "")
             if resp is None:
-                alive = self._alive()
+                # the end of the pipe before the deadline: it died (it may not be reaped
+                # yet, so it can still look alive)
+                alive = time.perf_counter() >= deadline and self._alive()
                 self._reap()  # killed (overran) or dead: a new worker next time
                 if alive:
                     return PlanResult(PlanStatus.TIMEOUT, planner_ms=elapsed,

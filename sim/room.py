@@ -19,8 +19,9 @@ room_for_all, unfit), which planning reads off the tick thread.
 A storage's room is kept per kitchen, keyed by what it depends on as the
 snapshot reads it: the items to pack, the storage's door, and the boxes of
 every item near it that counts as an obstacle. A look in a big kitchen
-(40 storages, 100 items: 0.6-1.4 s of packing) then measures again only the
-storages the robot has changed since the last look.
+(160 storages, 400 items: 2.4 s of packing, each item shape tried once per
+storage) then measures again only the storages the robot has changed since
+the last look.
 """
 
 from __future__ import annotations

@@ -59,7 +59,12 @@ def test_an_abort_with_the_hand_in_the_fridge_backs_it_out_before_planning(
     events = {label: tick for tick, label in report["events"]}
     retract = [tick for label, tick in events.items() if label.startswith("retract:")]
     assert retract == [events["retract: right hand backed out of fridge"]], report["events"]
-    assert report["abort"]["requested_tick"] <= retract[0] < events["cleanup inserted"]
+    # backed out first: on an earlier tick, or on the same one when the plan was made
+    # ahead and the cleanup goes in as soon as the hand is out
+    assert report["abort"]["requested_tick"] <= retract[0] <= events["cleanup inserted"]
+    labels = [label for _, label in report["events"]]
+    assert labels.index("retract: right hand backed out of fridge") < labels.index(
+        "cleanup inserted")
     assert report["safe"] is True and report["exit_code"] == 0, report["violations"]
     assert_plan_valid(report)
 
