@@ -25,7 +25,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks.generated_scenes import Scene, generated_scene
-from planning.check import check_plan
+from planning.check import verify_plan
 from planning.plan import PlanAction
 from planning.planner import CleanupPlanner, PlannerSettings
 from planning.problem import MappedProblem
@@ -89,14 +89,14 @@ class ScaleRow:
 
 
 def _valid_in_child(problem: MappedProblem, actions: list[PlanAction]) -> bool:
-    """check_plan on the whole problem, in a forked child: the replay of a 1400-step
-    plan over 400 items holds ~0.5 GB of states, which would otherwise count as
-    this process's peak in every row after it."""
+    """The plan replayed on the whole problem (planning.check.verify_plan: one state
+    kept, not all), in a forked child, so that what the replay holds never counts
+    as this process's peak in the rows after it."""
     pid = os.fork()
     if pid == 0:  # the child: answer by exit code only
         code = 1
         try:
-            code = 0 if check_plan(problem, actions).ok else 1
+            code = 0 if verify_plan(problem, actions).ok else 1
         finally:
             os._exit(code)
     _, status = os.waitpid(pid, 0)

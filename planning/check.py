@@ -175,6 +175,56 @@ def overfilled(problem: MappedProblem, trace: Sequence[frozenset[Atom]]) -> dict
     return found
 
 
+def verify_plan(
+    problem: MappedProblem,
+    actions: Sequence[PlanAction],
+    *,
+    domain_path: Path | str = DOMAIN_PATH,
+) -> PlanCheck:
+    """check_plan's verdict without VAL (applicable step by step, no fixture
+    filled past its capacity, safe at the end) from a replay over the whole
+    world that keeps one state, not every state (evaluator.replay): the
+    independent check of a joined plan of 1400 steps over 400 items, which
+    check_plan's trace held in 2.8 GB for minutes (measured)."""
+    ev = evaluator(domain_path)
+    state = {a for a in problem.init if a[0] not in ev.derived_predicates}
+    capped = {f for f in problem.roles if f in problem.capacity}
+    start = direct_contents(sorted(capped), state)
+    counts = dict(start)
+    found: dict[str, str] = {}
+    steps = ((a.name, tuple(a.args)) for a in actions)
+    step = 0
+    try:
+        for step, (new, gone) in enumerate(ev.replay(steps, state, problem.objects), start=1):
+            changed = set()
+            for a in gone:
+                if a[0] == "at" and a[2] in counts:
+                    counts[a[2]] -= 1
+                    changed.add(a[2])
+            for a in new:
+                if a[0] == "at" and a[2] in counts:
+                    counts[a[2]] += 1
+                    changed.add(a[2])
+            state -= gone
+            state |= new
+            for f in sorted(changed - found.keys()):
+                if counts[f] > max(problem.capacity[f], start[f]):
+                    found[f] = (f"{f} holds {counts[f]} (capacity {problem.capacity[f]}) "
+                                f"after step {step}")
+    except ValueError as err:
+        failing = actions[step] if step < len(actions) else actions[-1]
+        return PlanCheck(False, "not applicable: "
+                         f"{PlanExecutionError(step + 1, str(failing), str(err))}")
+    if found:
+        return PlanCheck(False, "overfills " + "; ".join(found[f] for f in sorted(found)),
+                         tuple(sorted(found)))
+    left = unmet(problem, frozenset(state), domain_path=domain_path)
+    if left:
+        return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
+    cost = plan_cost(problem, actions, domain_path=domain_path)
+    return PlanCheck(True, f"ok: {len(actions)} actions, cost {cost}")
+
+
 def check_plan(
     problem: MappedProblem,
     actions: Sequence[PlanAction],

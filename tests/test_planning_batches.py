@@ -192,3 +192,25 @@ def test_the_first_batch_is_planned_before_the_whole_kitchen_is_judged(monkeypat
     assert all(n < full for n in seen_at_first_batch[0])  # only a few units' goals
     assert full in judged  # the whole kitchen is judged after it (and at the end)
     assert check_plan(problem, result.actions).ok
+
+
+def test_the_one_state_replay_gives_check_plans_verdicts():
+    from planning.check import verify_plan
+
+    problem = _problem(50)
+    result = plan_cleanup(problem, 120, improve_s=0.0)
+    assert result.solved, result.notes
+    plan = list(result.actions)
+    first_put = next(i for i, a in enumerate(plan) if a.name.startswith("put"))
+    cases = {
+        "whole": plan,
+        "a step left out": plan[:first_put - 1] + plan[first_put:],
+        "stopped halfway": plan[:len(plan) // 2],
+    }
+    verdicts = {name: (verify_plan(problem, acts), check_plan(problem, acts))
+                for name, acts in cases.items()}
+    for name, (one_state, traced) in verdicts.items():
+        assert (one_state.ok, one_state.reason) == (traced.ok, traced.reason), name
+    assert verdicts["whole"][0].ok
+    assert verdicts["a step left out"][0].reason.startswith("not applicable")
+    assert verdicts["stopped halfway"][0].reason.startswith("unsafe after the plan")
