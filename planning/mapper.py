@@ -638,6 +638,15 @@ def trimmed_levels(objects: Mapping[str, str], init: Iterable[Atom],
     return extra, facts - set(init)
 
 
+def with_text(problem: MappedProblem, domain_name: str = "kitchen") -> MappedProblem:
+    """`problem` with its PDDL text, if map_world left it out (`render=False`)."""
+    if problem.text:
+        return problem
+    return replace(problem, text=render_shown(
+        problem.objects, problem.init, problem.goal, problem.hidden, name=problem.name,
+        domain_name=domain_name, functions=problem.functions or None))
+
+
 def render_shown(
     objects: Mapping[str, str],
     init: Iterable[Atom],
@@ -794,9 +803,12 @@ def map_world(
     prune_stowed: bool = False,
     prune_ranks: bool = False,
     prune_objects: bool = False,
+    render: bool = True,
 ) -> MappedProblem:
     """The cleanup problem for `world` over `scope` (None: every item; expanded
-    by `expand_scope`), every item and fixture typed by `types`.
+    by `expand_scope`), every item and fixture typed by `types`. Without
+    `render`, its `text` is empty until `with_text` (a scope planned in batches
+    never gives the planner its whole text: 0.3 s of a 400-item mapping).
 
     Only in-scope items may be moved, each gets its type's safe-* goal; every
     door and device gets its goal whatever the scope, and both hands must end
@@ -874,7 +886,7 @@ def map_world(
             notes.append(f"{len(gone_fixtures)} closed fixture(s) no plan needs left out of "
                          "the planner's problem")
     text = render_shown(objects, init, goal, hidden, name=name, domain_name=str(domain.name),
-                        functions=functions)
+                        functions=functions) if render else ""
     return MappedProblem(
         text=text,
         objects=dict(sorted(objects.items())),

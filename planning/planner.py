@@ -25,7 +25,7 @@ from pathlib import Path
 
 from planning import mapper, safety
 from planning.cleanup import batched, plan_cleanup
-from planning.domain import DOMAIN_PATH
+from planning.domain import DOMAIN_PATH, load_domain
 from planning.errors import MappingError
 from planning.forecast import Forecast
 from planning.ladder import CleanupPlan, PlannerConfig
@@ -163,7 +163,10 @@ class CleanupPlanner:
         no longer a checked cleanup, and the caller looks again."""
         names = PddlNames.of_world(world)
         t0 = time.perf_counter()
-        problem = self._map(world, scope, names, prune=self.settings.prune)
+        problem = self._map(world, scope, names, prune=self.settings.prune, render=False)
+        if not batched(problem, self.settings.batch_items):
+            problem = mapper.with_text(problem, str(load_domain().name))
+        # (a batched scope's whole text is written once it is planned: the report's)
         t1 = time.perf_counter()
         handed = None if on_batch is None else (lambda acts: on_batch(names.actions(acts)))
         ahead = self.forecast.take(problem.text)
@@ -173,6 +176,9 @@ class CleanupPlanner:
         else:
             result = self._plan_problem(problem, names.keys(self.evidence), cancelled, handed)
         planning_ms = (time.perf_counter() - t1) * 1000
+        if not result.problem.text:
+            whole = mapper.with_text(result.problem, str(load_domain().name))
+            result = replace(result, problem=whole)
         common = {
             "scope": sorted(names.scene(n) for n in problem.scope),
             "problem_pddl": result.problem.text,
@@ -243,9 +249,9 @@ class CleanupPlanner:
         return {names.scene(f): [names.scene(x) for x in xs] for f, xs in wanted.items()}
 
     def _map(self, world: WorldState, scope: Iterable[str] | None, names: PddlNames, *,
-             prune: bool) -> MappedProblem:
+             prune: bool, render: bool = True) -> MappedProblem:
         return mapper.map_world(
             names.world(world), names.keys(self.types) or {},
             None if scope is None else {names.pddl(n) for n in scope if n in world.items},
             store_in=names.keys(self.store_in, values=True),
-            prune_ranks=prune, prune_objects=prune)
+            prune_ranks=prune, prune_objects=prune, render=render)

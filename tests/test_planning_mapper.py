@@ -217,3 +217,17 @@ def test_a_messy_kitchen_is_cleaned_up():
     assert len(violations(mapped)) >= 6
     result = _solve(mapped)
     assert violations(mapped, apply_plan(mapped, result.actions)) == []
+
+
+def test_a_problem_mapped_without_its_text_gets_the_same_text_later():
+    from benchmarks.scaling import scaling_scene
+    from planning.mapper import with_text
+
+    for n, seed in ((10, None), (50, 3), (100, None)):
+        scene = scaling_scene(n, seed)
+        for scope in (None, set(sorted(scene.world.items)[:4])):
+            kw = {"prune_ranks": True, "prune_objects": True}
+            whole = map_world(scene.world, scene.types, scope, **kw)
+            later = map_world(scene.world, scene.types, scope, render=False, **kw)
+            assert later.text == ""
+            assert with_text(later) == whole
