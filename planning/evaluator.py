@@ -716,11 +716,41 @@ class Evaluator:
         basic = frozenset(a for a in facts if a[0] not in self.rules)
         objs = self._objects(objects)
         action, binding = self._bind(name, args, objs)
+        adds, dels = self._step(action, binding, _Facts(basic), objs)
+        return frozenset((basic - dels) | adds)
+
+    def replay(self, steps: Iterable[tuple[str, tuple[str, ...]]], facts: Iterable[Atom],
+               objects: Mapping[str, str]) -> Iterator[tuple[set[Atom], set[Atom]]]:
+        """What each step adds and deletes (the facts it changes), applying them in
+        turn from `facts` as `apply` would, on one index of the state kept up to
+        date: a long plan over a large kitchen is replayed without indexing the
+        whole state again at every step or keeping every state (1400 steps over
+        400 items: minutes and 2.8 GB that way, measured). Raises ValueError at
+        the first inapplicable step, as `apply` does; `facts` is not changed."""
+        objs = self._objects(objects)
+        index = _Facts(a for a in facts if a[0] not in self.rules)
+        for name, args in steps:
+            action, binding = self._bind(name, args, objs)
+            adds, dels = self._step(action, binding, index, objs)
+            # as apply: (state - dels) | adds; what changed, once changed
+            gone = {a for a in dels - adds if a in index.atoms}
+            new = {a for a in adds if a not in index.atoms}
+            for atom in gone:
+                index.discard(atom)
+            for atom in new:
+                index.add(atom)
+            yield new, gone
+
+    def _step(self, action: Action, binding: Binding, state: _Facts,
+              objs: _Objects) -> tuple[set[Atom], set[Atom]]:
+        """(adds, dels) of a bound action in `state` (basic facts, indexed): decided
+        on demand, or from the closure when an atom needs itself; ValueError,
+        naming the unmet preconditions, when it is not applicable."""
         adds: set[Atom] = set()
         dels: set[Atom] = set()
         if self._lazy_ok:
             try:
-                query = _Lazy(self.rules, _Facts(basic), objs).query
+                query = _Lazy(self.rules, state, objs).query
                 unmet = self._unmet(action, binding, query)
                 if not unmet:
                     self._effects(action.effect, binding, query, adds, dels)
@@ -730,53 +760,13 @@ class Evaluator:
             else:
                 if unmet:
                     raise ValueError("unmet precondition " + ", ".join(unmet))
-                return frozenset((basic - dels) | adds)
-        query = _Query(self._closed(basic, objs, self._action_needs(action)), objs)
+                return adds, dels
+        query = _Query(self._closed(state.atoms, objs, self._action_needs(action)), objs)
         unmet = self._unmet(action, binding, query)
         if unmet:
             raise ValueError("unmet precondition " + ", ".join(unmet))
         self._effects(action.effect, binding, query, adds, dels)
-        return frozenset((basic - dels) | adds)
-
-    def replay(self, steps: Iterable[tuple[str, tuple[str, ...]]], facts: Iterable[Atom],
-               objects: Mapping[str, str]) -> Iterator[tuple[set[Atom], set[Atom]]]:
-        """What each step adds and deletes (the facts it changes), applying them in
-        turn from `facts` (as
-        `apply` would, step by step), on one index of the state kept up to date:
-        a long plan over a large kitchen is replayed without indexing the whole
-        state again at every step or keeping every state (1400 steps over 400
-        items: minutes and 2.8 GB that way, measured). Raises ValueError at the
-        first inapplicable step, as `apply` does. The facts `facts` is not changed."""
-        objs = self._objects(objects)
-        index = _Facts(a for a in facts if a[0] not in self.rules)
-        for name, args in steps:
-            action, binding = self._bind(name, args, objs)
-            adds: set[Atom] = set()
-            dels: set[Atom] = set()
-            query = (_Lazy(self.rules, index, objs).query if self._lazy_ok else None)
-            try:
-                if query is None:
-                    raise _Cyclic(name)
-                unmet = self._unmet(action, binding, query)
-                if not unmet:
-                    self._effects(action.effect, binding, query, adds, dels)
-            except _Cyclic:
-                adds.clear()
-                dels.clear()
-                query = _Query(self._closed(index.atoms, objs, self._action_needs(action)), objs)
-                unmet = self._unmet(action, binding, query)
-                if not unmet:
-                    self._effects(action.effect, binding, query, adds, dels)
-            if unmet:
-                raise ValueError("unmet precondition " + ", ".join(unmet))
-            # as apply: (state - dels) | adds; what changed, once changed
-            gone = {a for a in dels - adds if a in index.atoms}
-            new = {a for a in adds if a not in index.atoms}
-            for atom in gone:
-                index.discard(atom)
-            for atom in new:
-                index.add(atom)
-            yield new, gone
+        return adds, dels
 
     def _effects(
         self, eff: object, b: Binding, query: _Query, adds: set[Atom], dels: set[Atom]
