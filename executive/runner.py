@@ -295,6 +295,12 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
         periods.tick(ctx.background_busy)
         root.tick_once()
         kitchen.tick()
+        # what the tick did, shown before the loop waits: a plan made within the wait
+        # (the planner's thread ends it) was never on screen as being made
+        for line in ctx.log[printed:]:
+            echo(line)
+        printed = len(ctx.log)
+        view.tick(root, ctx)
         if not options.gui:  # the GUI kitchen paces itself to real time
             pace = period / options.speed if options.speed else 0.0
             if not options.speed and not ctx.background_busy and ctx.planner.forecast.busy:
@@ -308,10 +314,6 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
                 ctx.wake.wait(max(0.0, pace - (time.perf_counter() - last)))
                 ctx.wake.clear()  # a finished worker cut the wait short: the tree sees it now
         last = time.perf_counter()
-        for line in ctx.log[printed:]:
-            echo(line)
-        printed = len(ctx.log)
-        view.tick(root, ctx)
         if (root.status == Status.SUCCESS and ctx.requests.landed is None
                 and ctx.cleanup.attempts == 0
                 and not grace_tick_done):
