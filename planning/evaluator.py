@@ -18,8 +18,9 @@ from __future__ import annotations
 import functools
 import itertools
 import re
-from collections.abc import Iterable, Iterator, Mapping
+from collections.abc import Callable, Iterable, Iterator, Mapping
 from pathlib import Path
+from typing import Any, TypeVar
 
 from pddl.action import Action
 from pddl.core import Domain
@@ -45,6 +46,7 @@ from planning.problem import Atom
 Binding = dict[str, str]  # variable name (without "?") -> object name
 CostTable = Mapping[tuple[str, ...], int]  # ground function term -> value
 _Rule = tuple[tuple[Variable, ...], Formula]
+_T = TypeVar("_T")
 
 
 class _Facts:
@@ -114,57 +116,52 @@ class _Objects:
         return self._of_type[tags]
 
 
-# What the evaluator reads of a formula again and again (its variables' names and
-# types, a conjunction's parts, a predicate's name and terms), computed once per
-# formula object: the domain's formulas live as long as their evaluator, and
-# recomputing these through the `pddl` objects was half of judging a 400-item
-# kitchen (measured). Keyed by id, holding the object so that the id stays its own.
-_TAGS: dict[int, tuple[object, frozenset[str]]] = {}
-_NAMES: dict[int, tuple[object, str]] = {}
-_PARTS: dict[int, tuple[object, list[Formula]]] = {}
-_VARS: dict[int, tuple[object, frozenset[str]]] = {}
-_SORTED: dict[int, tuple[object, tuple[Variable, ...]]] = {}
-_ATOMS: dict[int, tuple[object, tuple[str, tuple[tuple[bool, str], ...]]]] = {}
+def _per_object(compute: Callable[[Any], _T]) -> Callable[[Any], _T]:
+    """`compute`, answered once per object. What the evaluator reads of a formula
+    again and again (its variables' names and types, a conjunction's parts, a
+    predicate's name and terms) is kept: the domain's formulas live as long as
+    their evaluator, and recomputing these through the `pddl` objects was half
+    of judging a 400-item kitchen (measured). Keyed by id (hashing a formula
+    walks it), holding the object so that the id stays its own."""
+    table: dict[int, tuple[object, _T]] = {}
+
+    @functools.wraps(compute)
+    def once(obj: Any) -> _T:
+        hit = table.get(id(obj))
+        if hit is None:
+            hit = table[id(obj)] = (obj, compute(obj))
+        return hit[1]
+
+    return once
 
 
+@_per_object
 def _tags(var: Variable) -> frozenset[str]:
-    hit = _TAGS.get(id(var))
-    if hit is None:
-        hit = _TAGS[id(var)] = (var, frozenset(str(t) for t in var.type_tags))
-    return hit[1]
+    return frozenset(str(t) for t in var.type_tags)
 
 
-def _name(term: object) -> str:
+@_per_object
+def _name(term: Any) -> str:
     """A variable's or constant's name, as a plain string."""
-    hit = _NAMES.get(id(term))
-    if hit is None:
-        hit = _NAMES[id(term)] = (term, str(term.name))  # type: ignore[attr-defined]
-    return hit[1]
+    return str(term.name)
 
 
+@_per_object
 def _atom_form(f: Predicate) -> tuple[str, tuple[tuple[bool, str], ...]]:
     """A predicate's name and, per term, (is a variable, its name)."""
-    hit = _ATOMS.get(id(f))
-    if hit is None:
-        terms = tuple((isinstance(t, Variable), _name(t)) for t in f.terms)
-        hit = _ATOMS[id(f)] = (f, (str(f.name), terms))
-    return hit[1]
+    return str(f.name), tuple((isinstance(t, Variable), _name(t)) for t in f.terms)
 
 
-def _sorted_variables(f: object) -> tuple[Variable, ...]:
+@_per_object
+def _sorted_variables(f: Any) -> tuple[Variable, ...]:
     """A quantifier's variables, by name (the order every binding uses)."""
-    hit = _SORTED.get(id(f))
-    if hit is None:
-        hit = _SORTED[id(f)] = (f, tuple(sorted(f.variables, key=_name)))  # type: ignore[attr-defined]
-    return hit[1]
+    return tuple(sorted(f.variables, key=_name))
 
 
+@_per_object
 def _flatten_and(formula: Formula) -> list[Formula]:
     """The conjuncts of `formula` (itself when not a conjunction); do not mutate."""
-    hit = _PARTS.get(id(formula))
-    if hit is None:
-        hit = _PARTS[id(formula)] = (formula, _flatten(formula))
-    return hit[1]
+    return _flatten(formula)
 
 
 def _flatten(formula: Formula) -> list[Formula]:
@@ -176,12 +173,10 @@ def _flatten(formula: Formula) -> list[Formula]:
     return [formula]
 
 
+@_per_object
 def _variables(formula: object) -> frozenset[str]:
     """Names of the variables occurring free or bound in `formula`."""
-    hit = _VARS.get(id(formula))
-    if hit is None:
-        hit = _VARS[id(formula)] = (formula, frozenset(_variables_of(formula)))
-    return hit[1]
+    return frozenset(_variables_of(formula))
 
 
 def _variables_of(formula: object) -> set[str]:
