@@ -26,7 +26,6 @@ on the counter misplaced); the items left unsafe go into one more batch.
 from __future__ import annotations
 
 import itertools
-import re
 import time
 from collections.abc import Callable, Mapping, Sequence
 from dataclasses import replace
@@ -42,9 +41,10 @@ from planning.mapper import (
     SLOT_PREDICATES,
     counted_fixtures,
     direct_contents,
+    domain_name_of,
     hidden_objects,
     recount,
-    render_shown,
+    with_text,
 )
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
@@ -119,7 +119,6 @@ def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS,
     units: dict[str, list[str]] = {}
     for x in sorted(scope):
         units.setdefault(root(x), []).append(x)
-    first_size = first
     held_units = [u for u in sorted(units) if u in held or any(x in held for x in units[u])]
     by_home: dict[str | None, list[str]] = {}
     for u in sorted(units):
@@ -135,7 +134,7 @@ def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS,
     current: list[str] = []
     for i, u in enumerate(order):
         must_join = u in held_units and i > 0 and current  # held items all in the first batch
-        limit = size if batches or first_size is None else first_size
+        limit = size if batches or first is None else first
         if current and len(current) + len(units[u]) > limit and not must_join:
             batches.append(current)
             current = []
@@ -182,14 +181,10 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
     # goals then read a batch, not the whole kitchen; the text is the same (it
     # never showed the facts left out).
     init = set(own_facts(frozenset(init), hidden, problem.roles))
-    domain = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
-    name = f"{problem.name}-batch{index + 1}"
-    text = render_shown(objects, init, goal, hidden, name=name,
-                        domain_name=domain.group(1) if domain else "kitchen",
-                        functions=problem.functions or None)
-    sub = replace(problem, text=text, objects=objects, init=frozenset(init), goal=goal,
-                  scope=sorted(items),
-                  name=name, hidden=frozenset(hidden), notes=[])
+    # (its text is written once, at the end: the planner's view of its slots)
+    sub = replace(problem, text="", objects=objects, init=frozenset(init), goal=goal,
+                  scope=sorted(items), name=f"{problem.name}-batch{index + 1}",
+                  hidden=frozenset(hidden), notes=[])
     # Slots for the places this batch may fill, judged from where things are now
     # (the whole problem's estimate left a drawer uncapped that batches then
     # overfilled: a second planner call each time).
@@ -203,14 +198,14 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
              if could_come[f] and direct[f] + could_come[f] > problem.capacity.get(f, 0)}
     tight -= counted_fixtures(sub)
     if tight:
-        sub = recount(sub, tight)
-    return _roomy_uncapped(sub, shown, direct, could_come)
+        sub = recount(sub, tight, render=False)
+    return _planner_text(sub, domain_name_of(problem), shown, direct, could_come)
 
 
-def _roomy_uncapped(sub: MappedProblem, shown: set[str], direct: Mapping[str, int],
-                    could_come: Mapping[str, int]) -> MappedProblem:
-    """`sub` with a planner's text in which the counted fixtures this batch cannot
-    fill (room left even if everything that may come does) are uncapped.
+def _planner_text(sub: MappedProblem, domain_name: str, shown: set[str],
+                  direct: Mapping[str, int], could_come: Mapping[str, int]) -> MappedProblem:
+    """`sub` with its text, in which the counted fixtures this batch cannot fill
+    (room left even if everything that may come does) are uncapped.
 
     Every put and pick grounds one conditional effect per slot level, and a
     20-slot counter gave every batch 20 levels (a third of its translation,
@@ -221,16 +216,10 @@ def _roomy_uncapped(sub: MappedProblem, shown: set[str], direct: Mapping[str, in
     caps = sub.capacity
     roomy = {f for f in counted_fixtures(sub) & shown
              if direct[f] + could_come.get(f, 0) < caps.get(f, 0)}
-    if not roomy:
-        return sub
     init = [a for a in sub.init
             if not (a[0] in ("filled", "cap-level") and a[1] in roomy)]
     init += [("uncapped", f) for f in sorted(roomy)]
-    domain = re.search(r"\(:domain\s+([^\s)]+)", sub.text)
-    text = render_shown(sub.objects, init, sub.goal, sub.hidden, name=sub.name,
-                        domain_name=domain.group(1) if domain else "kitchen",
-                        functions=sub.functions or None)
-    return replace(sub, text=text)
+    return with_text(sub, init, domain_name)
 
 
 def door_batches(problem: MappedProblem, state: frozenset[Atom],
@@ -328,7 +317,6 @@ def plan_in_batches(
     per_batch_improve = None if improve_s is None else improve_s / max(1, item_jobs)
     if later:  # the robot waits for the first batch: no improving it
         per_batch_improve = None if improve_s is None else 0.0
-    moved_later = 0  # items the batches after a `first` one move
     repaired = False
     k = 0
 
@@ -379,7 +367,6 @@ def plan_in_batches(
             pending = pending_items(after, domain_path,
                                     unmet_goals(problem, state, domain_path=domain_path))
             more = split_scope(after, batch_items, pending)
-            moved_later = sum(len(b) for b in more)
             jobs += [(b, []) for b in more]
             if improve_s is not None:
                 per_batch_improve = improve_s / max(1, len(more))
@@ -404,10 +391,9 @@ def plan_in_batches(
     if not verdict.ok:
         return failed(f"the joined plan of {len(jobs)} batches fails the check: "
                       f"{verdict.reason}")
-    planned_for = len(items) if items is not None else (
-        len(first) + moved_later if first is not None else len(problem.scope))
-    if planned_for < len(problem.scope):
-        notes.append(f"{len(problem.scope) - planned_for} item(s) already safe left where "
+    moved = {x for batch, _ in jobs for x in batch}
+    if len(moved) < len(problem.scope):
+        notes.append(f"{len(problem.scope) - len(moved)} item(s) already safe left where "
                      "they are")
     plural = "batch" if len(jobs) == 1 else "batches"
     notes.append(f"planned in {len(jobs)} {plural} of at most {batch_items} items or doors")

@@ -4,8 +4,8 @@
     if result.solved:            # checked (planning.check) against `result.problem`
         insert(result.actions)   # result.explanation: one line per action
 
-A scope of more than BATCH_ABOVE items still to move is planned in batches
-(planning.batches); anything smaller is one problem on the fallback ladder
+A scope of more than BATCH_ABOVE items is planned in batches of the items
+still to move (planning.batches); anything smaller is one problem on the fallback ladder
 (planning.ladder). Callers with a world state use planning.planner instead,
 which maps, plans, falls back to the safe stop and judges.
 """
@@ -23,7 +23,6 @@ from planning.batches import (
     FIRST_BATCH_ITEMS,
     OnBatch,
     first_pending,
-    pending_items,
     plan_in_batches,
 )
 from planning.domain import DOMAIN_PATH
@@ -75,34 +74,34 @@ def plan_cleanup(
     start = time.perf_counter()
     if batched(problem, batch_items):
         # The first batch is found without judging the whole kitchen (the rest are
-        # found from the state it leaves), so that the robot starts on it sooner.
-        first, more = first_pending(problem, min(_batch_sizes(batch_items)[1],
-                                                 FIRST_BATCH_ITEMS), domain_path)
-        if more:
-            return _since(start, plan_in_batches(
-                problem, _left(start, deadline_s), batch_items=_batch_sizes(batch_items)[1],
-                improve_s=improve_s, configs=configs, evidence=evidence,
-                domain_path=domain_path, use_val=use_val, use_worker=use_worker,
-                first=first, on_batch=on_batch, cancelled=cancelled))
-    left = unmet_goals(problem, domain_path=domain_path)  # (judged once, for both uses)
-    if not left:
-        # Nothing to mend: the empty plan is the best there is; no planner call, and no
-        # anytime search left improving a plan of cost 0.
-        return CleanupPlan(True, [], 0, NOTHING_TO_DO, problem,
-                           notes=[*problem.notes, "nothing to clean: every goal holds"])
-    above, size = _batch_sizes(batch_items)
-    if batched(problem, batch_items):
-        pending = pending_items(problem, domain_path, left)  # items already safe need no batch
-        if len(pending) < len(problem.scope) or len(pending) > above:
-            return _since(start, plan_in_batches(
-                problem, _left(start, deadline_s), batch_items=size,
-                improve_s=improve_s, configs=configs, evidence=evidence,
-                domain_path=domain_path, use_val=use_val, use_worker=use_worker,
-                items=pending, on_batch=on_batch, cancelled=cancelled))
+        # found from the state it leaves), so that the robot starts on it sooner;
+        # when every unit was judged on the way, that was the whole judgement.
+        size = _batch_sizes(batch_items)[1]
+        first, more = first_pending(problem, min(size, FIRST_BATCH_ITEMS), domain_path)
+        scope = set(problem.scope)
+        if not more and not first and not unmet_goals(replace(problem, goal=[
+                g for g in problem.goal if not (len(g) > 1 and g[1] in scope)]),
+                domain_path=domain_path):
+            return _nothing_to_do(problem)
+        return _since(start, plan_in_batches(
+            problem, _left(start, deadline_s), batch_items=size,
+            improve_s=improve_s, configs=configs, evidence=evidence,
+            domain_path=domain_path, use_val=use_val, use_worker=use_worker,
+            first=first if more else None, items=None if more else set(first),
+            on_batch=on_batch, cancelled=cancelled))
+    if not unmet_goals(problem, domain_path=domain_path):
+        return _nothing_to_do(problem)
     return _since(start, plan_problem(
         problem, _left(start, deadline_s), improve_s=improve_s,
         configs=configs, evidence=evidence, domain_path=domain_path, use_val=use_val,
         use_worker=use_worker, cancel=cancelled))
+
+
+def _nothing_to_do(problem: MappedProblem) -> CleanupPlan:
+    # Nothing to mend: the empty plan is the best there is; no planner call, and no
+    # anytime search left improving a plan of cost 0.
+    return CleanupPlan(True, [], 0, NOTHING_TO_DO, problem,
+                       notes=[*problem.notes, "nothing to clean: every goal holds"])
 
 
 def batched(problem: MappedProblem, batch_items: int | None = None) -> bool:

@@ -592,8 +592,16 @@ def counted_fixtures(problem: MappedProblem) -> set[str]:
     return set(problem.roles) - uncapped
 
 
-def recount(problem: MappedProblem, also: Iterable[str]) -> MappedProblem:
-    """`problem` with slots for the fixtures `also` too (a plan overfilled them)."""
+def domain_name_of(problem: MappedProblem) -> str:
+    """The domain a problem's text names (the default domain's when it has none yet)."""
+    found = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
+    return found.group(1) if found else "kitchen"
+
+
+def recount(problem: MappedProblem, also: Iterable[str], *,
+            render: bool = True) -> MappedProblem:
+    """`problem` with slots for the fixtures `also` too (a plan overfilled them);
+    without `render`, its text is left empty (the caller writes it)."""
     counted = counted_fixtures(problem) | set(also)
     unknown = sorted(counted - set(problem.roles))
     if unknown:
@@ -604,12 +612,11 @@ def recount(problem: MappedProblem, also: Iterable[str]) -> MappedProblem:
     facts, levels = slot_facts(problem.roles, counted, problem.capacity, direct)
     init |= facts
     objects |= levels
-    domain_name = re.search(r"\(:domain\s+([^\s)]+)", problem.text)
     text = render_shown(
         objects, init, problem.goal, problem.hidden, name=problem.name,
-        domain_name=domain_name.group(1) if domain_name else "kitchen",
+        domain_name=domain_name_of(problem),
         functions=problem.functions if problem.functions else None,
-    )  # fmt: skip
+    ) if render else ""  # fmt: skip
     return replace(problem, text=text, objects=dict(sorted(objects.items())),
                    init=frozenset(init))
 
@@ -638,13 +645,18 @@ def trimmed_levels(objects: Mapping[str, str], init: Iterable[Atom],
     return extra, facts - set(init)
 
 
-def with_text(problem: MappedProblem, domain_name: str = "kitchen") -> MappedProblem:
-    """`problem` with its PDDL text, if map_world left it out (`render=False`)."""
+def with_text(problem: MappedProblem, init: Iterable[Atom] | None = None,
+              domain_name: str | None = None) -> MappedProblem:
+    """`problem` with its PDDL text, if it has none yet (map_world or recount with
+    `render=False`); stating `init` instead of the problem's own facts when given
+    (a planner's view of them)."""
     if problem.text:
         return problem
     return replace(problem, text=render_shown(
-        problem.objects, problem.init, problem.goal, problem.hidden, name=problem.name,
-        domain_name=domain_name, functions=problem.functions or None))
+        problem.objects, problem.init if init is None else init, problem.goal,
+        problem.hidden, name=problem.name,
+        domain_name=domain_name or domain_name_of(problem),
+        functions=problem.functions or None))
 
 
 def render_shown(

@@ -25,7 +25,7 @@ from pathlib import Path
 
 from planning import mapper, safety
 from planning.cleanup import batched, plan_cleanup
-from planning.domain import DOMAIN_PATH, load_domain
+from planning.domain import DOMAIN_PATH
 from planning.errors import MappingError
 from planning.forecast import Forecast
 from planning.ladder import CleanupPlan, PlannerConfig
@@ -165,7 +165,7 @@ class CleanupPlanner:
         t0 = time.perf_counter()
         problem = self._map(world, scope, names, prune=self.settings.prune, render=False)
         if not batched(problem, self.settings.batch_items):
-            problem = mapper.with_text(problem, str(load_domain().name))
+            problem = mapper.with_text(problem)
         # (a batched scope's whole text is written once it is planned: the report's)
         t1 = time.perf_counter()
         handed = None if on_batch is None else (lambda acts: on_batch(names.actions(acts)))
@@ -177,7 +177,7 @@ class CleanupPlanner:
             result = self._plan_problem(problem, names.keys(self.evidence), cancelled, handed)
         planning_ms = (time.perf_counter() - t1) * 1000
         if not result.problem.text:
-            whole = mapper.with_text(result.problem, str(load_domain().name))
+            whole = mapper.with_text(result.problem)
             result = replace(result, problem=whole)
         common = {
             "scope": sorted(names.scene(n) for n in problem.scope),
