@@ -13,10 +13,11 @@ cost table, so a plan from any source (planner, safe stop, a test) has a cost.
 
 from __future__ import annotations
 
+import itertools
 import os
 import threading
 from collections import OrderedDict
-from collections.abc import Iterable, Sequence
+from collections.abc import Callable, Iterable, Sequence
 from pathlib import Path
 
 from planning.domain import DOMAIN_PATH
@@ -149,30 +150,58 @@ def _replay_shown(problem: MappedProblem, actions: Sequence[PlanAction],
     return out
 
 
+class _Fill:
+    """What each capped fixture holds directly, step by step (from what the steps
+    change, not a recount), and the first step at which one held more than its
+    capacity and more than at the start (a fixture found overfull may stay so,
+    but nothing more goes in)."""
+
+    def __init__(self, problem: MappedProblem, start: Iterable[Atom]) -> None:
+        self.capacity = {f: problem.capacity[f] for f in problem.roles if f in problem.capacity}
+        self.start = direct_contents(list(self.capacity), start)
+        self.counts = dict(self.start)
+        self.found: dict[str, str] = {}
+
+    def step(self, step: int, gone: Iterable[Atom], new: Iterable[Atom]) -> None:
+        changed: set[str] = set()
+        for atoms, delta in ((gone, -1), (new, 1)):
+            for a in atoms:
+                if a[0] == "at" and a[2] in self.counts:
+                    self.counts[a[2]] += delta
+                    changed.add(a[2])
+        for f in self.capacity:
+            if f in changed and f not in self.found and (
+                    self.counts[f] > max(self.capacity[f], self.start[f])):
+                self.found[f] = (f"{f} holds {self.counts[f]} (capacity {self.capacity[f]}) "
+                                 f"after step {step}")
+
+
 def overfilled(problem: MappedProblem, trace: Sequence[frozenset[Atom]]) -> dict[str, str]:
     """Fixtures whose direct contents exceed their capacity at some state of
-    `trace` (and more than they held at the start: a fixture found overfull
-    may stay so, but nothing more goes in), with the first such step."""
-    fixtures = [f for f in problem.roles if f in problem.capacity]
-    start = direct_contents(fixtures, trace[0]) if trace else {}
-    counts = dict(start)
-    found: dict[str, str] = {}
-    previous: frozenset[Atom] | None = None
-    for step, state in enumerate(trace):
-        if previous is not None:  # only what a step changed (set differences, not a recount)
-            for a in previous - state:
-                if a[0] == "at" and a[2] in counts:
-                    counts[a[2]] -= 1
-            for a in state - previous:
-                if a[0] == "at" and a[2] in counts:
-                    counts[a[2]] += 1
-        previous = state
-        for f in fixtures:
-            limit = max(problem.capacity[f], start[f])
-            if counts[f] > limit and f not in found:
-                cap = problem.capacity[f]
-                found[f] = f"{f} holds {counts[f]} (capacity {cap}) after step {step}"
-    return found
+    `trace` (and more than they held at the start), with the first such step."""
+    if not trace:
+        return {}
+    fill = _Fill(problem, trace[0])
+    for step, (before, after) in enumerate(itertools.pairwise(trace), start=1):
+        fill.step(step, before - after, after - before)
+    return fill.found
+
+
+def _verdict(problem: MappedProblem, actions: Sequence[PlanAction], final: Iterable[Atom],
+             over: dict[str, str], domain_path: Path | str,
+             val: Callable[[], PlanCheck | None] | None = None) -> PlanCheck:
+    """The verdict once the plan was replayed: overfilled, unsafe at the end, what
+    `val` says (None: nothing against it), or ok with its cost."""
+    if over:
+        return PlanCheck(False, "overfills " + "; ".join(over.values()), tuple(sorted(over)))
+    left = unmet(problem, frozenset(final), domain_path=domain_path)
+    if left:
+        return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
+    rejected = val() if val is not None else None
+    if rejected is not None:
+        return rejected
+    cost = plan_cost(problem, actions, domain_path=domain_path)
+    return PlanCheck(True, f"ok: {len(actions)} actions, cost {cost}")
 
 
 def verify_plan(
@@ -186,43 +215,21 @@ def verify_plan(
     world that keeps one state, not every state (evaluator.replay): the
     independent check of a joined plan of 1400 steps over 400 items, which
     check_plan's trace held in 2.8 GB for minutes (measured)."""
+    actions = list(actions)
     ev = evaluator(domain_path)
     state = {a for a in problem.init if a[0] not in ev.derived_predicates}
-    capped = {f for f in problem.roles if f in problem.capacity}
-    start = direct_contents(sorted(capped), state)
-    counts = dict(start)
-    found: dict[str, str] = {}
+    fill = _Fill(problem, state)
     steps = ((a.name, tuple(a.args)) for a in actions)
     step = 0
     try:
         for step, (new, gone) in enumerate(ev.replay(steps, state, problem.objects), start=1):
-            changed = set()
-            for a in gone:
-                if a[0] == "at" and a[2] in counts:
-                    counts[a[2]] -= 1
-                    changed.add(a[2])
-            for a in new:
-                if a[0] == "at" and a[2] in counts:
-                    counts[a[2]] += 1
-                    changed.add(a[2])
+            fill.step(step, gone, new)
             state -= gone
             state |= new
-            for f in sorted(changed - found.keys()):
-                if counts[f] > max(problem.capacity[f], start[f]):
-                    found[f] = (f"{f} holds {counts[f]} (capacity {problem.capacity[f]}) "
-                                f"after step {step}")
     except ValueError as err:
-        failing = actions[step] if step < len(actions) else actions[-1]
-        return PlanCheck(False, "not applicable: "
-                         f"{PlanExecutionError(step + 1, str(failing), str(err))}")
-    if found:
-        return PlanCheck(False, "overfills " + "; ".join(found[f] for f in sorted(found)),
-                         tuple(sorted(found)))
-    left = unmet(problem, frozenset(state), domain_path=domain_path)
-    if left:
-        return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
-    cost = plan_cost(problem, actions, domain_path=domain_path)
-    return PlanCheck(True, f"ok: {len(actions)} actions, cost {cost}")
+        failing = PlanExecutionError(step + 1, str(actions[step]), str(err))
+        return PlanCheck(False, f"not applicable: {failing}")
+    return _verdict(problem, actions, state, fill.found, domain_path)
 
 
 def check_plan(
@@ -242,13 +249,10 @@ def check_plan(
         trace = states(problem, actions, domain_path=domain_path)
     except PlanExecutionError as err:
         return PlanCheck(False, f"not applicable: {err}")
-    over = overfilled(problem, trace)
-    if over:
-        return PlanCheck(False, "overfills " + "; ".join(over.values()), tuple(sorted(over)))
-    left = unmet(problem, trace[-1], domain_path=domain_path)
-    if left:
-        return PlanCheck(False, "unsafe after the plan: " + "; ".join(v.message for v in left))
-    if use_val is not False:
+
+    def val() -> PlanCheck | None:
+        if use_val is False:
+            return None
         from planning.val import validate
 
         try:
@@ -256,8 +260,9 @@ def check_plan(
         except ToolNotInstalled:
             if use_val:
                 raise
-        else:
-            if not result.ok:
-                return PlanCheck(False, f"VAL rejects the plan: {result.advice or 'invalid'}")
-    cost = plan_cost(problem, actions, domain_path=domain_path)
-    return PlanCheck(True, f"ok: {len(actions)} actions, cost {cost}")
+            return None
+        if not result.ok:
+            return PlanCheck(False, f"VAL rejects the plan: {result.advice or 'invalid'}")
+        return None
+
+    return _verdict(problem, actions, trace[-1], overfilled(problem, trace), domain_path, val)
