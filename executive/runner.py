@@ -219,11 +219,9 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
 # it waits as long as the tick took (pybullet holds the GIL while it steps: a
 # planner thread got 27% of the interpreter beside a stepping one; mapping and
 # judging 400 items, 0.8 s alone, took 2.4 s beside ticks at real time and
-# 1.4-1.7 s with this wait, measured).
-# A paced run (--speed, real time) keeps its own period, so its tick period
-# during planning is the normal one.
-
-
+# 1.4-1.7 s with this wait, measured). A paced run (--speed, real time) keeps
+# its own period, so its tick period during planning is the normal one.
+#
 # While the cleanup is planned ahead (planning/forecast.py), an unpaced tick
 # takes at least this long: spinning, the loop starved the plan made ahead for
 # a phase until the phase was over, and an abort there planned from scratch
@@ -302,14 +300,14 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
         printed = len(ctx.log)
         view.tick(root, ctx)
         if not options.gui:  # the GUI kitchen paces itself to real time
-            pace = period / options.speed if options.speed else 0.0
-            if not options.speed and not ctx.background_busy and ctx.planner.forecast.busy:
-                pace = AHEAD_FLOOR_S
-            if ctx.background_busy and not options.speed:
-                # see above: no spinning against the planner, and in a kitchen whose
-                # tick costs more than half of that (400 items: 30 ms of physics,
-                # which holds the GIL) at most half of the wall time
+            if options.speed:
+                pace = period / options.speed
+            elif ctx.background_busy:  # see above: no spinning against the planner
                 pace = max(period, 2 * (time.perf_counter() - last))
+            elif ctx.planner.forecast.busy:  # nor against the plan made ahead
+                pace = AHEAD_FLOOR_S
+            else:
+                pace = 0.0
             if pace > 0:
                 ctx.wake.wait(max(0.0, pace - (time.perf_counter() - last)))
                 ctx.wake.clear()  # a finished worker cut the wait short: the tree sees it now

@@ -27,6 +27,7 @@ import math
 from collections.abc import Iterable
 from typing import Any, Protocol
 
+from sim.layout import holding_box, inside_box
 from world.state import ROOM_C
 
 OVEN_C = 180.0  # AbeSim's oven: its shelf's temperature in the object knowledge
@@ -98,18 +99,17 @@ class HeatModel:
             return {}
         held = set(_carried(k))
         c = k.client
-        # A fixture's frame origin lies within its bounds, so nothing farther from it
-        # than its diagonal is inside: the exact test only for the fixtures near
-        # (40 fridges x 400 items were half of a tick's time, measured).
-        reach = [(fb.pose.pos[0], fb.pose.pos[1], math.hypot(*fb.geom.size) + 0.02)
+        # the exact test only for the fixtures whose world box holds the point (40
+        # fridges x 400 items were half of a tick's time, measured)
+        boxes = [holding_box(fb.geom.regions or (fb.geom.interior,), fb.pose)
                  for fb, _, _ in heaters]
         out: dict[str, tuple[float, float]] = {}
         for name, it in k.items.items():
             if name in held:
                 continue
             pos = c.getBasePositionAndOrientation(it.body)[0]
-            for (fb, ambient, tau), (x, y, r) in zip(heaters, reach, strict=True):
-                if abs(pos[0] - x) > r or abs(pos[1] - y) > r:
+            for (fb, ambient, tau), box in zip(heaters, boxes, strict=True):
+                if not inside_box(pos, box):
                     continue
                 if fb.geom.holds(fb.pose.inverse_apply(pos), margin=0.01):
                     out[name] = (ambient, tau)

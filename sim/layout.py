@@ -17,7 +17,7 @@ import re
 from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 
-from sim.geometry import Pose, Vec3, quat_yaw
+from sim.geometry import Pose, Vec3, quat_yaw, rotated_half_extents
 from world.scene import FixtureSpec
 
 RGBA = tuple[float, float, float, float]
@@ -546,3 +546,27 @@ def find_spot(
         ):
             return x, y
     return None
+
+
+Box3 = tuple[Vec3, Vec3]  # lo, hi in the world
+
+
+def inside_box(pos: Vec3, box: Box3) -> bool:
+    """Whether a point lies in a world box (holding_box's)."""
+    (x0, y0, z0), (x1, y1, z1) = box
+    return x0 <= pos[0] <= x1 and y0 <= pos[1] <= y1 and z0 <= pos[2] <= z1
+
+
+def holding_box(regions: Sequence[Box], frame: Pose, margin: float = 0.03) -> Box3:
+    """The world box around the regions of a container that hold things, grown by
+    `margin`, more than the holding tests grow them (sim/perception.py and
+    sim/heat.py: 0.01 m): no point they count as held lies outside. The cheap
+    test before the exact one in the container's frame."""
+    lo, hi = [math.inf] * 3, [-math.inf] * 3
+    for b in regions:
+        c = frame.apply(b.center)
+        h = rotated_half_extents(frame.orn, (b.half[0] + margin, b.half[1] + margin,
+                                             b.half[2] + margin))
+        for i in range(3):
+            lo[i], hi[i] = min(lo[i], c[i] - h[i]), max(hi[i], c[i] + h[i])
+    return (lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2])

@@ -9,7 +9,6 @@ as a mismatch instead of being papered over.
 
 from __future__ import annotations
 
-import math
 from collections.abc import Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
@@ -26,7 +25,7 @@ from sim.geometry import (
     rotated_half_extents,
     up_alignment,
 )
-from sim.layout import Box, ItemGeometry, Level, find_spot
+from sim.layout import ItemGeometry, Level, find_spot, holding_box, inside_box
 from world.state import AABB, FixtureState, ItemState, RobotState, WorldState
 
 if TYPE_CHECKING:
@@ -92,7 +91,7 @@ def _locate(
     best_volume = float("inf")
     vessels, fixtures = reach
     for vname, box in vessels:
-        if vname == name or not _near(pos, box):
+        if vname == name or not inside_box(pos, box):
             continue
         vpose = poses[vname]
         if up_alignment(vpose.orn) < 0.7:
@@ -107,35 +106,17 @@ def _locate(
     if best is not None:
         return best
     for fname, box in fixtures:
-        if _near(pos, box) and k.fixtures[fname].geom.holds(frames[fname].inverse_apply(pos),
+        if inside_box(pos, box) and k.fixtures[fname].geom.holds(frames[fname].inverse_apply(pos),
                                                             margin=0.01):
             return fname
     return None
 
 
 # The vessels and the fixtures, in order, each with the world box around what it
-# may hold (`_holding_box`): the cheap test that leaves out, before the exact one
+# may hold (`holding_box`): the cheap test that leaves out, before the exact one
 # in a body's frame, the containers far away (a 400-item kitchen has 160
 # fixtures; the look took half a second).
 Containers = tuple[list[tuple[str, AABB]], list[tuple[str, AABB]]]
-
-
-def _near(pos: Vec3, box: AABB) -> bool:
-    (x0, y0, z0), (x1, y1, z1) = box
-    return x0 <= pos[0] <= x1 and y0 <= pos[1] <= y1 and z0 <= pos[2] <= z1
-
-
-def _holding_box(regions: Sequence[Box], frame: Pose, margin: float = 0.03) -> AABB:
-    """The world box around the regions of a container that hold things, grown by
-    more than `_locate` grows them: no point they hold lies outside."""
-    lo, hi = [math.inf] * 3, [-math.inf] * 3
-    for b in regions:
-        c = frame.apply(b.center)
-        h = rotated_half_extents(frame.orn, (b.half[0] + margin, b.half[1] + margin,
-                                             b.half[2] + margin))
-        for i in range(3):
-            lo[i], hi[i] = min(lo[i], c[i] - h[i]), max(hi[i], c[i] + h[i])
-    return (lo[0], lo[1], lo[2]), (hi[0], hi[1], hi[2])
 
 
 def snapshot(k: KitchenHandles) -> WorldState:
@@ -150,9 +131,9 @@ def snapshot(k: KitchenHandles) -> WorldState:
         assert frame is not None
         frames[n] = frame
     reach: Containers = (
-        [(n, _holding_box((it.geom.interior,), poses[n]))
+        [(n, holding_box((it.geom.interior,), poses[n]))
          for n, it in k.items.items() if it.geom.vessel],
-        [(n, _holding_box(fb.geom.regions or (fb.geom.interior,), frames[n]))
+        [(n, holding_box(fb.geom.regions or (fb.geom.interior,), frames[n]))
          for n, fb in k.fixtures.items()])
     items: dict[str, ItemState] = {}
     for n, it in k.items.items():

@@ -591,6 +591,6 @@ def test_the_quick_look_finds_what_the_exact_one_finds(kitchen: Kitchen,
     ok(k, k.open("kitchen_cabinet"))
     ok(k, k.place("onion", "medium_bowl1"))  # in a bowl in the cabinet
     quick = where(k.snapshot())
-    monkeypatch.setattr(perception, "_near", lambda pos, box: True)  # every container tested
+    monkeypatch.setattr(perception, "inside_box", lambda pos, box: True)  # every one tested
     assert where(k.snapshot()) == quick
     assert quick["onion"] == "medium_bowl1" and quick["butter"] == "fridge"
