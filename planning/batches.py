@@ -316,7 +316,7 @@ def plan_in_batches(
     item_jobs = len(jobs)
     per_batch_improve = None if improve_s is None else improve_s / max(1, item_jobs)
     if later:  # the robot waits for the first batch: no improving it
-        per_batch_improve = None if improve_s is None else 0.0
+        per_batch_improve = 0.0
     repaired = False
     k = 0
 
@@ -368,8 +368,7 @@ def plan_in_batches(
                                     unmet_goals(problem, state, domain_path=domain_path))
             more = split_scope(after, batch_items, pending)
             jobs += [(b, []) for b in more]
-            if improve_s is not None:
-                per_batch_improve = improve_s / max(1, len(more))
+            per_batch_improve = None if improve_s is None else improve_s / max(1, len(more))
         if k == len(jobs) and not repaired:
             repaired = True
             scope = set(problem.scope)
