@@ -222,12 +222,19 @@ def _planner_text(sub: MappedProblem, domain_name: str, shown: set[str],
     return with_text(sub, init, domain_name)
 
 
+def doors_to_close(problem: MappedProblem, state: frozenset[Atom] | None = None) -> set[str]:
+    """The doors and devices the goal asks about that are open or on in `state`
+    (default: the problem's init)."""
+    facts = problem.init if state is None else state
+    opened = {a[1] for a in facts if a[0] in ("opened", "ajar", "turned-on")}
+    return {g[1] for g in problem.goal if len(g) > 1 and g[1] in opened}
+
+
 def door_batches(problem: MappedProblem, state: frozenset[Atom],
                  size: int = BATCH_ITEMS) -> list[list[str]]:
     """The doors and devices left to close or switch off in `state`, in batches
     of `size` along a nearest-first walk from where the robot stands."""
-    opened = {a[1] for a in state if a[0] in ("opened", "ajar", "turned-on")}
-    wanted = {g[1] for g in problem.goal if len(g) > 1 and g[1] in opened}
+    wanted = doors_to_close(problem, state)
     at = next((a[1] for a in state if a[0] == "robot-at"), None)
     order: list[str] = []
     while wanted:
@@ -285,7 +292,8 @@ def plan_in_batches(
     `deadline_s` (wall, all batches): the items, then one more batch for any a
     later batch made misplaced, then the doors and devices (also in batches:
     one problem closing 45 doors took 3 s, eight at a time 0.1 s each).
-    `improve_s` is shared out over the item batches. `items`: the scope's
+    `improve_s` is shared out over the item batches; door batches get the same
+    share each (a search over 8 doors ends within it). `items`: the scope's
     items to plan for (default: all; `pending_items` leaves out the safe ones,
     which the final check still judges). `first`: the first batch, chosen by
     `first_pending` before the kitchen was judged as a whole; the other items
@@ -297,17 +305,21 @@ def plan_in_batches(
     doors_planned = False
     every = [g[1] for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
     later = first is not None  # the batches after the first are still to be found
+    ev = evaluator(domain_path)
+    state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
     jobs: list[tuple[list[str], list[str]]]
     if first is not None:
         jobs = [(list(first), [])]
     else:
         jobs = [(b, []) for b in split_scope(problem, batch_items, items,
                                              first=min(batch_items, FIRST_BATCH_ITEMS))]
-        if len(jobs) <= 1:  # one batch: it closes the doors too, no door batches
+        if len(jobs) <= 1 and len(doors_to_close(problem)) <= batch_items:
+            # one batch: it closes the doors too, no door batches
             jobs = [(jobs[0][0] if jobs else [], every)]
             doors_planned = True
-    ev = evaluator(domain_path)
-    state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
+        elif not jobs:  # only doors and devices, more than a batch of them
+            jobs = [([], chunk) for chunk in door_batches(problem, state, batch_items)]
+            doors_planned = True
     actions: list[PlanAction] = []
     trace = [frozenset(_rests(state))]
     attempts = []
@@ -333,7 +345,7 @@ def plan_in_batches(
         if left <= 0:
             return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
         sub = batch_problem(problem, state, batch, doors=doors, index=k)
-        result = plan_problem(sub, left, improve_s=per_batch_improve if batch else 0.0,
+        result = plan_problem(sub, left, improve_s=per_batch_improve,
                               configs=configs, domain_path=domain_path, use_worker=use_worker,
                               explain_plan=False, cancel=cancelled)
         attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")

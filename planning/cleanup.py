@@ -4,8 +4,9 @@
     if result.solved:            # checked (planning.check) against `result.problem`
         insert(result.actions)   # result.explanation: one line per action
 
-A scope of more than BATCH_ABOVE items is planned in batches of the items
-still to move (planning.batches); anything smaller is one problem on the fallback ladder
+A scope of more than BATCH_ABOVE items, or with more doors and devices to close
+than a batch takes, is planned in batches of the items still to move, then of
+the doors (planning.batches); anything smaller is one problem on the fallback ladder
 (planning.ladder). Callers with a world state use planning.planner instead,
 which maps, plans, falls back to the safe stop and judges.
 """
@@ -22,6 +23,7 @@ from planning.batches import (
     BATCH_ITEMS,
     FIRST_BATCH_ITEMS,
     OnBatch,
+    doors_to_close,
     first_pending,
     plan_in_batches,
 )
@@ -105,9 +107,12 @@ def _nothing_to_do(problem: MappedProblem) -> CleanupPlan:
 
 
 def batched(problem: MappedProblem, batch_items: int | None = None) -> bool:
-    """Whether plan_cleanup may plan `problem` in batches (its scope is large)."""
+    """Whether plan_cleanup may plan `problem` in batches: its scope is large, or
+    it has more doors and devices to close than one batch takes (one problem
+    closing 29 doors found a walk twice as long first, and improved it for
+    longer than four door batches took to plan, measured)."""
     above, size = _batch_sizes(batch_items)
-    return size > 0 and len(problem.scope) > above
+    return size > 0 and (len(problem.scope) > above or len(doors_to_close(problem)) > size)
 
 
 def _batch_sizes(batch_items: int | None) -> tuple[int, int]:

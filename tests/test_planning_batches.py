@@ -3,10 +3,18 @@ batch asks for, and that the joined plan is right for the whole problem."""
 
 from __future__ import annotations
 
+from benchmarks.generated_scenes import generated_scene
 from benchmarks.scaling import scaling_scene
-from planning.batches import BATCH_ABOVE, batch_problem, door_batches, split_scope
+from planning.batches import (
+    BATCH_ABOVE,
+    BATCH_ITEMS,
+    batch_problem,
+    door_batches,
+    doors_to_close,
+    split_scope,
+)
 from planning.check import check_plan
-from planning.cleanup import plan_cleanup
+from planning.cleanup import batched, plan_cleanup
 from planning.evaluator import evaluator
 from planning.mapper import map_world
 
@@ -214,3 +222,23 @@ def test_the_one_state_replay_gives_check_plans_verdicts():
     assert verdicts["whole"][0].ok
     assert verdicts["a step left out"][0].reason.startswith("not applicable")
     assert verdicts["stopped halfway"][0].reason.startswith("unsafe after the plan")
+
+
+def test_many_open_doors_are_closed_in_streamed_door_batches_each_improved():
+    # nothing in scope, 14 doors and the oven: more than one batch of doors
+    scene = generated_scene(100, seed=100, held=0, open_doors=0.6, oven_on=True)
+    problem = map_world(scene.world, scene.types, [], **PRUNE)
+    state = frozenset(a for a in problem.init if a[0] not in evaluator().derived_predicates)
+    doors = doors_to_close(problem)
+    assert not problem.scope and len(doors) > BATCH_ITEMS
+    assert batched(problem)
+    handed: list[list] = []
+    quick = plan_cleanup(problem, 120, improve_s=0.0, on_batch=handed.append)
+    assert quick.solved and quick.config.startswith("batches"), quick.notes
+    assert len(handed) == len(door_batches(problem, state)) > 1
+    assert [a for b in handed for a in b] == quick.actions
+    assert all(sum(a.name in ("close", "turn-off") for a in b) <= BATCH_ITEMS for b in handed)
+    assert check_plan(problem, quick.actions, use_val=None).ok
+    improved = plan_cleanup(problem, 120, improve_s=0.5)
+    assert improved.solved and check_plan(problem, improved.actions).ok
+    assert improved.cost < quick.cost, (improved.cost, quick.cost)
