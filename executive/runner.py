@@ -154,7 +154,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         scope = CleanupScope(options.cleanup,
                              {s.index: s.named_items(recipe.scene) for s in recipe.steps})
         ctx = RunContext(kitchen=kitchen, inbox=inbox, planner=planner, scope=scope)
-        ctx.look()  # works out every item's places once (kept), so an abort's look is quick
+        # (both work out what they keep once, so that an abort's look and mapping are quick)
+        planner.warm(ctx.look())
         ctx.requests.pause_timeout_s = options.pause_timeout
         ctx.enter(LifecycleState.RUNNING)
         ctx.timings_ms["ontology"] = knowledge.elapsed_ms

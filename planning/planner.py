@@ -17,6 +17,7 @@ only; names come in and go out as the scene writes them (planning.pddl_names).
 
 from __future__ import annotations
 
+import contextlib
 import enum
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
@@ -223,6 +224,17 @@ class CleanupPlanner:
             scope=sorted(names.scene(n) for n in covered), problem_pddl=None,
             notes=[f"{reason}; falling back to the safe stop"],
             explanation=[f"{a}: safe stop" for a in shown])
+
+    def warm(self, world: WorldState) -> None:
+        """Map `world` once, every item in scope, for nothing but what mapping
+        keeps (each kind of item's places, planning.mapper.rank_facts): the
+        abort's mapping then finds them. Cold, a 400-item kitchen's first
+        mapping took 430 ms beside the ticking simulation, a later one 150 ms
+        alone (measured); a kitchen that cannot be mapped is left for the
+        abort's mapping to say why."""
+        with contextlib.suppress(MappingError):
+            self._map(world, None, PddlNames.of_world(world), prune=self.settings.prune,
+                      render=False)
 
     def judge(self, world: WorldState, scope: Iterable[str] | None) -> Verdict:
         """The safety rules on `world` over `scope` (None: every item)."""

@@ -18,7 +18,7 @@ room_for_all, unfit), which planning reads off the tick thread.
 
 A storage's room is kept per kitchen, keyed by what it depends on as the
 snapshot reads it: the items to pack, the storage's door, and the boxes of
-every item near it that counts as an obstacle. A look in a big kitchen
+every item near it that counts as an obstacle (the same within 5 mm). A look in a big kitchen
 (160 storages, 400 items: 2.4 s of packing, each item shape tried once per
 storage) then measures again only the storages the robot has changed since
 the last look.
@@ -185,31 +185,45 @@ def _far(k: KitchenHandles, world: WorldState, storage: str) -> set[str]:
             if math.hypot(s.position[0] - x, s.position[1] - y) > reach}
 
 
-_MEASURED: weakref.WeakKeyDictionary[object, dict[Hashable, Room | None]] = (
-    weakref.WeakKeyDictionary())
-_KEPT = 4096  # rooms kept per kitchen (a key is a storage in one arrangement)
+_Kept = dict[Hashable, list[tuple[np.ndarray, "Room | None"]]]
+_MEASURED: weakref.WeakKeyDictionary[object, _Kept] = weakref.WeakKeyDictionary()
+_KEPT = 4096  # arrangements kept per kitchen (a storage, its items, door and obstacles)
+_PER_KEY = 4  # rooms kept per arrangement (the obstacles' boxes differ)
 
 
 _GRAIN = 0.005  # m: boxes that moved less than this are the same obstacles (items settle)
 
 
-def _grain(v: float) -> int:
-    return round(v / _GRAIN)
-
-
-def _boxes(world: WorldState) -> list[tuple[str, tuple[int, ...]]]:
-    """Every item's box on the grain, by name: once per look, for every storage's key."""
-    return sorted((n, tuple(_grain(c) for corner in s.aabb for c in corner))
-                  for n, s in world.items.items())
+def _boxes(world: WorldState) -> tuple[list[str], np.ndarray]:
+    """Every item's name and box (a row of 6), sorted by name: once per look, for
+    every storage's key."""
+    names = sorted(world.items)
+    rows = np.array([[c for corner in world.items[n].aabb for c in corner] for n in names],
+                    dtype=float).reshape(len(names), 6)
+    return names, rows
 
 
 def _room_key(world: WorldState, storage: str, items: Sequence[str], ignore: set[str],
-              boxes: list[tuple[str, tuple[int, ...]]]) -> Hashable:
-    """What `room_in` reads, as the snapshot has it: the items, the door, and the
-    boxes of the items that are obstacles to it."""
+              boxes: tuple[list[str], np.ndarray]) -> tuple[Hashable, np.ndarray]:
+    """What `room_in` reads, as the snapshot has it: the items, the door and which
+    items are obstacles to it (the key), and those obstacles' boxes (compared
+    within _GRAIN: a box on a fixed grid flipped a cell when an item settled by
+    a fraction of a millimetre, and 14 of 160 storages were packed again at an
+    abort's look, measured)."""
     state = world.fixtures[storage]
     door = None if state.door_joint is None else round(state.door_joint, 3)
-    return (storage, tuple(items), door, tuple(b for b in boxes if b[0] not in ignore))
+    names, rows = boxes
+    keep = [i for i, n in enumerate(names) if n not in ignore]
+    key = (storage, tuple(items), door, tuple(names[i] for i in keep))
+    return key, rows[keep]
+
+
+def _kept_room(kept: _Kept, key: Hashable, rows: np.ndarray) -> tuple[bool, Room | None]:
+    for seen, room in kept.get(key, ()):
+        if seen.shape == rows.shape and (not len(rows)
+                                         or float(np.abs(seen - rows).max()) <= _GRAIN):
+            return True, room
+    return False, None
 
 
 def measure_room(k: KitchenHandles, world: WorldState,
@@ -234,14 +248,16 @@ def measure_room(k: KitchenHandles, world: WorldState,
             fixtures[storage] = replace(state, room=0, room_for_all=True, unfit=())
             continue
         ignore = carried | _far(k, world, storage)
-        key = _room_key(world, storage, items, ignore, boxes)
-        if key in kept:
-            room = kept[key]
-        else:
+        key, rows = _room_key(world, storage, items, ignore, boxes)
+        found, room = _kept_room(kept, key, rows)
+        if not found:
             room = room_in(k, storage, items, ignore)
             if len(kept) >= _KEPT:
                 kept.clear()
-            kept[key] = room
+            seen = kept.setdefault(key, [])
+            if len(seen) >= _PER_KEY:
+                seen.pop(0)
+            seen.append((rows, room))
         if room is not None:
             fixtures[storage] = replace(state, room=room.fits, room_for_all=room.every,
                                         unfit=room.unfit)

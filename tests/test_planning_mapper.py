@@ -231,3 +231,29 @@ def test_a_problem_mapped_without_its_text_gets_the_same_text_later():
             later = map_world(scene.world, scene.types, scope, render=False, **kw)
             assert later.text == ""
             assert with_text(later) == whole
+
+
+def test_a_warmed_planner_maps_the_abort_without_working_out_any_item_kinds_places(
+        monkeypatch):
+    from benchmarks.scaling import scaling_scene
+    from planning import mapper
+    from planning.planner import CleanupPlanner
+
+    scene = scaling_scene(30, seed=11)  # (a seed no other test maps: its places are new)
+    mapper._PLACES_KEPT.clear()
+    worked_out: list[str] = []
+    real = mapper._ranks_of
+
+    def counted(name, *args):
+        worked_out.append(name)
+        return real(name, *args)
+
+    monkeypatch.setattr(mapper, "_ranks_of", counted)
+    planner = CleanupPlanner(scene.types)
+    planner.warm(scene.world)
+    assert worked_out  # the warm-up worked them out
+    worked_out.clear()
+    held = [n for n, s in scene.world.items.items() if s.held_by is not None]
+    outcome = planner.plan(scene.world, held[:1])
+    assert outcome.plan is not None and outcome.plan.solved
+    assert worked_out == []

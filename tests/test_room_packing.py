@@ -4,6 +4,7 @@ per storage gives the same room as trying every item."""
 from __future__ import annotations
 
 import math
+from dataclasses import replace
 from pathlib import Path
 
 import numpy as np
@@ -68,5 +69,43 @@ def test_packing_each_shape_once_gives_the_room_trying_every_item_gives(tmp_path
                 k, storage, items, ignore), storage
             compared += 1
         assert compared >= 10  # counters, fridges, cabinets and drawers with many to take
+    finally:
+        k.close()
+
+
+def test_a_storage_is_packed_again_only_when_an_obstacle_moved_more_than_the_grain(
+        tmp_path: Path, monkeypatch):
+    recipe = load_recipe(write_kitchen(tmp_path, 20))
+    types = classify_scene(recipe.scene, Classifier("local"), recipe.made_items).types
+    planner = CleanupPlanner(types)
+    k = build_kitchen(recipe.scene)
+    try:
+        k.tick()
+        world = k.snapshot()
+        wanted = planner.room_wanted(world, None)
+        packed: list[str] = []
+        real = room.room_in
+
+        def counted(k, storage, items, ignore):
+            packed.append(storage)
+            return real(k, storage, items, ignore)
+
+        monkeypatch.setattr(room, "room_in", counted)
+        first = room.measure_room(k, world, wanted)
+        assert packed  # a new kitchen: measured
+        rooms = {f: s.room for f, s in first.fixtures.items()}
+
+        def shifted(dx: float):
+            name = next(n for n, s in world.items.items() if s.at == "counter1")
+            item = world.items[name]
+            lo, hi = item.aabb
+            box = ((lo[0] + dx, lo[1], lo[2]), (hi[0] + dx, hi[1], hi[2]))
+            return replace(world, items={**world.items, name: replace(item, aabb=box)})
+
+        packed.clear()
+        again = room.measure_room(k, shifted(0.004), wanted)  # settled by 4 mm: the same
+        assert packed == [] and {f: s.room for f, s in again.fixtures.items()} == rooms
+        room.measure_room(k, shifted(0.02), wanted)  # moved 2 cm: near storages again
+        assert packed and "counter1" in packed
     finally:
         k.close()
