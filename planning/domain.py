@@ -136,13 +136,26 @@ def type_ancestors(type_name: str, domain: Domain | None = None) -> list[str]:
 
     Raises KeyError for a type the domain does not declare.
     """
-    parents = type_parents(domain)
-    if type_name != "object" and type_name not in parents:
-        raise KeyError(type_name)
-    chain = [type_name]
-    while chain[-1] != "object":
-        chain.append(parents[chain[-1]])
-    return chain
+    domain = domain or load_domain()
+    kept = _ANCESTORS.get(id(domain))
+    if kept is None or kept[0] is not domain:
+        kept = _ANCESTORS[id(domain)] = (domain, {})
+    chain = kept[1].get(type_name)
+    if chain is None:
+        parents = type_parents(domain)
+        if type_name != "object" and type_name not in parents:
+            raise KeyError(type_name)
+        chain = [type_name]
+        while chain[-1] != "object":
+            chain.append(parents[chain[-1]])
+        kept[1][type_name] = chain
+    return list(chain)
+
+
+# Each domain's type chains, worked out once (the mapper asks thousands of times
+# a mapping of a 400-item kitchen, measured 30 ms); the domain is kept with them,
+# so its id is not reused while they are.
+_ANCESTORS: dict[int, tuple[Domain, dict[str, list[str]]]] = {}
 
 
 def goal_predicate(type_name: str, domain: Domain | None = None) -> str | None:

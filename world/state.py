@@ -7,6 +7,7 @@ off the tick thread without touching pybullet.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass, field
 
 Vec3 = tuple[float, float, float]
@@ -94,7 +95,17 @@ class WorldState:
 
     def contents(self, container: str) -> list[str]:
         """Items resting directly in or on `container`."""
-        return sorted(n for n, s in self.items.items() if s.at == container)
+        return list(self._contents.get(container, ()))
+
+    @functools.cached_property
+    def _contents(self) -> dict[str, tuple[str, ...]]:
+        # (read once per state: the mapper asks of every fixture and vessel, and a
+        # scan of the items each time was quadratic in a 400-item kitchen)
+        out: dict[str, list[str]] = {}
+        for n, s in self.items.items():
+            if s.at is not None:
+                out.setdefault(s.at, []).append(n)
+        return {c: tuple(sorted(ns)) for c, ns in out.items()}
 
     def fixture_of(self, item: str) -> str | None:
         """The fixture an item is in or on, through nested vessels; None when the
