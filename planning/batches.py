@@ -306,7 +306,7 @@ def plan_in_batches(
     every = [g[1] for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
     later = first is not None  # the batches after the first are still to be found
     ev = evaluator(domain_path)
-    state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
+    state = ev.basic_facts(problem.init)
     jobs: list[tuple[list[str], list[str]]]
     if first is not None:
         jobs = [(list(first), [])]

@@ -104,7 +104,7 @@ def _replay(
     problem: MappedProblem, actions: Sequence[PlanAction], domain_path: Path | str
 ) -> list[frozenset[Atom]]:
     ev = evaluator(domain_path)
-    state = frozenset(a for a in problem.init if a[0] not in ev.derived_predicates)
+    state = ev.basic_facts(problem.init)
     hidden = problem.hidden
     if hidden and not any(x in hidden for a in actions for x in a.args):
         return _replay_shown(problem, actions, state, ev)

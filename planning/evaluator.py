@@ -555,6 +555,16 @@ class Evaluator:
     def derived_predicates(self) -> frozenset[str]:
         return self._derived
 
+    def basic_facts(self, facts: Iterable[Atom]) -> frozenset[Atom]:
+        """`facts` without derived atoms; `facts` itself when it is a frozenset that
+        has none (a mapped init: 34,000 facts at 400 items, copied on every
+        judgement before, measured 18 ms a copy)."""
+        derived = self._derived
+        kept = [a for a in facts if a[0] not in derived]
+        if isinstance(facts, frozenset) and len(kept) == len(facts):
+            return facts
+        return frozenset(kept)
+
     def _stratify(self) -> tuple[list[list[str]], list[bool]]:
         """Components in evaluation order, and whether each is recursive."""
         deps: dict[str, set[tuple[str, bool]]] = {}

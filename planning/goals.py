@@ -26,8 +26,7 @@ def unmet_goals(problem: MappedProblem, facts: Iterable[Atom] | None = None, *,
     """The goal atoms of `problem` (in goal order) that do not hold in `facts` (basic
     facts; default: its init): exactly the atoms of `safety.unmet`'s violations."""
     ev = evaluator(domain_path)
-    basic = frozenset(a for a in (problem.init if facts is None else facts)
-                      if a[0] not in ev.derived_predicates)
+    basic = ev.basic_facts(problem.init if facts is None else facts)
     objects, judged = goal_part(problem, basic)
     state = ev.closure(judged, objects, only={a[0] for a in problem.goal})
     return [g for g in problem.goal if g not in state]

@@ -123,9 +123,7 @@ def violations(
     as the messages show it (the scene's own, where PDDL names differ).
     """
     ev = evaluator(domain_path)
-    basic = frozenset(
-        a for a in (problem.init if facts is None else facts) if a[0] not in ev.derived_predicates
-    )
+    basic = ev.basic_facts(problem.init if facts is None else facts)
     objects, judged = _goal_part(problem, basic)
     state = ev.closure(judged, objects, only={a[0] for a in problem.goal})
     found: list[Violation] = []
@@ -242,7 +240,12 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
     if len(keep) >= len(problem.objects):
         return problem.objects, basic
     objects = {o: t for o, t in problem.objects.items() if o in keep}
-    return objects, frozenset(a for a in basic if all(x in keep for x in a[1:]))
+    # (most facts fail on their first or second object: tested so, without a
+    # generator per fact, the filter of a 400-item kitchen's facts is 5x cheaper)
+    return objects, frozenset(
+        a for a in basic
+        if len(a) < 2 or (a[1] in keep and (len(a) < 3 or (
+            a[2] in keep and all(x in keep for x in a[3:])))))
 
 
 def apply_plan(
