@@ -17,32 +17,49 @@ the verifier reports it.
 
 from __future__ import annotations
 
+from planning.domain import FLOOR, LEVEL_TYPE
 from planning.evaluator import evaluator
 from planning.plan import PlanAction
-from planning.problem import Atom, MappedProblem
+from planning.problem import Atom, MappedProblem, with_contents
 
 
 class _Sim:
-    """The problem's state, advanced only by steps the domain accepts."""
+    """The problem's state, advanced only by steps the domain accepts.
+
+    Only the fixtures, what the hands hold (and what is inside it) are in its
+    state: the safe stop touches nothing else, and no precondition of its steps
+    reads another item (room reads the slot facts, acceptable the held item's
+    own places). A 400-item kitchen's safe stop closed every derived predicate
+    over every item at each question, and took 14 s (measured)."""
 
     def __init__(self, problem: MappedProblem) -> None:
         self.problem = problem
         self.ev = evaluator()
+        basic = self.ev.basic_facts(problem.init)
+        held = {a[1] for a in basic if a[0] in ("holding-left", "holding-right")}
+        children: dict[str, list[str]] = {}
+        for a in basic:
+            if a[0] == "at":
+                children.setdefault(a[2], []).append(a[1])
+        carried = with_contents(held, children)
+        roles = set(problem.roles)
+        hidden = {o for o, t in problem.objects.items()
+                  if o not in roles and o not in carried and t not in (LEVEL_TYPE, FLOOR)}
+        self.objects = {o: t for o, t in problem.objects.items() if o not in hidden}
         self.state: frozenset[Atom] = frozenset(
-            a for a in problem.init if a[0] not in self.ev.derived_predicates
-        )
+            a for a in basic if not any(x in hidden for x in a[1:]))
         self.plan: list[PlanAction] = []
 
     def holds(self, atom: Atom) -> bool:
         return atom in self.state
 
     def derived(self, atom: Atom) -> bool:
-        return atom in self.ev.closure(self.state, self.problem.objects, only={atom[0]})
+        return atom in self.ev.closure(self.state, self.objects, only={atom[0]})
 
     def try_step(self, name: str, *args: str) -> bool:
-        if self.ev.unmet_preconditions(name, args, self.state, self.problem.objects):
+        if self.ev.unmet_preconditions(name, args, self.state, self.objects):
             return False
-        self.state = self.ev.apply(name, args, self.state, self.problem.objects)
+        self.state = self.ev.apply(name, args, self.state, self.objects)
         self.plan.append(PlanAction(name, args))
         return True
 

@@ -386,6 +386,20 @@ def test_safe_stop_puts_one_item_down_before_opening_a_door():
     apply_plan(problem, [PlanAction.parse(s) for s in stop])
 
 
+def test_a_big_kitchens_safe_stop_is_applicable_on_the_whole_kitchen_and_leaves_it_stopped():
+    # (its state holds the fixtures and what the hands hold only: the whole
+    # kitchen's replay, VAL and the end state say that view was exact)
+    from benchmarks.generated_scenes import generated_scene
+
+    scene = generated_scene(60, seed=5, held=2, open_doors=0.5, oven_on=True)
+    stop = CleanupPlanner(scene.types).safe_stop(scene.world, "test").actions
+    problem = map_world(scene.world, scene.types, None)
+    end = apply_plan(problem, stop)  # raises on the first rejected step
+    assert validate(DOMAIN_PATH, problem.text, stop).executed
+    assert stop and not {a[1] for a in end if a[0].startswith("holding-")}
+    assert not any(a[0] in ("opened", "ajar", "turned-on") for a in end), stop
+
+
 def test_safe_stop_on_an_unmappable_world_does_nothing():
     world, types = kitchen({}, right="cooking_knife")
     broken = replace(world, items={**world.items, "Bad Name": world.items["cooking_knife"]})
