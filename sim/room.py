@@ -108,7 +108,9 @@ def first_spot(level: Level, half: Vec3, obstacles: Sequence[Box3] | np.ndarray,
 def _first_clear(clear: np.ndarray) -> np.ndarray:
     """Sorted grid indices: 0, and per box the first index past it (boxes x grid)."""
     past = clear.any(axis=1)
-    return np.unique(np.concatenate(([0], clear.argmax(axis=1)[past])))
+    found = np.sort(np.concatenate(([0], clear.argmax(axis=1)[past])))
+    # (np.unique's answer; np.unique imports numpy.ma, 45 ms of a paper run's start)
+    return found[np.concatenate(([True], found[1:] != found[:-1]))]
 
 
 def _spot(levels: Sequence[Level], halves: Sequence[Vec3],

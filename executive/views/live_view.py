@@ -4,7 +4,7 @@ A person at a terminal wants to see what the robot is doing *now* (which
 node runs, which step and phase, what the replanner is busy with) and which
 keys stop it, not a scroll of tree dumps. LiveView draws that with
 `rich.live.Live`; PlainView (executive.views.run_view) stays the choice for pipes, CI
-and `TERM=dumb`, and `choose_view` picks between them.
+and `TERM=dumb`, and `run_view.choose_view` picks between them.
 
 The tick loop must never wait for the terminal. So the work is split:
 
@@ -25,12 +25,11 @@ statically, followed by the log. After `stop()`, `line()` prints plainly.
 from __future__ import annotations
 
 import collections
-import os
 import sys
 import time
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
-from typing import Any, TextIO
+from typing import Any
 
 import py_trees
 from py_trees.common import Status
@@ -43,7 +42,7 @@ from rich.text import Text
 from rich.tree import Tree
 
 from behaviours.replan import Replan
-from executive.views.run_view import PlainView, RunView
+from executive.views.run_view import RunView, isatty
 
 SNAPSHOT_PREFIX = "── tree at "
 
@@ -191,7 +190,7 @@ class LiveView:
             _Screen(self), console=self.console, refresh_per_second=self.refresh_hz,
             transient=True, auto_refresh=True,
             # only catch stray prints when they would land on this very terminal
-            redirect_stdout=on_stdout, redirect_stderr=on_stdout and _isatty(sys.stderr))
+            redirect_stdout=on_stdout, redirect_stderr=on_stdout and isatty(sys.stderr))
         self._live.start()
 
     def tick(self, root: Any, ctx: Any) -> None:
@@ -504,26 +503,6 @@ def _add_children(branch: Tree, row: NodeRow, mode: int) -> int:
         sub = branch.add(_label(child))
         lines += 1 + _add_children(sub, child, mode)
     return lines
-
-
-def _isatty(stream: TextIO | Any) -> bool:
-    try:
-        return bool(stream.isatty())
-    except (AttributeError, ValueError, OSError):
-        return False
-
-
-def choose_view(echo: Callable[[str], None] | None, stream: TextIO | Any = None,
-                keys: bool = True) -> RunView:
-    """LiveView on a real terminal, PlainView for pipes, files, CI and TERM=dumb.
-
-    `stream` defaults to sys.stdout, looked up at call time (pytest and
-    redirections replace it). `keys`: whether the a/d/q keys work (the CLI
-    passes `sys.stdin.isatty()`), so the screen does not promise dead keys."""
-    stream = sys.stdout if stream is None else stream
-    if _isatty(stream) and os.environ.get("TERM", "") != "dumb":
-        return LiveView(echo, console=Console(file=stream), keys=keys)
-    return PlainView(echo)
 
 
 @dataclass
