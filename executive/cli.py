@@ -346,7 +346,7 @@ def _run(args: argparse.Namespace) -> int:
     if args.quiet:
         options.echo = _quiet_echo
     else:
-        from executive.views.run_view import choose_view
+        from executive.views.view_choice import choose_view
 
         options.view = choose_view(options.echo, keys=sys.stdin.isatty())
     if args.report_html is None:

@@ -31,7 +31,8 @@ from rich.console import Console
 from executive.inputs.recipe import load_recipe
 from executive.runner import RunOptions, run_recipe
 from executive.views.live_view import LiveView, TickMeter
-from executive.views.run_view import PlainView, choose_view
+from executive.views.run_view import PlainView
+from executive.views.view_choice import choose_view
 
 ROOT = Path(__file__).resolve().parent.parent
 ESC = "\x1b"

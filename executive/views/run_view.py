@@ -8,8 +8,6 @@ lines; a live terminal view (executive.views.live_view) draws the tree in place.
 
 from __future__ import annotations
 
-import os
-import sys
 from collections.abc import Callable
 from typing import Any, Protocol, TextIO
 
@@ -84,21 +82,3 @@ def isatty(stream: TextIO | Any) -> bool:
     except (AttributeError, ValueError, OSError):
         return False
 
-
-def choose_view(echo: Callable[[str], None] | None, stream: TextIO | Any = None,
-                keys: bool = True) -> RunView:
-    """LiveView on a real terminal, PlainView for pipes, files, CI and TERM=dumb.
-
-    `stream` defaults to sys.stdout, looked up at call time (pytest and
-    redirections replace it). `keys`: whether the a/d/q keys work (the CLI
-    passes `sys.stdin.isatty()`), so the screen does not promise dead keys.
-    The live view (and rich) is imported only for a terminal: 50 ms of the run's
-    start otherwise (measured)."""
-    stream = sys.stdout if stream is None else stream
-    if isatty(stream) and os.environ.get("TERM", "") != "dumb":
-        from rich.console import Console
-
-        from executive.views.live_view import LiveView
-
-        return LiveView(echo, console=Console(file=stream), keys=keys)
-    return PlainView(echo)
