@@ -49,6 +49,7 @@ from planning.mapper import (
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem
 from planning.safety import unmet
+from planning.undone import ChangeLog
 
 BATCH_ITEMS = 8  # items per batch (measured: 6-10 plan fastest per item)
 BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
@@ -152,17 +153,24 @@ def _walk(problem: MappedProblem, a: str | None, b: str | None) -> int:
 
 def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequence[str],
                   *, last: bool = False, doors: Sequence[str] | None = None,
-                  index: int = 0) -> MappedProblem:
+                  index: int = 0,
+                  ranks: Mapping[str, Sequence[Atom]] | None = None) -> MappedProblem:
     """The cleanup of `batch` from `state` (basic facts of the whole problem): only
     these items in scope and in the goal, with empty hands; the goals of the
     fixtures `doors` too (every door and device when `last`). Pruned like the
-    mapper's problems; the fixtures asked for are kept."""
+    mapper's problems; the fixtures asked for are kept. `ranks`: each item's rank
+    facts, when `state` holds none (plan_in_batches keeps them apart: they never
+    change, and they are 96% of a 400-item kitchen's facts)."""
     items = set(batch)
     # Ranks only for what this batch can move (the mapper's prune_ranks): the
     # other items' ranks feed only their own goals, which this batch leaves out.
     movable = items | {a[1] for a in state if a[0] in _HOLDING}
-    init = {a for a in state if a[0] != "in-scope"
-            and not (a[0] in _RANKS and a[1] not in movable)}
+    if ranks is None:
+        init = {a for a in state if a[0] != "in-scope"
+                and not (a[0] in _RANKS and a[1] not in movable)}
+    else:
+        init = {a for a in state if a[0] != "in-scope"}
+        init.update(a for x in movable for a in ranks.get(x, ()))
     init |= {("in-scope", x) for x in items}
     # the slot levels are the state's: an earlier batch may have counted more places
     objects = {o: t for o, t in problem.objects.items() if t != LEVEL_TYPE}
@@ -307,6 +315,17 @@ def plan_in_batches(
     later = first is not None  # the batches after the first are still to be found
     ev = evaluator(domain_path)
     state = ev.basic_facts(problem.init)
+    # The rank facts never change: the state that batches carry forward holds the
+    # rest (judging the whole kitchen gets both back), so that a batch's passes
+    # over it read 1,400 facts, not 34,000, at 400 items (measured).
+    static = frozenset(a for a in state if a[0] in _RANKS)
+    ranks: dict[str, list[Atom]] = {}
+    for a in static:
+        ranks.setdefault(a[1], []).append(a)
+    state = state - static
+    # (when each object's facts changed: which items a later batch may have undone)
+    log = ChangeLog(ranks, set(problem.roles) | {o for o, t in problem.objects.items()
+                                                 if t == "floor"})
     jobs: list[tuple[list[str], list[str]]]
     if first is not None:
         jobs = [(list(first), [])]
@@ -344,7 +363,7 @@ def plan_in_batches(
         left = deadline_s - (time.perf_counter() - start)
         if left <= 0:
             return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
-        sub = batch_problem(problem, state, batch, doors=doors, index=k)
+        sub = batch_problem(problem, state, batch, doors=doors, index=k, ranks=ranks)
         result = plan_problem(sub, left, improve_s=per_batch_improve,
                               configs=configs, domain_path=domain_path, use_worker=use_worker,
                               explain_plan=False, cancel=cancelled)
@@ -370,21 +389,29 @@ def plan_in_batches(
         # (every slot fact was the batch's: a recount restates them all)
         rest = frozenset(a for a in state - sub.init
                          if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
-        state = batch_trace[-1] | rest
+        before = state
+        state = frozenset(a for a in batch_trace[-1] if a[0] not in _RANKS) | rest
         actions += result.actions
         k += 1
+        log.record(before, state, k)
+        log.known_safe(batch, k)
         if later:
             later = False
-            after = replace(problem, init=state)
+            after = replace(problem, init=state | static)
             pending = pending_items(after, domain_path,
-                                    unmet_goals(problem, state, domain_path=domain_path))
+                                    unmet_goals(problem, after.init, domain_path=domain_path))
+            log.known_safe(set(problem.scope) - pending, k)
             more = split_scope(after, batch_items, pending)
             jobs += [(b, []) for b in more]
             per_batch_improve = None if improve_s is None else improve_s / max(1, len(more))
         if k == len(jobs) and not repaired:
             repaired = True
             scope = set(problem.scope)
-            undone = sorted({a[1] for a in unmet_goals(problem, state, domain_path=domain_path)
+            suspects = log.suspects(scope, state)
+            judged = replace(problem, goal=[g for g in problem.goal
+                                            if len(g) > 1 and g[1] in suspects])
+            undone = sorted({a[1] for a in unmet_goals(judged, state | static,
+                                                       domain_path=domain_path)
                              if len(a) > 1 and a[1] in scope})
             if undone:
                 notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
@@ -398,7 +425,7 @@ def plan_in_batches(
     levels = {x: LEVEL_TYPE for a in state if a[0] in _SLOT_HEADS for x in a[1:]
               if x.startswith(LEVEL_PREFIX)}
     judged = replace(problem, objects={**problem.objects, **levels})
-    verdict = _final_verdict(judged, actions, state, use_val, domain_path)
+    verdict = _final_verdict(judged, actions, state | static, use_val, domain_path)
     if not verdict.ok:
         return failed(f"the joined plan of {len(jobs)} batches fails the check: "
                       f"{verdict.reason}")

@@ -687,10 +687,33 @@ def render_shown(
         {o: t for o, t in objects.items() if o not in gone},
         [a for a in init if shown(a)] + sorted(facts), [a for a in goal if shown(a)],
         name=name, domain_name=domain_name,
-        functions=None if functions is None else {
-            t: v for t, v in functions.items()
-            if t[1] not in gone and (len(t) < 3 or t[2] not in gone) and shown(t)},
+        functions=None if functions is None else _shown_functions(functions, gone),
     )
+
+
+_BY_FIRST: list = []  # [the cost terms last asked about, their terms by first object]
+
+
+def _shown_functions(functions: Mapping[Term, int], gone: set[str]) -> dict[Term, int]:
+    """The cost terms naming no object in `gone`, in their order. A batch shows a
+    few of a large kitchen's fixtures: its terms are read row by row (the rows
+    kept while the same terms come back, as a cleanup's batches share their
+    kitchen's), not all 25,600 walks of 160 fixtures per batch."""
+    if _BY_FIRST and _BY_FIRST[0] is functions:
+        rows = _BY_FIRST[1]
+    else:
+        rows = {}
+        for t, v in functions.items():
+            rows.setdefault(t[1] if len(t) > 1 else None, []).append((t, v))
+        _BY_FIRST[:] = [functions, rows]
+    out: dict[Term, int] = {}
+    for first, row in rows.items():
+        if first in gone:
+            continue
+        for t, v in row:
+            if not any(x in gone for x in t[2:]):
+                out[t] = v
+    return out
 
 
 def _home_fixture(name: str, facts: set[Atom], parent: Mapping[str, str],

@@ -207,6 +207,9 @@ def unmet(
     return [v for v in violations(problem, facts, domain_path=domain_path) if not v.standing]
 
 
+_OWN_FACTS_GOALS = ("safe-clopenable", "safe-device")  # they read only their own fixture's facts
+
+
 def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
                ) -> tuple[dict[str, str], frozenset[Atom]]:
     """The objects and facts the goal atoms depend on: the objects they name, what
@@ -215,8 +218,12 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
     safety rules: whether an item is put away reads its own chain of
     containers, its contents (a vessel with perishables), its places and their
     room; nothing of an unrelated item or fixture. A batch of a large cleanup
-    is judged without closing the rules over the whole kitchen."""
+    is judged without closing the rules over the whole kitchen. A door's or a
+    device's goal reads only its own facts (pddl/kitchen.pddl: closed, off), not
+    what is inside it: a scope of a few items in a kitchen of 160 open-able
+    fixtures was judged over all 400 items it held (measured)."""
     named = {x for a in problem.goal for x in a[1:]}
+    for_items = {x for a in problem.goal if a[0] not in _OWN_FACTS_GOALS for x in a[1:]}
     parent: dict[str, str] = {}
     children: dict[str, list[str]] = {}
     keep = set(named)
@@ -229,13 +236,13 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
             keep.add(a[2])
         elif head == "robot-at":
             keep.add(a[1])
-    for x in named:
+    for x in for_items:
         at, seen = parent.get(x), {x}
         while at is not None and at not in seen:
             seen.add(at)
             keep.add(at)
             at = parent.get(at)
-    keep |= with_contents(named, children)
+    keep |= with_contents(for_items, children)
     keep |= {o for o, t in problem.objects.items() if t in ("level", "floor")}
     if len(keep) >= len(problem.objects):
         return problem.objects, basic

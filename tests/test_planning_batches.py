@@ -3,6 +3,10 @@ batch asks for, and that the joined plan is right for the whole problem."""
 
 from __future__ import annotations
 
+import dataclasses
+
+from test_planning_worlds import DEFAULT_TYPES, kitchen_world
+
 from benchmarks.generated_scenes import generated_scene
 from benchmarks.scaling import scaling_scene
 from planning.batches import (
@@ -11,12 +15,14 @@ from planning.batches import (
     batch_problem,
     door_batches,
     doors_to_close,
+    plan_in_batches,
     split_scope,
 )
 from planning.check import check_plan
 from planning.cleanup import batched, plan_cleanup
 from planning.evaluator import evaluator
 from planning.mapper import map_world
+from planning.undone import ChangeLog
 
 PRUNE = {"prune_stowed": True, "prune_ranks": True, "prune_objects": True}
 
@@ -242,3 +248,78 @@ def test_many_open_doors_are_closed_in_streamed_door_batches_each_improved():
     improved = plan_cleanup(problem, 120, improve_s=0.5)
     assert improved.solved and check_plan(problem, improved.actions).ok
     assert improved.cost < quick.cost, (improved.cost, quick.cost)
+
+
+def _full_fridge_world():
+    """A fridge of room 3 holding the knife, the apple and the butter: the onion on
+    the counter is put away while the fridge is full, and not once it has room."""
+    world = kitchen_world(at={"cooking_knife": "fridge", "apple": "fridge",
+                              "onion": "kitchen_counter"})
+    fixtures = dict(world.fixtures)
+    fixtures["fridge"] = dataclasses.replace(fixtures["fridge"], capacity=3)
+    return dataclasses.replace(world, fixtures=fixtures), DEFAULT_TYPES
+
+
+def test_a_batch_that_frees_room_sends_an_item_safe_only_while_it_was_full_there():
+    from planning.goals import unmet_goals
+
+    world, types = _full_fridge_world()
+    problem = map_world(world, types, {"cooking_knife", "apple", "onion"})
+    assert [g[1] for g in unmet_goals(problem)] == ["cooking_knife"]  # the onion is safe now
+    result = plan_in_batches(problem, 30, batch_items=1, improve_s=0)
+    assert result.solved, result.notes
+    assert "1 item(s) a later batch made misplaced: one more batch" in result.notes
+    steps = [str(a) for a in result.actions]
+    knife_out = steps.index("(pick-right cooking_knife fridge)")
+    assert steps.index("(put-right onion fridge)") > knife_out
+    assert check_plan(problem, result.actions).ok
+
+
+def test_the_items_judged_again_are_those_a_later_batch_can_have_undone():
+    log = ChangeLog({"onion": [("rank1", "onion", "fridge"), ("rank3", "onion", "counter")],
+                     "cup": [("rank1", "cup", "cabinet")],
+                     "tea": [("rank1", "tea", "cabinet")],
+                     "spoon": [("rank0", "spoon", "drawer")]},
+                    stops={"fridge", "counter", "cabinet", "drawer", "floor"})
+    start = frozenset({("at", "onion", "counter"), ("at", "cup", "cabinet"),
+                       ("at", "tea", "cup"), ("at", "spoon", "drawer"),
+                       ("filled", "fridge", "l1"), ("filled", "drawer", "l1")})
+    log.known_safe(["onion", "cup", "tea", "spoon"], 1)
+    # batch 2 takes something out of the fridge and out of the drawer (their slots
+    # change) and puts a fork into the cup
+    after = (start - {("filled", "fridge", "l1"), ("filled", "drawer", "l1")}) | {
+        ("at", "fork", "cup")}
+    log.record(start, after, 2)
+    # the onion rests in a place of rank 3: the fridge's room decides it; the cup
+    # and the tea move with the fork; the spoon is in its best place already
+    assert log.suspects(["onion", "cup", "tea", "spoon"], after) == {"onion", "cup", "tea"}
+    log.known_safe(["onion", "cup", "tea"], 2)  # what batch 2 left safe is safe after it
+    assert log.suspects(["onion", "cup", "tea", "spoon"], after) == set()
+
+
+def test_no_item_a_later_batch_undid_is_left_out_of_the_judgement(monkeypatch):
+    from planning import undone
+    from planning.goals import unmet_goals
+
+    checked = []
+    real = undone.ChangeLog.suspects
+
+    def spy(self, items, state):
+        out = real(self, items, state)
+        items = set(items)
+        whole = {a[1] for a in unmet_goals(problem, frozenset(state) | ranks)
+                 if len(a) > 1 and a[1] in items}
+        checked.append(whole - out)
+        return out
+
+    monkeypatch.setattr(undone.ChangeLog, "suspects", spy)
+    for n, seed in ((40, 1), (60, 2)):
+        scene = generated_scene(n, seed=seed, held=1, open_doors=0.5)
+        problem = map_world(scene.world, scene.types, set(scene.world.items), render=False)
+        ranks = frozenset(a for a in problem.init if a[0].startswith("rank"))
+        assert plan_in_batches(problem, 60, batch_items=4, improve_s=0).solved
+    world, types = _full_fridge_world()
+    problem = map_world(world, types, {"cooking_knife", "apple", "onion"})
+    ranks = frozenset(a for a in problem.init if a[0].startswith("rank"))
+    assert plan_in_batches(problem, 30, batch_items=1, improve_s=0).solved
+    assert checked and all(missed == set() for missed in checked)

@@ -11,12 +11,14 @@ import pytest
 from pddl.parser.domain import DomainParser
 from test_planning_worlds import DEFAULT_TYPES, FLOOR, kitchen_world
 
+from benchmarks.scaling import scaling_scene
 from planning.domain import DOMAIN_PATH
 from planning.errors import DomainError, PlanExecutionError
-from planning.evaluator import Evaluator
+from planning.evaluator import Evaluator, evaluator
 from planning.fast_downward import PlanAction, PlanStatus, plan
+from planning.goals import unmet_goals
 from planning.mapper import map_world
-from planning.safety import apply_plan, violations, where
+from planning.safety import _goal_part, apply_plan, violations, where
 from planning.val import validate
 from world.state import FixtureState, WorldState
 
@@ -330,3 +332,21 @@ def test_a_door_an_abort_left_ajar_is_unsafe_and_opened_the_rest_of_the_way_befo
     opened = next(i for i, (n, args) in enumerate(steps) if n == "open" and args == ("fridge",))
     assert opened < put
     assert steps.index(("close", ("fridge",))) > put
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_a_few_items_are_judged_without_what_the_open_fixtures_hold(seed):
+    # A door's goal reads only the door: judging three items of a 100-item kitchen
+    # reads those items, where they rest and the fixtures, not the other items.
+    scene = scaling_scene(100, seed=seed)
+    few = set(random.Random(seed).sample(sorted(scene.world.items), 3))
+    problem = map_world(scene.world, scene.types, few, render=False)
+    ev = evaluator(DOMAIN_PATH)
+    basic = ev.basic_facts(problem.init)
+    assert any(g[0] == "safe-clopenable" and ("opened", g[1]) in basic for g in problem.goal)
+    objects, _facts = _goal_part(problem, basic)
+    items = set(scene.world.items)
+    assert len(objects.keys() & items) <= 3 * 4  # the few, their vessels and contents
+    whole = ev.closure(basic, problem.objects, only={a[0] for a in problem.goal})
+    assert unmet_goals(problem) == [g for g in problem.goal if g not in whole]
+    assert unmet_goals(problem)  # (the open doors at least)

@@ -1,0 +1,104 @@
+"""Which items a later batch of a large cleanup may have made unsafe again.
+
+After its item batches, planning.batches asks whether a later batch undid an
+earlier one's work (took the perishable out of a bowl that made a cracker in
+it safe in the fridge, freed room in a drawer that an earlier item was put
+beside because the drawer was full). Judging every item of the kitchen again
+took 0.85 s at 400 items (measured), more than five batches' planner calls.
+
+An item's safety (pddl/kitchen.pddl) reads only the facts of the things that
+move with it (its containers up to the fixture, and everything inside its
+topmost container: a vessel holds perishables or not) and whether the
+fixtures it ranks best have room (the slot facts). So an item known safe
+since some batch can be unsafe now only when a later batch changed a fact
+naming one of those things, or the slot facts of such a fixture: only these
+suspects are judged again. What is not judged here is still judged at the
+end: the joined plan's verdict reads the whole kitchen, so a suspect missed
+here costs a failed verdict, never a kitchen called safe that is not.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Collection, Iterable, Mapping, Sequence
+
+from planning.problem import Atom
+
+_BETTER_RANKS = ("rank0", "rank1", "rank2")  # free0..free2: whether these places have room
+_SLOT_FACTS = ("uncapped", "filled", "cap-level", "first-level", "top-level", "next")
+_NOT_READ = ("in-scope",)  # a batch's own scope: no item's safety reads it
+
+
+class ChangeLog:
+    """When the facts naming each object last changed (a batch's number, from 1)
+    and since when each item is known safe (0: the state the planning began
+    from, if its caller judged it there)."""
+
+    def __init__(self, ranks: Mapping[str, Sequence[Atom]], stops: Collection[str]) -> None:
+        self._ranks = ranks  # each item's rank facts (static)
+        self._stops = stops  # the fixtures and floors: nothing above them moves
+        self._changed: dict[str, int] = {}
+        self._slots_changed: dict[str, int] = {}
+        self._safe_since: dict[str, int] = {}
+
+    def record(self, before: frozenset[Atom], after: frozenset[Atom], batch: int) -> None:
+        """What batch number `batch` changed, from `before` to `after`."""
+        for atom in before ^ after:
+            if atom[0] in _NOT_READ:
+                continue
+            into = self._slots_changed if atom[0] in _SLOT_FACTS else self._changed
+            for name in atom[1:]:
+                into[name] = batch
+
+    def known_safe(self, items: Iterable[str], batch: int) -> None:
+        """`items` were judged safe after batch number `batch`."""
+        for x in items:
+            self._safe_since[x] = batch
+
+    def suspects(self, items: Iterable[str], state: Iterable[Atom]) -> set[str]:
+        """Those of `items` that a batch after the one that left them safe may have
+        made unsafe, in `state` (the basic facts now). A rank is the last character
+        of its predicate's name (rank0..rank3)."""
+        parent: dict[str, str] = {}
+        children: dict[str, list[str]] = {}
+        for a in state:
+            if a[0] == "at":
+                parent[a[1]] = a[2]
+                children.setdefault(a[2], []).append(a[1])
+        out: set[str] = set()
+        for x in items:
+            since = self._safe_since.get(x, 0)
+            if self._moved_with(x, since, parent, children) or any(
+                    self._slots_changed.get(f, -1) > since
+                    for f in self._better_places(x, parent)):
+                out.add(x)
+        return out
+
+    def _better_places(self, x: str, parent: Mapping[str, str]) -> list[str]:
+        """The places of a better rank than the fixture `x` rests in now: only their
+        room decides whether it is put away there (stowed: in a place of rank r,
+        and no place of a rank below r with room). All ranked places when it
+        rests in none of its own."""
+        at, seen = parent.get(x), {x}
+        while at is not None and at not in self._stops and at not in seen:
+            seen.add(at)
+            at = parent.get(at)
+        ranks = self._ranks.get(x, ())
+        here = min((int(a[0][-1]) for a in ranks if a[2] == at), default=len(_BETTER_RANKS))
+        return [a[2] for a in ranks if a[0] in _BETTER_RANKS[:here]]
+
+    def _moved_with(self, x: str, since: int, parent: Mapping[str, str],
+                    children: Mapping[str, list[str]]) -> bool:
+        """Whether a fact naming `x`, a container of it below its fixture, or
+        anything inside its topmost such container changed after `since`."""
+        root, seen = x, {x}
+        while (up := parent.get(root)) is not None and up not in self._stops and up not in seen:
+            seen.add(up)
+            root = up
+        todo, seen = [root], {root}
+        while todo:
+            y = todo.pop()
+            if self._changed.get(y, -1) > since:
+                return True
+            todo += [c for c in children.get(y, ()) if c not in seen]
+            seen.update(children.get(y, ()))
+        return False
