@@ -279,10 +279,19 @@ def touchable(init: Iterable[Atom], scoped: Iterable[str]) -> set[str]:
 
 def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
                items: Iterable[str] | None = None) -> set[Atom]:
+    """The rank0..rank3 facts of `rank_table`."""
+    return {(rank, name, fixture)
+            for name, places in rank_table(objects, init, domain, items).items()
+            for rank, fixture in places}
+
+
+def rank_table(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
+               items: Iterable[str] | None = None) -> dict[str, frozenset[tuple[str, str]]]:
     """The domain's placement rules (its derived place0..place3), evaluated on the
     static facts and stated as the basic rank0..rank3 facts the planner uses;
     for `items` only when given (each item's places depend on its own facts and
-    the fixtures' alone).
+    the fixtures' alone): item -> its (rank, fixture) pairs, one frozenset
+    shared by the items alike.
 
     So items alike (one type, the same facts of their own) have the same places:
     the rules are evaluated once per kind of item, on one of them, and kept for
@@ -308,12 +317,44 @@ def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
     if len(_PLACES_KEPT) >= _PLACES_KEPT_MAX:
         _PLACES_KEPT.clear()
     kept = _PLACES_KEPT.setdefault((id(domain), around, frozenset(fixtures.items())), {})
-    out: set[Atom] = set()
+    out: dict[str, frozenset[tuple[str, str]]] = {}
     for kind, names in kinds.items():
         if kind not in kept:
             kept[kind] = _ranks_of(names[0], kind[0], own[names[0]], around, fixtures, domain)
         for name in names:
-            out |= {(rank, name, fixture) for rank, fixture in kept[kind]}
+            out[name] = kept[kind]
+    return out
+
+
+def ranked_places(table: Mapping[str, frozenset[tuple[str, str]]],
+                  unfit: Iterable[Atom] = ()) -> dict[str, list[list[str]]]:
+    """item -> its places by rank (rank0 .. rank3), each list sorted, from a
+    rank_table less the `unfit` rank facts: sorted once per kind of item (the
+    lists are shared: read them, never change them). From the 32,000 rank facts
+    of a 400-item kitchen that took 90 ms a call, twice a mapping (measured)."""
+    unfit_of: dict[str, set[tuple[str, str]]] = {}
+    for a in unfit:
+        unfit_of.setdefault(a[1], set()).add((a[0], a[2]))
+    by_kind: dict[int, list[list[str]]] = {}
+    out: dict[str, list[list[str]]] = {}
+    for name, places in table.items():
+        gone = unfit_of.get(name)
+        if gone:
+            out[name] = _by_rank(p for p in places if p not in gone)
+            continue
+        lists = by_kind.get(id(places))
+        if lists is None:
+            lists = by_kind[id(places)] = _by_rank(places)
+        out[name] = lists
+    return out
+
+
+def _by_rank(places: Iterable[tuple[str, str]]) -> list[list[str]]:
+    out: list[list[str]] = [[], [], [], []]
+    for rank, fixture in places:
+        out[int(rank[-1])].append(fixture)
+    for fixtures in out:
+        fixtures.sort()
     return out
 
 
@@ -358,16 +399,26 @@ def nearest_fixture(world: WorldState, position: tuple[float, ...]) -> str | Non
                                                                    position))
 
 
+_TRAVEL_KEPT: list = []  # [the fixtures' floor positions, their travel costs]
+
+
 def travel_costs(world: WorldState) -> dict[Term, int]:
     """(travel-cost a b) for every two fixtures: a base cost per walk plus one per
-    tenth of a metre between their positions (on the floor plane)."""
-    out: dict[Term, int] = {}
+    tenth of a metre between their positions (on the floor plane). Kept while
+    the fixtures stand where they stood (they do not move): 25,000 walks of a
+    160-fixture kitchen took 50-100 ms a mapping (measured). Shared: read it,
+    never change it."""
     names = sorted(world.fixtures)
+    key = tuple((n, *world.fixtures[n].position[:2]) for n in names)
+    if _TRAVEL_KEPT and _TRAVEL_KEPT[0] == key:
+        return _TRAVEL_KEPT[1]
+    out: dict[Term, int] = {}
     for a in names:
         for b in names:
             if a != b:
                 metres = _xy_distance(world.fixtures[a].position, world.fixtures[b].position)
                 out[("travel-cost", a, b)] = WALK_BASE_COST + round(metres * WALK_COST_PER_METRE)
+    _TRAVEL_KEPT[:] = [key, out]
     return out
 
 
@@ -526,6 +577,7 @@ def tight_fixtures(
     init: Iterable[Atom],
     scoped: Iterable[str],
     caps: Mapping[str, int],
+    ranked: Mapping[str, list[list[str]]] | None = None,
 ) -> set[str]:
     """The fixtures a cleanup may fill: those whose contents, after a greedy
     estimate of where every in-scope item will go (its best place with room),
@@ -533,13 +585,15 @@ def tight_fixtures(
 
     Only these get slots (see the domain); planning.check counts the others
     along every plan, and planning.cleanup gives a fixture slots when a plan
-    would overfill it."""
+    would overfill it. `ranked`: the items' places (ranked_places), when the
+    caller has them; `init` then need not hold the rank facts."""
     init = set(init)
     fixtures = sorted(fixtures)
     direct = direct_contents(fixtures, init)
     parent = {a[1]: a[2] for a in init if a[0] == "at"}
     scoped = set(scoped)
-    ranked = _ranked_places(init)
+    if ranked is None:
+        ranked = _ranked_places(init)
     load = dict.fromkeys(fixtures, 0)
     for x, c in parent.items():
         if c in load and x not in scoped:
@@ -744,6 +798,7 @@ def needed_fixtures(
     travel: Mapping[Term, int],
     *,
     fixture_goals: bool = True,
+    ranked: Mapping[str, list[list[str]]] | None = None,
 ) -> set[str]:
     """The fixtures a plan for this cleanup may need: where the robot stands, every
     open door and device that is on (goals, when `fixture_goals`), where a touched item is or lies
@@ -762,7 +817,8 @@ def needed_fixtures(
     keep |= {a[2] for a in facts if a[0] == "dropped-near" and a[1] in touched}
     homes = {x: _home_fixture(x, facts, parent, fixtures) for x in touched}
     keep |= {h for h in homes.values() if h is not None}
-    ranked = _ranked_places(facts)
+    if ranked is None:
+        ranked = _ranked_places(facts)
     movable = sorted(set(movable))
     wanted = len(movable) + SLOT_MARGIN
     for x in movable:
@@ -797,9 +853,12 @@ def hidden_objects(
     travel: Mapping[Term, int],
     *,
     fixture_goals: bool = True,
+    ranked: Mapping[str, list[list[str]]] | None = None,
 ) -> tuple[set[str], set[str]]:
     """(items, fixtures) no plan for the cleanup of `scoped` can touch or needs
-    (`fixture_goals=False`: a problem that asks nothing of the doors and devices)."""
+    (`fixture_goals=False`: a problem that asks nothing of the doors and devices;
+    `ranked`: the items' places, when the caller has them, and `init` then need
+    not hold the rank facts)."""
     init = set(init)
     fixtures = set(fixtures)
     items = {o for o in objects if o not in fixtures and o != FLOOR
@@ -808,7 +867,7 @@ def hidden_objects(
     held = {a[1] for a in init if a[0] in ("holding-left", "holding-right")}
     direct = direct_contents(caps, init)
     needed = needed_fixtures(fixtures, init, keep, set(scoped) | held, caps, direct, travel,
-                             fixture_goals=fixture_goals)
+                             fixture_goals=fixture_goals, ranked=ranked)
     return items - keep, fixtures - needed
 
 
@@ -870,16 +929,18 @@ def map_world(
     chosen, facts = _store_in_facts(world, store_in)
     init |= facts
     held = {n for n, s in world.items.items() if s.held_by is not None}
-    init |= rank_facts(objects, init, domain, scoped | held if prune_ranks else None)
-    unfit = unfit_ranks(world, init)
-    init -= unfit
+    table = rank_table(objects, init, domain, scoped | held if prune_ranks else None)
+    ranks = {(rank, name, fixture) for name, places in table.items() for rank, fixture in places}
+    unfit = unfit_ranks(world, ranks)
+    ranks -= unfit
+    init |= ranks
+    ranked = ranked_places(table, unfit)
     facts, notes = _robot_facts(world)
     init |= facts
     notes += [f"{n} is hot ({t:.0f} C): until it cools only an oven (for cookware) or a "
               "counter will take it" for n, t in sorted(temperatures.items()) if n in scoped]
 
     if prune_stowed:
-        ranked = _ranked_places(init)
         pruned = {x for x in scoped if _stowed_at_best(x, init, ranked, world)}
         if pruned:
             scoped -= pruned
@@ -888,7 +949,9 @@ def map_world(
 
     caps = capacities(world, objects, fixture_role, capacity, domain)
     direct = direct_contents(caps, init)
-    counted = tight_fixtures(world.fixtures, init, scoped, caps)
+    # (what follows reads where things are, and the places from `ranked`: not the
+    # rank facts, 96% of a big kitchen's)
+    counted = tight_fixtures(world.fixtures, init - ranks, scoped, caps, ranked)
     facts, levels = slot_facts(world.fixtures, counted, caps, direct)
     init |= facts
     objects |= levels
@@ -911,8 +974,8 @@ def map_world(
 
     hidden: set[str] = set()
     if prune_objects:
-        gone_items, gone_fixtures = hidden_objects(objects, init, scoped, world.fixtures, caps,
-                                                   functions)
+        gone_items, gone_fixtures = hidden_objects(objects, init - ranks, scoped, world.fixtures,
+                                                   caps, functions, ranked=ranked)
         hidden = gone_items | gone_fixtures
         if gone_items:
             notes.append(f"{len(gone_items)} item(s) no plan can touch left out of the "

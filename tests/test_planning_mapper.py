@@ -257,3 +257,31 @@ def test_a_warmed_planner_maps_the_abort_without_working_out_any_item_kinds_plac
     outcome = planner.plan(scene.world, held[:1])
     assert outcome.plan is not None and outcome.plan.solved
     assert worked_out == []
+
+
+def test_walks_are_worked_out_again_when_a_fixture_stands_elsewhere():
+    world = kitchen_world()
+    before = map_world(world, DEFAULT_TYPES, {"onion"}).functions
+    again = map_world(world, DEFAULT_TYPES, {"apple"}).functions
+    assert again is before  # the same fixtures where they stood: the same walks, kept
+    fixtures = dict(world.fixtures)
+    fixtures["fridge"] = dataclasses.replace(fixtures["fridge"], position=(4.0, 3.0, 0.0))
+    moved = map_world(dataclasses.replace(world, fixtures=fixtures), DEFAULT_TYPES,
+                      {"onion"}).functions
+    walk = ("travel-cost", "kitchen_counter", "fridge")
+    assert moved[walk] > before[walk]
+    assert moved[("travel-cost", "drawer", "oven")] == before[("travel-cost", "drawer", "oven")]
+
+
+def test_places_by_rank_from_the_rank_table_are_the_rank_facts_less_the_unfit_ones():
+    from planning.mapper import _ranked_places, rank_facts, rank_table, ranked_places
+
+    mapped = map_world(kitchen_world(), DEFAULT_TYPES, None)
+    domain = load_domain()
+    table = rank_table(mapped.objects, mapped.init, domain)
+    facts = rank_facts(mapped.objects, mapped.init, domain)
+    assert facts == {a for a in mapped.init if a[0].startswith("rank")}
+    unfit = {("rank1", "onion", "fridge"), ("rank0", "whisk", "drawer")} & facts
+    assert unfit
+    assert ranked_places(table) == _ranked_places(facts)
+    assert ranked_places(table, unfit) == _ranked_places(facts - unfit)
