@@ -35,6 +35,7 @@ from planning.check import PlanCheck, forget, plan_cost, states
 from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
+from planning.fact_index import index_of
 from planning.goals import unmet_goals
 from planning.ladder import CleanupPlan, PlannerConfig, own_facts, plan_problem
 from planning.mapper import (
@@ -76,8 +77,9 @@ def pending_items(problem: MappedProblem, domain_path: Path | str = DOMAIN_PATH,
     if unmet_atoms is None:
         unmet_atoms = unmet_goals(problem, domain_path=domain_path)
     unsafe = {a[1] for a in unmet_atoms if len(a) > 1 and a[1] in scope}
-    pending = unsafe | {a[1] for a in problem.init if a[0] in _HOLDING and a[1] in scope}
-    parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
+    facts = index_of(problem.init)
+    pending = unsafe | {a[1] for a in facts.of(*_HOLDING) if a[1] in scope}
+    parent = {a[1]: a[2] for a in facts.of("at")}
     for x in list(pending):  # a vessel holding one stays with it (they may move together)
         at = parent.get(x)
         while at in scope and at not in pending:
@@ -95,11 +97,12 @@ def split_scope(problem: MappedProblem, size: int = BATCH_ITEMS,
     if size < 1 or (first is not None and first < 1):
         raise ValueError(f"batch size must be at least 1, got {min(size, first or size)}")
     scope = set(problem.scope) if items is None else set(items)
-    parent = {a[1]: a[2] for a in problem.init if a[0] == "at"}
-    held = {a[1] for a in problem.init if a[0] in _HOLDING}
+    facts = index_of(problem.init)
+    parent = {a[1]: a[2] for a in facts.of("at")}
+    held = {a[1] for a in facts.of(*_HOLDING)}
     fixtures = set(problem.roles)
-    near = {a[1]: a[2] for a in problem.init if a[0] == "dropped-near"}
-    robot = next((a[1] for a in problem.init if a[0] == "robot-at"), None)
+    near = {a[1]: a[2] for a in facts.of("dropped-near")}
+    robot = next((a[1] for a in facts.of("robot-at")), None)
 
     def root(x: str) -> str:
         seen = {x}

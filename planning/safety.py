@@ -16,6 +16,7 @@ from pathlib import Path
 from planning.domain import DOMAIN_PATH, FLOOR
 from planning.errors import PlanExecutionError
 from planning.evaluator import evaluator
+from planning.fact_index import index_of
 from planning.plan import PlanAction
 from planning.problem import Atom, MappedProblem, atom_str, with_contents
 
@@ -207,7 +208,8 @@ def unmet(
     return [v for v in violations(problem, facts, domain_path=domain_path) if not v.standing]
 
 
-_OWN_FACTS_GOALS = ("safe-clopenable", "safe-device")  # they read only their own fixture's facts
+_OWN_FACTS_GOALS = ("safe-clopenable", "safe-device")
+_RANK_HEADS = ("rank0", "rank1", "rank2", "rank3")  # they read only their own fixture's facts
 
 
 def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
@@ -227,15 +229,12 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
     parent: dict[str, str] = {}
     children: dict[str, list[str]] = {}
     keep = set(named)
-    for a in basic:
-        head = a[0]
-        if head == "at":
-            parent[a[1]] = a[2]
-            children.setdefault(a[2], []).append(a[1])
-        elif head in ("rank0", "rank1", "rank2", "rank3") and a[1] in named:
-            keep.add(a[2])
-        elif head == "robot-at":
-            keep.add(a[1])
+    facts = index_of(basic)
+    for a in facts.of("at"):
+        parent[a[1]] = a[2]
+        children.setdefault(a[2], []).append(a[1])
+    keep.update(a[2] for a in facts.naming_first(named) if a[0] in _RANK_HEADS)
+    keep.update(a[1] for a in facts.of("robot-at"))
     for x in for_items:
         at, seen = parent.get(x), {x}
         while at is not None and at not in seen:
@@ -247,12 +246,11 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
     if len(keep) >= len(problem.objects):
         return problem.objects, basic
     objects = {o: t for o, t in problem.objects.items() if o in keep}
-    # (most facts fail on their first or second object: tested so, without a
-    # generator per fact, the filter of a 400-item kitchen's facts is 5x cheaper)
+    # (the facts of the objects kept, from the index: most of a big kitchen's
+    # facts name another item first)
     return objects, frozenset(
-        a for a in basic
-        if len(a) < 2 or (a[1] in keep and (len(a) < 3 or (
-            a[2] in keep and all(x in keep for x in a[3:])))))
+        [*facts.bare, *(a for a in facts.naming_first(keep)
+                        if len(a) < 3 or (a[2] in keep and all(x in keep for x in a[3:])))])
 
 
 def apply_plan(
