@@ -496,9 +496,11 @@ def room_wanted(
     before the mapping. The same placement rules as map_world's."""
     domain = domain or load_domain()
     scoped = expand_scope(world, scope)
+    # (where each item is, once: asked per rank fact, 38,000 times at 400 items)
+    home = {x: world.fixture_of(x) for x in scoped}
     out: dict[str, set[str]] = {}
     for a in _static_ranks(world, types, domain, store_in, roles, categories):
-        if a[1] in scoped and a[2] in world.fixtures and world.fixture_of(a[1]) != a[2]:
+        if a[1] in home and a[2] in world.fixtures and home[a[1]] != a[2]:
             out.setdefault(a[2], set()).add(a[1])
     return {f: sorted(xs) for f, xs in sorted(out.items())}
 

@@ -64,7 +64,7 @@ def test_packing_each_shape_once_gives_the_room_trying_every_item_gives(tmp_path
             items = [n for n in items if n not in inside]
             if len(items) < 10:
                 continue
-            ignore = room._far(k, world, storage)
+            ignore = room._far(k, room._spots(world), storage)
             assert room.room_in(k, storage, items, ignore) == _room_trying_every_item(
                 k, storage, items, ignore), storage
             compared += 1
