@@ -29,6 +29,7 @@ from planning.cleanup import batched, plan_cleanup
 from planning.domain import DOMAIN_PATH
 from planning.errors import MappingError
 from planning.forecast import Forecast
+from planning.goals import unmet_goals
 from planning.ladder import CleanupPlan, PlannerConfig
 from planning.pddl_names import PddlNames
 from planning.plan import PlanAction
@@ -227,14 +228,19 @@ class CleanupPlanner:
 
     def warm(self, world: WorldState) -> None:
         """Map `world` once, every item in scope, for nothing but what mapping
-        keeps (each kind of item's places, planning.mapper.rank_facts): the
-        abort's mapping then finds them. Cold, a 400-item kitchen's first
+        and judging keep (each kind of item's places, planning.mapper.rank_facts;
+        each item's verdict, planning.judged): the abort's mapping and the
+        judgements of a large cleanup then find them. Cold, a 400-item kitchen's first
         mapping took 430 ms beside the ticking simulation, a later one 150 ms
         alone (measured); a kitchen that cannot be mapped is left for the
         abort's mapping to say why."""
         with contextlib.suppress(MappingError):
-            self._map(world, None, PddlNames.of_world(world), prune=self.settings.prune,
-                      render=False)
+            problem = self._map(world, None, PddlNames.of_world(world),
+                                prune=self.settings.prune, render=False)
+            # and judged once: a large cleanup judges its kitchen after the first
+            # batch, and then reads the verdicts of every item that batch left as
+            # it was (planning.judged)
+            unmet_goals(problem, domain_path=self.domain_path)
 
     def judge(self, world: WorldState, scope: Iterable[str] | None) -> Verdict:
         """The safety rules on `world` over `scope` (None: every item)."""

@@ -350,3 +350,54 @@ def test_a_few_items_are_judged_without_what_the_open_fixtures_hold(seed):
     whole = ev.closure(basic, problem.objects, only={a[0] for a in problem.goal})
     assert unmet_goals(problem) == [g for g in problem.goal if g not in whole]
     assert unmet_goals(problem)  # (the open doors at least)
+
+
+def _traced_states(n: int, seed: int):
+    from benchmarks.generated_scenes import generated_scene
+    from planning.batches import plan_in_batches
+    from planning.check import states
+
+    scene = generated_scene(n, seed=seed, held=2, open_doors=0.5, oven_on=True)
+    problem = map_world(scene.world, scene.types, set(scene.world.items), render=False)
+    result = plan_in_batches(problem, 60, batch_items=6, improve_s=0)
+    assert result.solved
+    return problem, states(problem, result.actions)
+
+
+@pytest.mark.parametrize(("n", "seed"), [(40, 1), (60, 2)])
+def test_kept_verdicts_give_the_judgement_of_the_whole_kitchen_at_every_step(n, seed):
+    # Items' verdicts kept by what they read (planning.judged): at every step of a
+    # cleanup (items picked, held, nested, put where a better place fills up),
+    # the same unmet goals as closing the rules over the whole kitchen.
+    from planning import goals
+
+    problem, trace = _traced_states(n, seed)
+    ev = evaluator(DOMAIN_PATH)
+    assert len([g for g in problem.goal if g[0].startswith("safe-")]) > goals.KEEP_ABOVE
+    for state in trace[::2]:
+        whole = ev.closure(ev.basic_facts(state), problem.objects,
+                           only={a[0] for a in problem.goal})
+        assert unmet_goals(problem, state) == [g for g in problem.goal if g not in whole]
+
+
+def test_a_judgement_after_one_item_moved_judges_that_item_again_and_no_other(monkeypatch):
+    from planning import goals
+    from planning.judged import ITEM_GOALS
+
+    scene = scaling_scene(100, seed=7)
+    problem = map_world(scene.world, scene.types, set(scene.world.items), render=False)
+    unmet_goals(problem)  # every verdict kept
+    asked = []
+    real = goals._unmet
+
+    def spy(problem, basic, goal, domain_path):
+        asked.append([g[1] for g in goal if g[0] in ITEM_GOALS])
+        return real(problem, basic, goal, domain_path)
+
+    monkeypatch.setattr(goals, "_unmet", spy)
+    holders = {a[2] for a in problem.init if a[0] == "at"}
+    at = next(a for a in sorted(problem.init)
+              if a[0] == "at" and a[2] == "counter2" and a[1] not in holders)
+    moved = (problem.init - {at}) | {("at", at[1], "counter3")}
+    unmet_goals(problem, moved)
+    assert {x for goal in asked for x in goal} == {at[1]}
