@@ -21,7 +21,7 @@ from __future__ import annotations
 from collections.abc import Hashable, Iterable, Mapping
 
 from planning.fact_index import index_of
-from planning.problem import Atom
+from planning.problem import Atom, with_contents
 
 ITEM_GOALS = ("safe-perishable", "safe-nonperishable", "safe-utensil", "safe-vessel",
               "safe-disposable", "safe-unknown")
@@ -63,7 +63,7 @@ def item_inputs(objects: Mapping[str, str], fixtures: Iterable[str],
             root = up
         tree = trees.get(root)
         if tree is None:
-            moving = _with_contents(root, children)
+            moving = with_contents([root], children)
             tree = trees[root] = (
                 frozenset(a for a in facts.naming_first(moving) if a[0] not in _NOT_READ),
                 frozenset((o, objects.get(o, "")) for o in moving))
@@ -78,16 +78,6 @@ def item_inputs(objects: Mapping[str, str], fixtures: Iterable[str],
             rooms = better[places] = frozenset(
                 (f, objects.get(f, ""), f in room) for f in places)
         out[x] = (tree, rest, rooms)
-    return out
-
-
-def _with_contents(root: str, children: Mapping[str, list[str]]) -> set[str]:
-    out, todo = {root}, [root]
-    while todo:
-        for child in children.get(todo.pop(), ()):
-            if child not in out:
-                out.add(child)
-                todo.append(child)
     return out
 
 
