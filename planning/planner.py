@@ -264,6 +264,8 @@ class CleanupPlanner:
                 store_in=names.keys(self.store_in, values=True))
         except MappingError:
             return {}
+        if names.identity:  # (a 400-item kitchen's 38,000 names, at every look)
+            return wanted
         return {names.scene(f): [names.scene(x) for x in xs] for f, xs in wanted.items()}
 
     def _map(self, world: WorldState, scope: Iterable[str] | None, names: PddlNames, *,
