@@ -13,6 +13,8 @@ from collections.abc import Sequence
 from dataclasses import replace
 from typing import TYPE_CHECKING
 
+import numpy as np
+
 from sim.bodies import body_aabb, link_frame
 from sim.geometry import (
     Pose,
@@ -25,7 +27,7 @@ from sim.geometry import (
     rotated_half_extents,
     up_alignment,
 )
-from sim.layout import ItemGeometry, Level, find_spot, holding_box, inside_box
+from sim.layout import ItemGeometry, Level, find_spot, holding_box
 from world.state import AABB, FixtureState, ItemState, RobotState, WorldState
 
 if TYPE_CHECKING:
@@ -90,8 +92,8 @@ def _locate(
     best: str | None = None
     best_volume = float("inf")
     vessels, fixtures = reach
-    for vname, box in vessels:
-        if vname == name or not inside_box(pos, box):
+    for vname in _around(pos, vessels):
+        if vname == name:
             continue
         vpose = poses[vname]
         if up_alignment(vpose.orn) < 0.7:
@@ -105,18 +107,35 @@ def _locate(
             best, best_volume = vname, interior.volume
     if best is not None:
         return best
-    for fname, box in fixtures:
-        if inside_box(pos, box) and k.fixtures[fname].geom.holds(frames[fname].inverse_apply(pos),
-                                                            margin=0.01):
+    for fname in _around(pos, fixtures):
+        if k.fixtures[fname].geom.holds(frames[fname].inverse_apply(pos), margin=0.01):
             return fname
     return None
+
+
+def _around(pos: Vec3, boxes: BoxTable) -> list[str]:
+    """The names (in order) whose box holds `pos`: inside_box, for all at once."""
+    names, lo, hi = boxes
+    if not names:
+        return []
+    p = np.asarray(pos[:3], dtype=float)
+    return [names[i] for i in np.flatnonzero(np.all((lo <= p) & (p <= hi), axis=1))]
+
+
+def _table(boxes: list[tuple[str, AABB]]) -> BoxTable:
+    names = [n for n, _ in boxes]
+    lo = np.array([b[0] for _, b in boxes], dtype=float).reshape(-1, 3)
+    hi = np.array([b[1] for _, b in boxes], dtype=float).reshape(-1, 3)
+    return names, lo, hi
 
 
 # The vessels and the fixtures, in order, each with the world box around what it
 # may hold (`holding_box`): the cheap test that leaves out, before the exact one
 # in a body's frame, the containers far away (a 400-item kitchen has 160
-# fixtures; the look took half a second).
-Containers = tuple[list[tuple[str, AABB]], list[tuple[str, AABB]]]
+# fixtures; the look took half a second). As (names, lows, highs): every item
+# is tested against all boxes at once (56,000 tests a look at 400 items).
+BoxTable = tuple[list[str], np.ndarray, np.ndarray]
+Containers = tuple[BoxTable, BoxTable]
 
 
 def snapshot(k: KitchenHandles) -> WorldState:
@@ -131,10 +150,10 @@ def snapshot(k: KitchenHandles) -> WorldState:
         assert frame is not None
         frames[n] = frame
     reach: Containers = (
-        [(n, holding_box((it.geom.interior,), poses[n]))
-         for n, it in k.items.items() if it.geom.vessel],
-        [(n, holding_box(fb.geom.regions or (fb.geom.interior,), frames[n]))
-         for n, fb in k.fixtures.items()])
+        _table([(n, holding_box((it.geom.interior,), poses[n]))
+                for n, it in k.items.items() if it.geom.vessel]),
+        _table([(n, holding_box(fb.geom.regions or (fb.geom.interior,), frames[n]))
+                for n, fb in k.fixtures.items()]))
     items: dict[str, ItemState] = {}
     for n, it in k.items.items():
         hand = held.get(n)

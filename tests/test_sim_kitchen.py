@@ -591,6 +591,26 @@ def test_the_quick_look_finds_what_the_exact_one_finds(kitchen: Kitchen,
     ok(k, k.open("kitchen_cabinet"))
     ok(k, k.place("onion", "medium_bowl1"))  # in a bowl in the cabinet
     quick = where(k.snapshot())
-    monkeypatch.setattr(perception, "inside_box", lambda pos, box: True)  # every one tested
+    monkeypatch.setattr(perception, "_around", lambda pos, boxes: list(boxes[0]))  # every one
     assert where(k.snapshot()) == quick
     assert quick["onion"] == "medium_bowl1" and quick["butter"] == "fridge"
+
+
+def test_the_boxes_around_a_point_are_those_inside_box_finds() -> None:
+    import random
+
+    import sim.perception as perception
+    from sim.layout import inside_box
+
+    rng = random.Random(5)
+    boxes = []
+    for i in range(60):
+        lo = tuple(rng.uniform(-2, 2) for _ in range(3))
+        boxes.append((f"b{i}", (lo, tuple(c + rng.uniform(0, 1.5) for c in lo))))
+    table = perception._table(boxes)
+    for _ in range(300):
+        pos = tuple(rng.uniform(-2.5, 3) for _ in range(3))
+        assert perception._around(pos, table) == [n for n, b in boxes if inside_box(pos, b)]
+    lo = boxes[0][1][0]  # on the box's edge: inside, as inside_box has it
+    assert "b0" in perception._around(lo, table)
+    assert perception._around((0.0, 0.0, 0.0), perception._table([])) == []
