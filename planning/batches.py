@@ -352,6 +352,7 @@ def plan_in_batches(
     if later:  # the robot waits for the first batch: no improving it
         per_batch_improve = 0.0
     repaired = False
+    cut_from = 0  # the first batch given less improvement than its share
     k = 0
 
     def failed(why: str) -> CleanupPlan:
@@ -367,7 +368,16 @@ def plan_in_batches(
         if left <= 0:
             return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
         sub = batch_problem(problem, state, batch, doors=doors, index=k, ranks=ranks)
-        result = plan_problem(sub, left, improve_s=per_batch_improve,
+        improve = per_batch_improve
+        if improve:  # the plan in time first: less improving when the pace is behind
+            improve = improvement_share(
+                deadline_s, time.perf_counter() - start, k, len(jobs) - k + (
+                    0 if doors_planned else _door_jobs(problem, state, batch_items)), improve)
+            if improve < per_batch_improve and not cut_from:
+                cut_from = k + 1
+                notes.append(f"batches from {k + 1} improved less: the deadline would not "
+                             "hold their share")
+        result = plan_problem(sub, left, improve_s=improve,
                               configs=configs, domain_path=domain_path, use_worker=use_worker,
                               explain_plan=False, cancel=cancelled)
         attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
@@ -452,6 +462,25 @@ def plan_in_batches(
         total_ms=(time.perf_counter() - start) * 1000,
         first_plan_ms=first_ms,
     )
+
+
+def improvement_share(deadline_s: float, spent_s: float, done: int, left: int,
+                      share: float) -> float:
+    """The improvement each of the `left` batches may take: its `share` while they
+    fit in `deadline_s` (a tenth to spare) at the pace of the `done` ones so far,
+    less when they would not, none when even their planning alone would not. A
+    400-item kitchen's 54 batches took 9-11 s beside the ticking simulation,
+    around the default 10 s, and past it the whole cleanup fails; no improving at
+    all raised its cost by a third (measured)."""
+    if done < 4 or left <= 0:
+        return share  # no pace to go by yet (the first batch is planned unimproved)
+    bare = max(0.0, spent_s / done - share)  # a batch's planning without improving
+    room = 0.9 * deadline_s - spent_s - bare * left
+    return max(0.0, min(share, room / left))
+
+
+def _door_jobs(problem: MappedProblem, state: frozenset[Atom], size: int) -> int:
+    return -(-len(doors_to_close(problem, state)) // max(1, size))
 
 
 def _rests(facts: frozenset[Atom]) -> frozenset[Atom]:

@@ -323,3 +323,35 @@ def test_no_item_a_later_batch_undid_is_left_out_of_the_judgement(monkeypatch):
     ranks = frozenset(a for a in problem.init if a[0].startswith("rank"))
     assert plan_in_batches(problem, 30, batch_items=1, improve_s=0).solved
     assert checked and all(missed == set() for missed in checked)
+
+
+def test_batches_that_would_overrun_the_deadline_are_improved_less(monkeypatch):
+    # The first four planner calls are slow (a machine under load): at that pace
+    # the batches left would not fit in the deadline with their whole share of
+    # improvement, so the next gets less, and the whole cleanup is planned in time.
+    import time
+
+    from planning import batches
+
+    real = batches.plan_problem
+    asked: list[float] = []
+
+    def slow_start(sub, left, **kw):
+        asked.append(kw["improve_s"])
+        if len(asked) <= 4:
+            time.sleep(1.2)
+        return real(sub, left, **kw)
+
+    monkeypatch.setattr(batches, "plan_problem", slow_start)
+    problem = _problem(50)
+    result = plan_in_batches(problem, 10.0, improve_s=3.0)
+    assert result.solved, result.notes
+    share = asked[0]
+    assert len(asked) > 6 and share > 0 and asked[:4] == [share] * 4
+    assert asked[4] < share  # (the pace can catch up later: then the share comes back)
+    assert "batches from 5 improved less: the deadline would not hold their share" in result.notes
+    # the rule itself: 4 batches in 2 s, 0.1 s of it improving each
+    assert batches.improvement_share(10.0, 2.0, 4, 10, 0.1) == 0.1  # 4 s more fits in 9 s
+    assert 0 < batches.improvement_share(10.0, 2.7, 4, 10, 0.1) < 0.1  # only less does
+    assert batches.improvement_share(10.0, 4.0, 4, 10, 0.1) == 0.0  # not even bare planning
+    assert batches.improvement_share(10.0, 9.0, 3, 10, 0.1) == 0.1  # no pace yet
