@@ -48,7 +48,7 @@ from planning.mapper import (
     with_text,
 )
 from planning.plan import PlanAction
-from planning.problem import Atom, MappedProblem
+from planning.problem import RANK_PREDICATES, Atom, MappedProblem
 from planning.safety import unmet
 from planning.undone import ChangeLog
 
@@ -59,7 +59,7 @@ BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
 # with its items.
 FIRST_BATCH_ITEMS = 3
 _HOLDING = ("holding-left", "holding-right")
-_RANKS = ("rank0", "rank1", "rank2", "rank3")
+_RANKS = RANK_PREDICATES
 _SLOT_HEADS = ("filled", "cap-level", "first-level", "top-level", "next")
 CANCELLED = "cancelled"  # the note's start when `cancelled` stopped the batches
 
@@ -352,7 +352,7 @@ def plan_in_batches(
     if later:  # the robot waits for the first batch: no improving it
         per_batch_improve = 0.0
     repaired = False
-    cut_from = 0  # the first batch given less improvement than its share
+    improving_less = False  # (said once: from which batch the improvement was cut)
     k = 0
 
     def failed(why: str) -> CleanupPlan:
@@ -373,8 +373,8 @@ def plan_in_batches(
             improve = improvement_share(
                 deadline_s, time.perf_counter() - start, k, len(jobs) - k + (
                     0 if doors_planned else _door_jobs(problem, state, batch_items)), improve)
-            if improve < per_batch_improve and not cut_from:
-                cut_from = k + 1
+            if improve < per_batch_improve and not improving_less:
+                improving_less = True
                 notes.append(f"batches from {k + 1} improved less: the deadline would not "
                              "hold their share")
         result = plan_problem(sub, left, improve_s=improve,

@@ -25,17 +25,18 @@ has to do, with the domain's costs (pddl/kitchen.pddl):
 
 from __future__ import annotations
 
-from planning.problem import MappedProblem
+from collections.abc import Mapping
 
-_RANKS = ("rank0", "rank1", "rank2", "rank3")
+from planning.kept import kept_for
+from planning.problem import FIXTURE_GOALS, ITEM_GOALS, RANK_PREDICATES, MappedProblem, Term
+
+_RANKS = RANK_PREDICATES
 _HOLDING = ("holding-left", "holding-right")
 _PICK = _PUT = 4
 _OPEN = _CLOSE = 5
 _SWITCH = 3
-_ITEM_GOALS = ("safe-perishable", "safe-nonperishable", "safe-utensil", "safe-vessel",
-               "safe-disposable", "safe-unknown")
-_DOOR_GOALS = ("safe-clopenable", "safe-device")
-_WALKS_IN: list = []  # [the travel costs last asked about, their cheapest walks in]
+_ITEM_GOALS = ITEM_GOALS
+_DOOR_GOALS = FIXTURE_GOALS
 
 
 def lower_bound(problem: MappedProblem, unmet: set[str]) -> int:
@@ -119,7 +120,7 @@ def lower_bound(problem: MappedProblem, unmet: set[str]) -> int:
         total += _OPEN + (_CLOSE if d in door_goals else 0)
         visit.add(d)
     visit.discard(robot)  # type: ignore[arg-type]
-    walk_in = _walks_in(problem)
+    walk_in = kept_for(problem.functions, _walks_in)
     total += sum(walk_in.get(f, 0) for f in visit)
     # One more walk into a place some item may go, when no walk counted reaches one:
     # an item picked at a fixture to visit (the robot has left where it stood), or,
@@ -135,20 +136,15 @@ def _clopenable(problem: MappedProblem, fixture: str) -> bool:
     return problem.objects.get(fixture) in ("fridge", "clopenablestorage", "device")
 
 
-def _walks_in(problem: MappedProblem) -> dict[str, int]:
+def _walks_in(functions: Mapping[Term, int]) -> dict[str, int]:
     """The cheapest walk into each fixture (none listed: the problem states no
     walking costs into it, so 0). One pass over the travel costs, kept while the
-    same costs come back (a large cleanup's batches share their kitchen's): a
-    pass per fixture to visit took 50 ms a door batch at 160 fixtures, one pass
-    a batch 15 ms (measured)."""
-    functions = problem.functions
-    if _WALKS_IN and _WALKS_IN[0] is functions:
-        return _WALKS_IN[1]
+    same costs come back (planning.kept): a pass per fixture to visit took 50 ms
+    a door batch at 160 fixtures, one pass a batch 15 ms (measured)."""
     cheapest: dict[str, int] = {}
     for k, v in functions.items():
         if k[0] == "travel-cost" and len(k) == 3 and k[1] != k[2]:
             old = cheapest.get(k[2])
             if old is None or v < old:
                 cheapest[k[2]] = v
-    _WALKS_IN[:] = [functions, cheapest]
     return cheapest

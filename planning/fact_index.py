@@ -6,17 +6,16 @@ rest, what the hands hold, where the robot stands, or the facts of a few
 objects. Each such pass over the whole set cost 5-10 ms at 400 items, more
 beside the ticking simulation, and the first batch of an abort made a dozen
 of them (measured). An index is built in one pass and kept for the set it was
-built from (a frozenset: the same object, the same facts), so that the passes
-that follow read only what they ask for.
+built from (a frozenset: the same object, the same facts; planning.kept), so
+that the passes that follow read only what they ask for.
 """
 
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator
 
+from planning.kept import kept_for
 from planning.problem import Atom
-
-_KEPT_MAX = 4
 
 
 class FactIndex:
@@ -44,18 +43,9 @@ class FactIndex:
             yield from self.by_first.get(name, ())
 
 
-_KEPT: list[tuple[frozenset[Atom], FactIndex]] = []
-
-
 def index_of(facts: Iterable[Atom]) -> FactIndex:
     """The index of `facts`, built once while the same frozenset is asked about
-    (any other collection is indexed each time: it could change)."""
+    (planning.kept; any other collection is indexed each time: it could change)."""
     if not isinstance(facts, frozenset):
         return FactIndex(facts)
-    for kept, index in _KEPT:
-        if kept is facts:
-            return index
-    index = FactIndex(facts)
-    _KEPT.insert(0, (facts, index))
-    del _KEPT[_KEPT_MAX:]
-    return index
+    return kept_for(facts, FactIndex)

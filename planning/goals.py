@@ -21,8 +21,8 @@ from pathlib import Path
 
 from planning.domain import DOMAIN_PATH
 from planning.evaluator import evaluator
-from planning.judged import ITEM_GOALS, item_inputs, keep_verdict, kept_verdict
-from planning.problem import Atom, MappedProblem
+from planning.judged import item_inputs, keep_verdict, kept_verdict
+from planning.problem import ITEM_GOALS, Atom, MappedProblem
 from planning.safety import _goal_part as goal_part  # (the same objects and facts)
 
 KEEP_ABOVE = 24  # item goals: fewer are judged at once, without keeping verdicts

@@ -21,15 +21,18 @@ from __future__ import annotations
 from collections.abc import Hashable, Iterable, Mapping
 
 from planning.fact_index import index_of
-from planning.problem import Atom, with_contents
+from planning.problem import (
+    BETTER_RANKS,
+    ROLE_PREFIX,
+    Atom,
+    outermost_below,
+    what_rests_where,
+    with_contents,
+)
 
-ITEM_GOALS = ("safe-perishable", "safe-nonperishable", "safe-utensil", "safe-vessel",
-              "safe-disposable", "safe-unknown")
-_BETTER = ("rank0", "rank1", "rank2")
-# What an item's verdict reads of the fixture it rests in: not its slots (the
-# item is in it already) nor its door.
-_FIXTURE_FACTS = frozenset({"bakes", "immobile", "role-fridge", "role-cabinet", "role-drawer",
-                            "role-counter", "role-pantry", "role-trash"})
+# What an item's verdict reads of the fixture it rests in, besides its roles: not
+# its slots (the item is in it already) nor its door.
+_FIXTURE_FACTS = ("bakes", "immobile")
 _NOT_READ = frozenset({"in-scope"})  # what only the actions read
 _KEPT_MAX = 100_000
 
@@ -44,11 +47,7 @@ def item_inputs(objects: Mapping[str, str], fixtures: Iterable[str],
     filled; what free0..free2 read of a place)."""
     facts = index_of(basic)
     stops = set(fixtures) | {o for o, t in objects.items() if t == "floor"}
-    parent: dict[str, str] = {}
-    children: dict[str, list[str]] = {}
-    for a in facts.of("at"):
-        parent[a[1]] = a[2]
-        children.setdefault(a[2], []).append(a[1])
+    parent, children = what_rests_where(facts.of("at"))
     filled = set(facts.of("filled"))
     room = {a[1] for a in facts.of("uncapped")}
     room |= {a[1] for a in facts.of("cap-level") if ("filled", a[1], a[2]) not in filled}
@@ -57,10 +56,7 @@ def item_inputs(objects: Mapping[str, str], fixtures: Iterable[str],
     better: dict[frozenset[str], Hashable] = {}
     out: dict[str, Hashable] = {}
     for x in items:
-        root, seen = x, {x}
-        while (up := parent.get(root)) is not None and up not in stops and up not in seen:
-            seen.add(up)
-            root = up
+        root = outermost_below(x, parent, stops)
         tree = trees.get(root)
         if tree is None:
             moving = with_contents([root], children)
@@ -71,8 +67,9 @@ def item_inputs(objects: Mapping[str, str], fixtures: Iterable[str],
         rest = rests.get(fixture)
         if rest is None:
             rest = rests[fixture] = (fixture, objects.get(fixture or "", ""), frozenset(
-                a for a in facts.by_first.get(fixture or "", ()) if a[0] in _FIXTURE_FACTS))
-        places = frozenset(a[2] for a in facts.by_first.get(x, ()) if a[0] in _BETTER)
+                a for a in facts.by_first.get(fixture or "", ())
+                if a[0] in _FIXTURE_FACTS or a[0].startswith(ROLE_PREFIX)))
+        places = frozenset(a[2] for a in facts.by_first.get(x, ()) if a[0] in BETTER_RANKS)
         rooms = better.get(places)
         if rooms is None:
             rooms = better[places] = frozenset(

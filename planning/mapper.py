@@ -40,6 +40,7 @@ from planning.domain import (
 )
 from planning.errors import MappingError
 from planning.evaluator import Evaluator, evaluator
+from planning.kept import kept_for
 from planning.places import (
     STORAGE_ROLES,
     VESSEL_CAPACITY,
@@ -49,7 +50,9 @@ from planning.places import (
     is_oven,
 )
 from planning.problem import (
+    RANK_PREDICATES,
     ROLE_PREFIX,
+    SLOT_PREDICATES,
     Atom,
     MappedProblem,
     Term,
@@ -280,9 +283,11 @@ def touchable(init: Iterable[Atom], scoped: Iterable[str]) -> set[str]:
 def rank_facts(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
                items: Iterable[str] | None = None) -> set[Atom]:
     """The rank0..rank3 facts of `rank_table`."""
-    return {(rank, name, fixture)
-            for name, places in rank_table(objects, init, domain, items).items()
-            for rank, fixture in places}
+    return _rank_facts_of(rank_table(objects, init, domain, items))
+
+
+def _rank_facts_of(table: Mapping[str, frozenset[tuple[str, str]]]) -> set[Atom]:
+    return {(rank, name, fixture) for name, places in table.items() for rank, fixture in places}
 
 
 def rank_table(objects: Mapping[str, str], init: Iterable[Atom], domain: Domain,
@@ -559,7 +564,6 @@ def direct_contents(containers: Iterable[str], facts: Iterable[Atom]) -> dict[st
 
 # Room left for what a cleanup puts down on the way (two hands' worth).
 SLOT_MARGIN = 2
-SLOT_PREDICATES = ("uncapped", "filled", "cap-level", "first-level", "top-level", "next")
 
 
 def _ranked_places(init: Iterable[Atom]) -> dict[str, list[list[str]]]:
@@ -747,29 +751,26 @@ def render_shown(
     )
 
 
-_BY_FIRST: list = []  # [the cost terms last asked about, their terms by first object]
-
-
 def _shown_functions(functions: Mapping[Term, int], gone: set[str]) -> dict[Term, int]:
     """The cost terms naming no object in `gone`, in their order. A batch shows a
     few of a large kitchen's fixtures: its terms are read row by row (the rows
-    kept while the same terms come back, as a cleanup's batches share their
-    kitchen's), not all 25,600 walks of 160 fixtures per batch."""
-    if _BY_FIRST and _BY_FIRST[0] is functions:
-        rows = _BY_FIRST[1]
-    else:
-        rows = {}
-        for t, v in functions.items():
-            rows.setdefault(t[1] if len(t) > 1 else None, []).append((t, v))
-        _BY_FIRST[:] = [functions, rows]
+    kept while the same terms come back, planning.kept), not all 25,600 walks of
+    160 fixtures per batch."""
     out: dict[Term, int] = {}
-    for first, row in rows.items():
+    for first, row in kept_for(functions, _rows_by_first).items():
         if first in gone:
             continue
         for t, v in row:
             if not any(x in gone for x in t[2:]):
                 out[t] = v
     return out
+
+
+def _rows_by_first(functions: Mapping[Term, int]) -> dict[str | None, list[tuple[Term, int]]]:
+    rows: dict[str | None, list[tuple[Term, int]]] = {}
+    for t, v in functions.items():
+        rows.setdefault(t[1] if len(t) > 1 else None, []).append((t, v))
+    return rows
 
 
 def _home_fixture(name: str, facts: set[Atom], parent: Mapping[str, str],
@@ -873,7 +874,7 @@ def hidden_objects(
     return items - keep, fixtures - needed
 
 
-_RANKS = ("rank0", "rank1", "rank2", "rank3")
+_RANKS = RANK_PREDICATES
 
 
 def _stowed_at_best(x: str, init: set[Atom], ranked: Mapping[str, list[list[str]]],
@@ -932,7 +933,7 @@ def map_world(
     init |= facts
     held = {n for n, s in world.items.items() if s.held_by is not None}
     table = rank_table(objects, init, domain, scoped | held if prune_ranks else None)
-    ranks = {(rank, name, fixture) for name, places in table.items() for rank, fixture in places}
+    ranks = _rank_facts_of(table)
     unfit = unfit_ranks(world, ranks)
     ranks -= unfit
     init |= ranks

@@ -7,7 +7,7 @@ Python evaluator reasons about.
 
 from __future__ import annotations
 
-from collections.abc import Iterable, Mapping
+from collections.abc import Container, Iterable, Mapping
 from dataclasses import dataclass, field
 
 from pddl.logic.base import And
@@ -29,6 +29,14 @@ _INIT_ORDER = (
     "uncapped", "cap-level", "filled", "first-level", "top-level", "next",
 )  # fmt: skip
 ROLE_PREFIX = "role-"
+# The predicates that several readers of a problem pick out by name (the domain,
+# pddl/kitchen.pddl, declares them).
+RANK_PREDICATES = ("rank0", "rank1", "rank2", "rank3")
+BETTER_RANKS = RANK_PREDICATES[:3]  # free0..free2 read whether these places have room
+SLOT_PREDICATES = ("uncapped", "filled", "cap-level", "first-level", "top-level", "next")
+ITEM_GOALS = ("safe-perishable", "safe-nonperishable", "safe-utensil", "safe-vessel",
+              "safe-disposable", "safe-unknown")
+FIXTURE_GOALS = ("safe-clopenable", "safe-device")  # they read only their fixture's facts
 
 
 @dataclass(frozen=True)
@@ -80,6 +88,29 @@ def with_contents(names: Iterable[str], children: Mapping[str, Iterable[str]]) -
                 out.add(child)
                 todo.append(child)
     return out
+
+
+def what_rests_where(facts: Iterable[Atom]) -> tuple[dict[str, str], dict[str, list[str]]]:
+    """From the `at` facts among `facts`: what each thing rests directly in, and
+    what rests directly in each container."""
+    parent: dict[str, str] = {}
+    children: dict[str, list[str]] = {}
+    for a in facts:
+        if a[0] == "at":
+            parent[a[1]] = a[2]
+            children.setdefault(a[2], []).append(a[1])
+    return parent, children
+
+
+def outermost_below(name: str, parent: Mapping[str, str], stops: Container[str]) -> str:
+    """`name`'s outermost container (or itself) below the first of `stops` (its
+    fixture, the floor) along `parent` (what rests directly in what): what moves
+    when it moves."""
+    root, seen = name, {name}
+    while (up := parent.get(root)) is not None and up not in stops and up not in seen:
+        seen.add(up)
+        root = up
+    return root
 
 
 def atom_str(atom: Atom) -> str:

@@ -18,7 +18,15 @@ from planning.errors import PlanExecutionError
 from planning.evaluator import evaluator
 from planning.fact_index import index_of
 from planning.plan import PlanAction
-from planning.problem import Atom, MappedProblem, atom_str, with_contents
+from planning.problem import (
+    FIXTURE_GOALS,
+    RANK_PREDICATES,
+    Atom,
+    MappedProblem,
+    atom_str,
+    what_rests_where,
+    with_contents,
+)
 
 # What an unmet safe-* atom means for an item, in the report's words.
 _ITEM_MESSAGES: dict[str, str] = {
@@ -208,10 +216,6 @@ def unmet(
     return [v for v in violations(problem, facts, domain_path=domain_path) if not v.standing]
 
 
-_OWN_FACTS_GOALS = ("safe-clopenable", "safe-device")
-_RANK_HEADS = ("rank0", "rank1", "rank2", "rank3")  # they read only their own fixture's facts
-
-
 def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
                ) -> tuple[dict[str, str], frozenset[Atom]]:
     """The objects and facts the goal atoms depend on: the objects they name, what
@@ -225,15 +229,11 @@ def _goal_part(problem: MappedProblem, basic: frozenset[Atom]
     what is inside it: a scope of a few items in a kitchen of 160 open-able
     fixtures was judged over all 400 items it held (measured)."""
     named = {x for a in problem.goal for x in a[1:]}
-    for_items = {x for a in problem.goal if a[0] not in _OWN_FACTS_GOALS for x in a[1:]}
-    parent: dict[str, str] = {}
-    children: dict[str, list[str]] = {}
+    for_items = {x for a in problem.goal if a[0] not in FIXTURE_GOALS for x in a[1:]}
     keep = set(named)
     facts = index_of(basic)
-    for a in facts.of("at"):
-        parent[a[1]] = a[2]
-        children.setdefault(a[2], []).append(a[1])
-    keep.update(a[2] for a in facts.naming_first(named) if a[0] in _RANK_HEADS)
+    parent, children = what_rests_where(facts.of("at"))
+    keep.update(a[2] for a in facts.naming_first(named) if a[0] in RANK_PREDICATES)
     keep.update(a[1] for a in facts.of("robot-at"))
     for x in for_items:
         at, seen = parent.get(x), {x}

@@ -21,10 +21,15 @@ from __future__ import annotations
 
 from collections.abc import Collection, Iterable, Mapping, Sequence
 
-from planning.problem import Atom
+from planning.problem import (
+    BETTER_RANKS,
+    SLOT_PREDICATES,
+    Atom,
+    outermost_below,
+    what_rests_where,
+    with_contents,
+)
 
-_BETTER_RANKS = ("rank0", "rank1", "rank2")  # free0..free2: whether these places have room
-_SLOT_FACTS = ("uncapped", "filled", "cap-level", "first-level", "top-level", "next")
 _NOT_READ = ("in-scope",)  # a batch's own scope: no item's safety reads it
 
 
@@ -45,7 +50,7 @@ class ChangeLog:
         for atom in before ^ after:
             if atom[0] in _NOT_READ:
                 continue
-            into = self._slots_changed if atom[0] in _SLOT_FACTS else self._changed
+            into = self._slots_changed if atom[0] in SLOT_PREDICATES else self._changed
             for name in atom[1:]:
                 into[name] = batch
 
@@ -58,47 +63,23 @@ class ChangeLog:
         """Those of `items` that a batch after the one that left them safe may have
         made unsafe, in `state` (the basic facts now). A rank is the last character
         of its predicate's name (rank0..rank3)."""
-        parent: dict[str, str] = {}
-        children: dict[str, list[str]] = {}
-        for a in state:
-            if a[0] == "at":
-                parent[a[1]] = a[2]
-                children.setdefault(a[2], []).append(a[1])
+        parent, children = what_rests_where(state)
         out: set[str] = set()
         for x in items:
             since = self._safe_since.get(x, 0)
-            if self._moved_with(x, since, parent, children) or any(
-                    self._slots_changed.get(f, -1) > since
-                    for f in self._better_places(x, parent)):
+            root = outermost_below(x, parent, self._stops)
+            # a fact naming what moves with it changed, or a better place's slots
+            if any(self._changed.get(y, -1) > since for y in with_contents([root], children)) \
+                    or any(self._slots_changed.get(f, -1) > since
+                           for f in self._better_places(x, parent.get(root))):
                 out.add(x)
         return out
 
-    def _better_places(self, x: str, parent: Mapping[str, str]) -> list[str]:
-        """The places of a better rank than the fixture `x` rests in now: only their
-        room decides whether it is put away there (stowed: in a place of rank r,
-        and no place of a rank below r with room). All ranked places when it
+    def _better_places(self, x: str, at: str | None) -> list[str]:
+        """The places of a better rank than `at`, the fixture `x` rests in now: only
+        their room decides whether it is put away there (stowed: in a place of rank
+        r, and no place of a rank below r with room). All ranked places when it
         rests in none of its own."""
-        at, seen = parent.get(x), {x}
-        while at is not None and at not in self._stops and at not in seen:
-            seen.add(at)
-            at = parent.get(at)
         ranks = self._ranks.get(x, ())
-        here = min((int(a[0][-1]) for a in ranks if a[2] == at), default=len(_BETTER_RANKS))
-        return [a[2] for a in ranks if a[0] in _BETTER_RANKS[:here]]
-
-    def _moved_with(self, x: str, since: int, parent: Mapping[str, str],
-                    children: Mapping[str, list[str]]) -> bool:
-        """Whether a fact naming `x`, a container of it below its fixture, or
-        anything inside its topmost such container changed after `since`."""
-        root, seen = x, {x}
-        while (up := parent.get(root)) is not None and up not in self._stops and up not in seen:
-            seen.add(up)
-            root = up
-        todo, seen = [root], {root}
-        while todo:
-            y = todo.pop()
-            if self._changed.get(y, -1) > since:
-                return True
-            todo += [c for c in children.get(y, ()) if c not in seen]
-            seen.update(children.get(y, ()))
-        return False
+        here = min((int(a[0][-1]) for a in ranks if a[2] == at), default=len(BETTER_RANKS))
+        return [a[2] for a in ranks if a[0] in BETTER_RANKS[:here]]

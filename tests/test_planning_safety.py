@@ -382,7 +382,7 @@ def test_kept_verdicts_give_the_judgement_of_the_whole_kitchen_at_every_step(n, 
 
 def test_a_judgement_after_one_item_moved_judges_that_item_again_and_no_other(monkeypatch):
     from planning import goals
-    from planning.judged import ITEM_GOALS
+    from planning.problem import ITEM_GOALS
 
     scene = scaling_scene(100, seed=7)
     problem = map_world(scene.world, scene.types, set(scene.world.items), render=False)
