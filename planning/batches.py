@@ -32,7 +32,7 @@ from dataclasses import replace
 from pathlib import Path
 
 from planning.check import PlanCheck, forget, plan_cost, states
-from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE
+from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE, level_name
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
 from planning.fact_index import index_of
@@ -216,7 +216,8 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
 def _planner_text(sub: MappedProblem, domain_name: str, shown: set[str],
                   direct: Mapping[str, int], could_come: Mapping[str, int]) -> MappedProblem:
     """`sub` with its text, in which the counted fixtures this batch cannot fill
-    (room left even if everything that may come does) are uncapped.
+    (room left even if everything that may come does) are uncapped, and the
+    others count from the lowest their count can reach (`_rebased_slots`).
 
     Every put and pick grounds one conditional effect per slot level, and a
     20-slot counter gave every batch 20 levels (a third of its translation,
@@ -230,7 +231,38 @@ def _planner_text(sub: MappedProblem, domain_name: str, shown: set[str],
     init = [a for a in sub.init
             if not (a[0] in ("filled", "cap-level") and a[1] in roomy)]
     init += [("uncapped", f) for f in sorted(roomy)]
-    return with_text(sub, init, domain_name)
+    return with_text(sub, _rebased_slots(init, set(sub.scope)), domain_name)
+
+
+def _rebased_slots(init: list[Atom], scope: set[str]) -> list[Atom]:
+    """`init` with each counted fixture's slots counted from the lowest count the
+    batch can leave it at: its count less the in-scope things resting in it
+    (only those can be picked from it, and what is put in can be taken out
+    again no lower than that). The slots below are filled all through the
+    batch, so the planner's view is exact with them left out: a fridge 7 of 8
+    full, with nothing of the batch in it, shows one free slot and its puts
+    ground two levels, not eight (translation 210 -> 140 ms on such a batch,
+    measured). The level objects above the highest slot shown are trimmed when
+    the text is written (planning.mapper.trimmed_levels)."""
+    filled: dict[str, int] = {}
+    takeable: dict[str, int] = {}
+    for a in init:
+        if a[0] == "filled":
+            filled[a[1]] = filled.get(a[1], 0) + 1
+        elif a[0] == "at" and a[1] in scope:
+            takeable[a[2]] = takeable.get(a[2], 0) + 1
+    base = {f: n - takeable.get(f, 0) for f, n in filled.items() if n > takeable.get(f, 0)}
+    if not base:
+        return init
+    out: list[Atom] = []
+    for a in init:
+        if a[0] in ("filled", "cap-level") and a[1] in base:
+            level = int(a[2].removeprefix(LEVEL_PREFIX)) - base[a[1]]
+            if level < 1:
+                continue  # a slot filled all through the batch
+            a = (a[0], a[1], level_name(level))
+        out.append(a)
+    return out
 
 
 def doors_to_close(problem: MappedProblem, state: frozenset[Atom] | None = None) -> set[str]:

@@ -733,11 +733,11 @@ def render_shown(
     and cost term that names one (and without the slot levels that leaves
     unused: `trimmed_levels`)."""
     gone = set(hidden)
-    if not gone:
-        return render_problem(dict(objects), init, goal, name=name, domain_name=domain_name,
-                              functions=functions)
     init = list(init)
     levels, facts = trimmed_levels(objects, init, gone)
+    if not gone and not levels:
+        return render_problem(dict(objects), init, goal, name=name, domain_name=domain_name,
+                              functions=functions)
     gone |= levels
 
     def shown(atom: Atom) -> bool:

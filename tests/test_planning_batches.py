@@ -355,3 +355,50 @@ def test_batches_that_would_overrun_the_deadline_are_improved_less(monkeypatch):
     assert 0 < batches.improvement_share(10.0, 2.7, 4, 10, 0.1) < 0.1  # only less does
     assert batches.improvement_share(10.0, 4.0, 4, 10, 0.1) == 0.0  # not even bare planning
     assert batches.improvement_share(10.0, 9.0, 3, 10, 0.1) == 0.1  # no pace yet
+
+
+def test_a_batch_counts_a_fixtures_slots_from_the_lowest_count_it_can_leave():
+    from planning.batches import _rebased_slots
+
+    init = [
+        *[("filled", "fridge", f"lvl-{i}") for i in range(1, 8)],  # 7 of 8 full
+        ("cap-level", "fridge", "lvl-8"),
+        ("at", "milk", "fridge"),  # in scope: the batch may take it out
+        ("at", "cheese", "fridge"),  # not in scope: stays
+        *[("filled", "drawer", f"lvl-{i}") for i in range(1, 5)],  # 4 of 6, none takeable
+        ("cap-level", "drawer", "lvl-6"),
+        *[("filled", "shelf", f"lvl-{i}") for i in range(1, 4)],  # overfull: 3 in 2
+        ("cap-level", "shelf", "lvl-2"),
+        ("uncapped", "counter"),
+        ("next", "lvl-1", "lvl-2"),
+    ]
+    out = set(_rebased_slots(init, {"milk"}))
+    # the fridge can go down to 6: one filled slot of two shown
+    assert {a for a in out if a[1] == "fridge" and a[0] in ("filled", "cap-level")} == {
+        ("filled", "fridge", "lvl-1"), ("cap-level", "fridge", "lvl-2")}
+    # the drawer never goes below 4: none filled of two
+    assert {a for a in out if a[1] == "drawer"} == {("cap-level", "drawer", "lvl-2")}
+    # an overfull shelf with nothing to take shows no free slot, as before
+    assert {a for a in out if a[1] == "shelf"} == set()
+    assert {("uncapped", "counter"), ("next", "lvl-1", "lvl-2"), ("at", "milk", "fridge"),
+            ("at", "cheese", "fridge")} <= out
+    # everything counted may be taken out: unchanged
+    takeable = [("filled", "fridge", "lvl-1"), ("cap-level", "fridge", "lvl-2"),
+                ("at", "milk", "fridge")]
+    assert _rebased_slots(takeable, {"milk"}) == takeable
+
+
+def test_a_batch_with_rebased_slots_plans_what_the_real_counts_allow():
+    problem = _problem(100)
+    state = frozenset(a for a in problem.init if a[0] not in evaluator().derived_predicates)
+    rebased_any = False
+    for i, batch in enumerate(split_scope(problem)[:6]):
+        sub = batch_problem(problem, state, batch, index=i)
+        real = {a[1]: a[2] for a in sub.init if a[0] == "cap-level" and a[1] not in sub.hidden}
+        shown = [f for f, level in real.items() if f"(cap-level {f} {level})" not in sub.text
+                 and f"(uncapped {f})" not in sub.text]
+        rebased_any |= bool(shown)
+        result = plan_cleanup(sub, 60, improve_s=0.0, batch_items=0)
+        assert result.solved, result.notes
+        assert check_plan(sub, result.actions).ok  # the real counts, replayed
+    assert rebased_any, "some batch counts a fixture's slots from above zero"
