@@ -93,4 +93,7 @@ def test_an_unpaced_loop_does_not_spin_while_the_cleanup_is_planned_ahead() -> N
     # the next tick began busy too (only a tick hands a state over; it ends by itself)
     spans = [b[0] - a[0] for a, b in itertools.pairwise(ticks) if a[1] and b[1]]
     assert len(spans) > 10
-    assert min(spans) >= AHEAD_FLOOR_S * 0.95
+    # A cleanup that finishes within a tick (its plan was made ahead) wakes the loop
+    # at once, so that the tree sees it: at most that tick and the next are short.
+    # A spinning loop gave every span short (~0.1 ms).
+    assert sorted(spans)[2] >= AHEAD_FLOOR_S * 0.95, sorted(spans)[:5]
