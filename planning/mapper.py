@@ -823,7 +823,12 @@ def needed_fixtures(
     if ranked is None:
         ranked = _ranked_places(facts)
     movable = sorted(set(movable))
-    wanted = len(movable) + SLOT_MARGIN
+    # who may take a place's slots: the movable items it is a place of (any rank)
+    comers: dict[str, set[str]] = {}
+    for x in movable:
+        for places in ranked.get(x, []):
+            for f in places:
+                comers.setdefault(f, set()).add(x)
     for x in movable:
         home = homes.get(x)
 
@@ -831,7 +836,7 @@ def needed_fixtures(
             return (0 if f == home else travel.get(("travel-cost", home or "", f), 0), f)
 
         for places in ranked.get(x, []):
-            room = 0
+            room, rivals = 0, {x}
             for f in sorted(places, key=walk):
                 # an uncapped place has no slots, not unlimited room: the check counts
                 # its contents, and a plan that overfills it is planned again with slots
@@ -840,9 +845,10 @@ def needed_fixtures(
                     continue
                 keep.add(f)
                 room += free
-                if room >= wanted:
+                rivals |= comers.get(f, set())
+                if room >= len(rivals) + SLOT_MARGIN:
                     break
-            if room >= wanted:
+            if room >= len(rivals) + SLOT_MARGIN:
                 break
     return keep & fixtures
 

@@ -80,3 +80,32 @@ def test_a_plan_naming_a_hidden_fixture_is_replayed_on_the_whole_world():
     trace = states(problem, walk)
     assert ("robot-at", "fridge") in trace[-1]
     assert not check_plan(problem, walk).ok  # still holding the knife: unsafe, not a crash
+
+
+def test_a_place_is_kept_until_it_has_room_for_what_may_come_to_it():
+    from planning.mapper import SLOT_MARGIN, needed_fixtures
+
+    drawers = [f"drawer{i}" for i in range(1, 5)]
+    fixtures = [*drawers, "cabinet", "fridge", "counter"]
+    caps = {**dict.fromkeys(drawers, 3), "cabinet": 10, "fridge": 10, "counter": 20}
+    direct = {**dict.fromkeys(drawers, 2), "cabinet": 0, "fridge": 0, "counter": 0}
+    apples = [f"apple{i}" for i in range(5)]
+    init = {("robot-at", "counter"), ("at", "spoon", "counter"),
+            *{("at", a, "counter") for a in apples}}
+    ranked = {"spoon": [[], drawers, ["cabinet"], ["counter"]],
+              **{a: [[], ["fridge"], [], ["counter"]] for a in apples}}
+    travel = {("travel-cost", "counter", f): 10 * (i + 1) for i, f in enumerate(fixtures)}
+    kept = needed_fixtures(fixtures, init, {"spoon", *apples}, {"spoon", *apples}, caps,
+                           direct, travel, ranked=ranked)
+    # Only the spoon may come to a drawer: the nearest drawers with room for it and
+    # two things set down on the way are kept, not room for all six movable items
+    # (which took every drawer and the cabinet too).
+    assert SLOT_MARGIN == 2
+    assert kept == {"counter", "fridge", "drawer1", "drawer2", "drawer3"}
+    # with the apples ranked in the drawers too, they may fill them: all are kept,
+    # and the next rank as well
+    ranked_too = {**ranked, **{a: [[], ["fridge", *drawers], [], ["counter"]]
+                               for a in apples}}
+    kept_too = needed_fixtures(fixtures, init, {"spoon", *apples}, {"spoon", *apples}, caps,
+                               direct, travel, ranked=ranked_too)
+    assert {*drawers, "cabinet", "fridge", "counter"} <= kept_too
