@@ -23,6 +23,7 @@ from collections.abc import Hashable, Iterable, Mapping
 from planning.fact_index import index_of
 from planning.problem import (
     BETTER_RANKS,
+    RANK_PREDICATES,
     ROLE_PREFIX,
     Atom,
     outermost_below,
@@ -43,8 +44,8 @@ def item_inputs(objects: Mapping[str, str], fixtures: Iterable[str],
                 basic: frozenset[Atom], items: Iterable[str]) -> dict[str, Hashable]:
     """Each of `items`' inputs in `basic` (the basic facts): the facts its verdict
     reads, the types of the objects they name, and whether each of its places of
-    rank 0-2 has room (the domain's `room`: uncapped, or a capped level not
-    filled; what free0..free2 read of a place)."""
+    a rank better than the fixture it rests in has room (the domain's `room`:
+    uncapped, or a capped level not filled; what free0..free2 read of a place)."""
     facts = index_of(basic)
     stops = set(fixtures) | {o for o, t in objects.items() if t == "floor"}
     parent, children = what_rests_where(facts.of("at"))
@@ -69,7 +70,14 @@ def item_inputs(objects: Mapping[str, str], fixtures: Iterable[str],
             rest = rests[fixture] = (fixture, objects.get(fixture or "", ""), frozenset(
                 a for a in facts.by_first.get(fixture or "", ())
                 if a[0] in _FIXTURE_FACTS or a[0].startswith(ROLE_PREFIX)))
-        places = frozenset(a[2] for a in facts.by_first.get(x, ()) if a[0] in BETTER_RANKS)
+        # Only the places ranked better than one where it rests can unstow it: an
+        # item in its rank-1 place reads no rank-1 or rank-2 place's room (a later
+        # batch filling another fridge then leaves its verdict kept). Resting at
+        # no place of its own, it reads them all (as stowed does not, but simply).
+        own = [a for a in facts.by_first.get(x, ()) if a[0] in RANK_PREDICATES]
+        here = [int(a[0][-1]) for a in own if a[2] == fixture]
+        below = max(here) if here else len(BETTER_RANKS)
+        places = frozenset(a[2] for a in own if a[0] in BETTER_RANKS[:below])
         rooms = better.get(places)
         if rooms is None:
             rooms = better[places] = frozenset(

@@ -402,3 +402,45 @@ def test_a_batch_with_rebased_slots_plans_what_the_real_counts_allow():
         assert result.solved, result.notes
         assert check_plan(sub, result.actions).ok  # the real counts, replayed
     assert rebased_any, "some batch counts a fixture's slots from above zero"
+
+
+def test_the_final_verdict_judges_again_only_the_items_later_batches_touched(monkeypatch):
+    # Each batch's items are judged over the whole kitchen as it leaves them (in a
+    # thread, while the next batches are planned), their verdicts kept: the final
+    # verdict asks the rules only about the items whose inputs changed after.
+    import planning.batches as batches
+    from planning import goals
+    from planning.check import states
+    from planning.domain import DOMAIN_PATH
+    from planning.problem import ITEM_GOALS
+
+    problem = _problem(100)
+    final_asked: list[int] = []
+    in_final = []
+    real_unmet, real_final = goals._unmet, batches._final_verdict
+
+    def spy(p, basic, goal, domain_path):
+        if in_final:
+            final_asked.append(len([g for g in goal if g[0] in ITEM_GOALS]))
+        return real_unmet(p, basic, goal, domain_path)
+
+    def final(*args, **kwargs):
+        in_final.append(True)
+        try:
+            return real_final(*args, **kwargs)
+        finally:
+            in_final.clear()
+
+    monkeypatch.setattr(goals, "_unmet", spy)
+    monkeypatch.setattr(batches, "_final_verdict", final)
+    result = plan_cleanup(problem, 120, improve_s=0.0)
+    assert result.solved, result.notes
+    items = len([g for g in problem.goal if g[0] in ITEM_GOALS])
+    assert final_asked and sum(final_asked) < items / 4, (final_asked, items)
+    # ... and the kept verdicts give the whole kitchen's judgement of the end state
+    ev = evaluator(DOMAIN_PATH)
+    end = states(problem, result.actions)[-1]
+    whole = ev.closure(ev.basic_facts(end), {**problem.objects, **{
+        o: t for o, t in result.problem.objects.items() if t == "level"}},
+        only={a[0] for a in problem.goal})
+    assert goals.unmet_goals(problem, end) == [g for g in problem.goal if g not in whole]
