@@ -28,7 +28,6 @@ from __future__ import annotations
 import itertools
 import time
 from collections.abc import Callable, Mapping, Sequence
-from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -49,7 +48,7 @@ from planning.mapper import (
     with_text,
 )
 from planning.plan import PlanAction
-from planning.problem import ITEM_GOALS, RANK_PREDICATES, Atom, MappedProblem
+from planning.problem import RANK_PREDICATES, Atom, MappedProblem
 from planning.safety import unmet
 from planning.undone import ChangeLog
 
@@ -388,17 +387,7 @@ def plan_in_batches(
     improving_less = False  # (said once: from which batch the improvement was cut)
     k = 0
 
-    # Each item batch's items are judged over the whole kitchen as it leaves them,
-    # in a thread of their own while the next batches are planned (the planner's
-    # thread mostly waits for Fast Downward): the verdicts are kept under what they
-    # read (planning.judged), so that the final verdict judges again only the items
-    # a later batch touched. Alone it judged all 400 items, 0.3 s and 0.9 s beside
-    # the ticking simulation (measured).
-    verdicts = ThreadPoolExecutor(1, thread_name_prefix="batch-verdicts")
-    judging: list[Future[list[Atom]]] = []
-
     def failed(why: str) -> CleanupPlan:
-        verdicts.shutdown(wait=False, cancel_futures=True)
         notes.append(why)
         return CleanupPlan(False, [], None, None, problem, attempts, notes,
                            total_ms=(time.perf_counter() - start) * 1000)
@@ -449,9 +438,6 @@ def plan_in_batches(
         state = frozenset(a for a in batch_trace[-1] if a[0] not in _RANKS) | rest
         actions += result.actions
         k += 1
-        if batch:
-            judging.append(verdicts.submit(_judge_ahead, problem, state, batch, ranks,
-                                           domain_path))
         log.record(before, state, k)
         log.known_safe(batch, k)
         if later:
@@ -480,10 +466,10 @@ def plan_in_batches(
         if k == len(jobs) and not doors_planned:
             doors_planned = True
             jobs += [([], chunk) for chunk in door_batches(problem, state, batch_items)]
-    for judgement in judging:  # (what they kept: a verdict that failed keeps none)
-        judgement.exception()
-    verdicts.shutdown()
-    judged = _with_levels(problem, state)
+    # judged with the state's slot levels (a batch may have counted more places)
+    levels = {x: LEVEL_TYPE for a in state if a[0] in _SLOT_HEADS for x in a[1:]
+              if x.startswith(LEVEL_PREFIX)}
+    judged = replace(problem, objects={**problem.objects, **levels})
     verdict = _final_verdict(judged, actions, state | static, use_val, domain_path)
     if not verdict.ok:
         return failed(f"the joined plan of {len(jobs)} batches fails the check: "
@@ -523,27 +509,6 @@ def improvement_share(deadline_s: float, spent_s: float, done: int, left: int,
     bare = max(0.0, spent_s / done - share)  # a batch's planning without improving
     room = 0.9 * deadline_s - spent_s - bare * left
     return max(0.0, min(share, room / left))
-
-
-def _with_levels(problem: MappedProblem, state: frozenset[Atom]) -> MappedProblem:
-    """`problem` with the slot levels of `state` (a batch may have counted more places)."""
-    levels = {x: LEVEL_TYPE for a in state if a[0] in _SLOT_HEADS for x in a[1:]
-              if x.startswith(LEVEL_PREFIX)}
-    return replace(problem, objects={**problem.objects, **levels})
-
-
-def _judge_ahead(problem: MappedProblem, state: frozenset[Atom], batch: Sequence[str],
-                 ranks: Mapping[str, Sequence[Atom]], domain_path: Path | str) -> list[Atom]:
-    """The unmet goals of `batch`'s items in `state` over the whole kitchen, their
-    verdicts kept. Only the batch's own rank facts are joined in: an item's
-    verdict reads its own and those of what moves with it (the batch: a vessel
-    and its contents are batched together), and what it reads is its key, so a
-    fact left out could only make a key that the whole kitchen's never matches."""
-    items = set(batch)
-    goal = [g for g in problem.goal if len(g) == 2 and g[0] in ITEM_GOALS and g[1] in items]
-    facts = state | {a for x in items for a in ranks.get(x, ())}
-    return unmet_goals(replace(_with_levels(problem, state), goal=goal), facts,
-                       domain_path=domain_path, keep=True)
 
 
 def _door_jobs(problem: MappedProblem, state: frozenset[Atom], size: int) -> int:

@@ -29,14 +29,13 @@ KEEP_ABOVE = 24  # item goals: fewer are judged at once, without keeping verdict
 
 
 def unmet_goals(problem: MappedProblem, facts: Iterable[Atom] | None = None, *,
-                domain_path: Path | str = DOMAIN_PATH, keep: bool | None = None) -> list[Atom]:
+                domain_path: Path | str = DOMAIN_PATH) -> list[Atom]:
     """The goal atoms of `problem` (in goal order) that do not hold in `facts` (basic
-    facts; default: its init): exactly the atoms of `safety.unmet`'s violations.
-    `keep`: whether the items' verdicts are kept (None: for more than KEEP_ABOVE)."""
+    facts; default: its init): exactly the atoms of `safety.unmet`'s violations."""
     ev = evaluator(domain_path)
     basic = ev.basic_facts(problem.init if facts is None else facts)
     items = [g for g in problem.goal if g[0] in ITEM_GOALS and len(g) == 2]
-    if not (len(items) > KEEP_ABOVE if keep is None else keep):
+    if len(items) <= KEEP_ABOVE:
         return _unmet(problem, basic, problem.goal, domain_path)
     inputs = item_inputs(problem.objects, problem.roles, basic, [g[1] for g in items])
     domain = str(domain_path)

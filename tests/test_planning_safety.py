@@ -401,3 +401,43 @@ def test_a_judgement_after_one_item_moved_judges_that_item_again_and_no_other(mo
     moved = (problem.init - {at}) | {("at", at[1], "counter3")}
     unmet_goals(problem, moved)
     assert {x for goal in asked for x in goal} == {at[1]}
+
+
+def test_an_item_in_its_best_place_keeps_its_verdict_when_another_such_place_fills(
+        monkeypatch):
+    # Only places ranked better than where an item rests can unstow it
+    # (pddl/kitchen.pddl: stowed): filling a second rank-1 place judges again the
+    # items resting in worse places that rank it, not those already in a rank-1 one.
+    from planning import goals
+    from planning.problem import ITEM_GOALS
+
+    scene = scaling_scene(100, seed=7)
+    problem = map_world(scene.world, scene.types, set(scene.world.items), render=False)
+    init = problem.init
+    caps = {a[1]: a[2] for a in init if a[0] == "cap-level"}
+    where = {a[1]: a[2] for a in init if a[0] == "at"}
+    rank1: dict[str, set[str]] = {}
+    for a in init:
+        if a[0] == "rank1":
+            rank1.setdefault(a[1], set()).add(a[2])
+    filled = {a[1:] for a in init if a[0] == "filled"}
+    # an item in a rank-1 place, and another rank-1 place of it with room and slots
+    x, other = next((x, f) for x in sorted(rank1) if where.get(x) in rank1[x]
+                    for f in sorted(rank1[x] - {where[x]})
+                    if f in caps and (f, caps[f]) not in filled)
+    unmet_goals(problem)  # every verdict kept
+    asked: list[str] = []
+    real = goals._unmet
+
+    def spy(problem, basic, goal, domain_path):
+        asked.extend(g[1] for g in goal if g[0] in ITEM_GOALS)
+        return real(problem, basic, goal, domain_path)
+
+    monkeypatch.setattr(goals, "_unmet", spy)
+    top = int(caps[other].removeprefix("lvl-"))
+    full = init | {("filled", other, f"lvl-{k}") for k in range(1, top + 1)}
+    unmet_goals(problem, full)
+    assert x not in asked
+    worse = [y for y, places in rank1.items() if other in places
+             and where.get(y) in problem.roles and where[y] not in places]
+    assert worse and set(worse) <= set(asked)
