@@ -824,11 +824,15 @@ def needed_fixtures(
         ranked = _ranked_places(facts)
     movable = sorted(set(movable))
     # who may take a place's slots: the movable items it is a place of (any rank)
-    comers: dict[str, set[str]] = {}
+    coming: dict[str, set[str]] = {}
     for x in movable:
         for places in ranked.get(x, []):
             for f in places:
-                comers.setdefault(f, set()).add(x)
+                coming.setdefault(f, set()).add(x)
+    # (places of a kind share their comers: each set is joined once per item)
+    shared: dict[frozenset[str], frozenset[str]] = {}
+    comers = {f: shared.setdefault(frozenset(xs), frozenset(xs)) for f, xs in coming.items()}
+    everyone = len(movable)
     for x in movable:
         home = homes.get(x)
 
@@ -836,7 +840,7 @@ def needed_fixtures(
             return (0 if f == home else travel.get(("travel-cost", home or "", f), 0), f)
 
         for places in ranked.get(x, []):
-            room, rivals = 0, {x}
+            room, rivals, joined = 0, {x}, set()
             for f in sorted(places, key=walk):
                 # an uncapped place has no slots, not unlimited room: the check counts
                 # its contents, and a plan that overfills it is planned again with slots
@@ -845,7 +849,10 @@ def needed_fixtures(
                     continue
                 keep.add(f)
                 room += free
-                rivals |= comers.get(f, set())
+                more = comers.get(f)
+                if more is not None and len(rivals) < everyone and more not in joined:
+                    joined.add(more)
+                    rivals |= more
                 if room >= len(rivals) + SLOT_MARGIN:
                     break
             if room >= len(rivals) + SLOT_MARGIN:
