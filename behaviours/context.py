@@ -178,6 +178,9 @@ class RunContext:
     # True while a worker (the planner) runs: the tick loop then paces itself to
     # real time instead of spinning, so it does not starve the planner of a core.
     background_busy: bool = False
+    # True while the robot waits for its cleanup's first plan (or first batch): the
+    # tick loop then leaves the planner more of the interpreter (executive/runner.py).
+    awaiting_plan: bool = False
     wake: threading.Event = field(default_factory=threading.Event)  # set when a worker finishes
     # Where setting an item down found no free spot: fixture -> {item: what the fixture
     # held then}. While it holds the same, the looks say it is full for that item.

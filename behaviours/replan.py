@@ -169,6 +169,7 @@ class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
         record.planning_since = now()
         self.feedback_message = "planning"
         ctx.background_busy = True
+        ctx.awaiting_plan = True
         size = len(scope) if scope is not None else len(self.world.items)
         ctx.say(f"planning cleanup (attempt {record.attempts}) over {size} items")
 
@@ -222,6 +223,7 @@ class Replan(UsesRunContext, py_trees.behaviour.Behaviour):
         streaming = self.stream is not None and self.stream.future is not None and (
             not self.stream.future.done())
         if self.context is not None:
+            self.context.awaiting_plan = False
             self.context.background_busy = streaming and new_status != Status.INVALID
             if not streaming:
                 self.context.cleanup.planning_since = None

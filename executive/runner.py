@@ -230,6 +230,10 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
 # 104-141 ms; floor 3 ms: 35-47, 4 ms: 35-43, 5 ms: 46-77, 10 ms: 64-103; the
 # salad's whole run 5.5-6.1 s wall with or without it).
 AHEAD_FLOOR_S = 0.004
+# While the robot waits for its cleanup's first plan (it stands still), a slow tick
+# waits this many times as long as it took, not twice: the planner then holds the
+# interpreter more of the time for the abort's look, mapping and first batch.
+AWAITING_PLAN_SHARE = 4
 
 
 class TickPeriods:
@@ -304,7 +308,8 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
             if options.speed:
                 pace = period / options.speed
             elif ctx.background_busy:  # see above: no spinning against the planner
-                pace = max(period, 2 * (time.perf_counter() - last))
+                share = AWAITING_PLAN_SHARE if ctx.awaiting_plan else 2
+                pace = max(period, share * (time.perf_counter() - last))
             elif ctx.planner.forecast.busy:  # nor against the plan made ahead
                 pace = AHEAD_FLOOR_S
             else:
