@@ -807,7 +807,9 @@ def needed_fixtures(
     open door and device that is on (goals, when `fixture_goals`), where a touched item is or lies
     near, and, for each movable item, its nearest places of each rank (walking
     cost from where the item is), best rank first, until the places taken have
-    room for every movable item; full places are skipped. Every other fixture
+    room for the movable items they are a place of (any rank), plus SLOT_MARGIN;
+    full places are skipped. (Room for every movable item kept five nearly
+    full drawers for three utensils: 400 items, 11 s -> 7-8 s.) Every other fixture
     is closed, holds nothing a plan may move, and is not where anything belongs
     better than a place kept: leaving it out changes no plan's safety
     (check_plan replays every plan on the whole world)."""
