@@ -234,6 +234,7 @@ AHEAD_FLOOR_S = 0.004
 # waits this many times as long as it took, not twice: the planner then holds the
 # interpreter more of the time for the abort's look, mapping and first batch.
 AWAITING_PLAN_SHARE = 4
+PLANNING_SHARE = 2  # otherwise, while the planner works (see above)
 
 
 class TickPeriods:
@@ -308,7 +309,7 @@ def _ticks(ctx: RunContext, root: py_trees.behaviour.Behaviour, kitchen: Kitchen
             if options.speed:
                 pace = period / options.speed
             elif ctx.background_busy:  # see above: no spinning against the planner
-                share = AWAITING_PLAN_SHARE if ctx.awaiting_plan else 2
+                share = AWAITING_PLAN_SHARE if ctx.awaiting_plan else PLANNING_SHARE
                 pace = max(period, share * (time.perf_counter() - last))
             elif ctx.planner.forecast.busy:  # nor against the plan made ahead
                 pace = AHEAD_FLOOR_S

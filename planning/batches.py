@@ -32,7 +32,14 @@ from dataclasses import replace
 from pathlib import Path
 
 from planning.check import PlanCheck, forget, plan_cost, states
-from planning.domain import DOMAIN_PATH, HANDS_EMPTY, LEVEL_PREFIX, LEVEL_TYPE, level_name
+from planning.domain import (
+    DOMAIN_PATH,
+    HANDS_EMPTY,
+    LEVEL_PREFIX,
+    LEVEL_TYPE,
+    level_name,
+    level_number,
+)
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
 from planning.fact_index import index_of
@@ -59,8 +66,6 @@ BATCH_ABOVE = 12  # a scope of more items than this is planned in batches
 # with its items.
 FIRST_BATCH_ITEMS = 3
 _HOLDING = ("holding-left", "holding-right")
-_RANKS = RANK_PREDICATES
-_SLOT_HEADS = ("filled", "cap-level", "first-level", "top-level", "next")
 CANCELLED = "cancelled"  # the note's start when `cancelled` stopped the batches
 
 # Told each batch's checked actions as soon as they are (a streaming caller runs
@@ -170,14 +175,14 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
     movable = items | {a[1] for a in state if a[0] in _HOLDING}
     if ranks is None:
         init = {a for a in state if a[0] != "in-scope"
-                and not (a[0] in _RANKS and a[1] not in movable)}
+                and not (a[0] in RANK_PREDICATES and a[1] not in movable)}
     else:
         init = {a for a in state if a[0] != "in-scope"}
         init.update(a for x in movable for a in ranks.get(x, ()))
     init |= {("in-scope", x) for x in items}
     # the slot levels are the state's: an earlier batch may have counted more places
     objects = {o: t for o, t in problem.objects.items() if t != LEVEL_TYPE}
-    objects |= {x: LEVEL_TYPE for a in init if a[0] in _SLOT_HEADS for x in a[1:]
+    objects |= {x: LEVEL_TYPE for a in init if a[0] in SLOT_PREDICATES for x in a[1:]
                 if x.startswith(LEVEL_PREFIX)}
     fixture_goals = [g for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
     asked = set(problem.roles) if last else set(doors or ())
@@ -203,7 +208,7 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
     direct = direct_contents(shown, init)
     could_come: dict[str, int] = dict.fromkeys(shown, 0)
     for a in init:
-        if a[0] in _RANKS and a[1] in movable and a[2] in could_come:
+        if a[0] in RANK_PREDICATES and a[1] in movable and a[2] in could_come:
             could_come[a[2]] += 1
     tight = {f for f in shown
              if could_come[f] and direct[f] + could_come[f] > problem.capacity.get(f, 0)}
@@ -257,7 +262,7 @@ def _rebased_slots(init: list[Atom], scope: set[str]) -> list[Atom]:
     out: list[Atom] = []
     for a in init:
         if a[0] in ("filled", "cap-level") and a[1] in base:
-            level = int(a[2].removeprefix(LEVEL_PREFIX)) - base[a[1]]
+            level = level_number(a[2]) - base[a[1]]
             if level < 1:
                 continue  # a slot filled all through the batch
             a = (a[0], a[1], level_name(level))
@@ -353,7 +358,7 @@ def plan_in_batches(
     # The rank facts never change: the state that batches carry forward holds the
     # rest (judging the whole kitchen gets both back), so that a batch's passes
     # over it read 1,400 facts, not 34,000, at 400 items (measured).
-    static = frozenset(a for a in state if a[0] in _RANKS)
+    static = frozenset(a for a in state if a[0] in RANK_PREDICATES)
     ranks: dict[str, list[Atom]] = {}
     for a in static:
         ranks.setdefault(a[1], []).append(a)
@@ -435,7 +440,7 @@ def plan_in_batches(
         rest = frozenset(a for a in state - sub.init
                          if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
         before = state
-        state = frozenset(a for a in batch_trace[-1] if a[0] not in _RANKS) | rest
+        state = frozenset(a for a in batch_trace[-1] if a[0] not in RANK_PREDICATES) | rest
         actions += result.actions
         k += 1
         log.record(before, state, k)
@@ -467,7 +472,7 @@ def plan_in_batches(
             doors_planned = True
             jobs += [([], chunk) for chunk in door_batches(problem, state, batch_items)]
     # judged with the state's slot levels (a batch may have counted more places)
-    levels = {x: LEVEL_TYPE for a in state if a[0] in _SLOT_HEADS for x in a[1:]
+    levels = {x: LEVEL_TYPE for a in state if a[0] in SLOT_PREDICATES for x in a[1:]
               if x.startswith(LEVEL_PREFIX)}
     judged = replace(problem, objects={**problem.objects, **levels})
     verdict = _final_verdict(judged, actions, state | static, use_val, domain_path)

@@ -30,13 +30,10 @@ from collections.abc import Mapping
 from planning.kept import kept_for
 from planning.problem import FIXTURE_GOALS, ITEM_GOALS, RANK_PREDICATES, MappedProblem, Term
 
-_RANKS = RANK_PREDICATES
 _HOLDING = ("holding-left", "holding-right")
 _PICK = _PUT = 4
 _OPEN = _CLOSE = 5
 _SWITCH = 3
-_ITEM_GOALS = ITEM_GOALS
-_DOOR_GOALS = FIXTURE_GOALS
 
 
 def lower_bound(problem: MappedProblem, unmet: set[str]) -> int:
@@ -54,7 +51,7 @@ def lower_bound(problem: MappedProblem, unmet: set[str]) -> int:
     robot = next((a[1] for a in init if a[0] == "robot-at"), None)
     places: dict[str, set[str]] = {}
     for a in init:
-        if a[0] in _RANKS:
+        if a[0] in RANK_PREDICATES:
             places.setdefault(a[1], set()).add(a[2])
     perishable = {o for o, t in problem.objects.items() if t == "perishable"}
 
@@ -73,7 +70,7 @@ def lower_bound(problem: MappedProblem, unmet: set[str]) -> int:
     visit: set[str] = set()
     targets: list[tuple[str | None, set[str]]] = []  # per item to move: from, where it may go
     must_open: set[str] = set()
-    items = [g[1] for g in problem.goal if g[0] in _ITEM_GOALS and len(g) > 1]
+    items = [g[1] for g in problem.goal if g[0] in ITEM_GOALS and len(g) > 1]
     for x in items:
         if x not in unmet:
             continue
@@ -107,7 +104,7 @@ def lower_bound(problem: MappedProblem, unmet: set[str]) -> int:
                 must_open.add(only)  # nothing is put in through a closed door
     total += sum(_PUT + (0 if r in held else _PICK) for r in roots)
     for g in problem.goal:
-        if g[0] in _DOOR_GOALS and len(g) > 1:
+        if g[0] in FIXTURE_GOALS and len(g) > 1:
             d = g[1]
             if d in opened:
                 total += _CLOSE
@@ -115,7 +112,7 @@ def lower_bound(problem: MappedProblem, unmet: set[str]) -> int:
             if g[0] == "safe-device" and d in on:
                 total += _SWITCH
                 visit.add(d)
-    door_goals = {g[1] for g in problem.goal if g[0] in _DOOR_GOALS and len(g) > 1}
+    door_goals = {g[1] for g in problem.goal if g[0] in FIXTURE_GOALS and len(g) > 1}
     for d in must_open:
         total += _OPEN + (_CLOSE if d in door_goals else 0)
         visit.add(d)

@@ -73,6 +73,11 @@ def level_name(n: int) -> str:
     return f"{LEVEL_PREFIX}{n}"
 
 
+def level_number(name: str) -> int:
+    """The number a count object (`level_name`) stands for."""
+    return int(name.removeprefix(LEVEL_PREFIX))
+
+
 # Fast Downward rejects the :numeric-fluents requirement and the `pddl` library
 # insists on it for cost functions other than total-cost (IPC's :action-costs
 # allows them): the library is given the requirement, Fast Downward and VAL

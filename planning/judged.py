@@ -22,10 +22,10 @@ from collections.abc import Hashable, Iterable, Mapping
 
 from planning.fact_index import index_of
 from planning.problem import (
-    BETTER_RANKS,
     RANK_PREDICATES,
     ROLE_PREFIX,
     Atom,
+    better_places,
     outermost_below,
     what_rests_where,
     with_contents,
@@ -70,14 +70,11 @@ def item_inputs(objects: Mapping[str, str], fixtures: Iterable[str],
             rest = rests[fixture] = (fixture, objects.get(fixture or "", ""), frozenset(
                 a for a in facts.by_first.get(fixture or "", ())
                 if a[0] in _FIXTURE_FACTS or a[0].startswith(ROLE_PREFIX)))
-        # Only the places ranked better than one where it rests can unstow it: an
-        # item in its rank-1 place reads no rank-1 or rank-2 place's room (a later
-        # batch filling another fridge then leaves its verdict kept). Resting at
-        # no place of its own, it reads them all (as stowed does not, but simply).
-        own = [a for a in facts.by_first.get(x, ()) if a[0] in RANK_PREDICATES]
-        here = [int(a[0][-1]) for a in own if a[2] == fixture]
-        below = max(here) if here else len(BETTER_RANKS)
-        places = frozenset(a[2] for a in own if a[0] in BETTER_RANKS[:below])
+        # Only the places ranked better than where it rests can unstow it: an item
+        # in its rank-1 place reads no rank-1 or rank-2 place's room (a later batch
+        # filling another fridge then leaves its verdict kept).
+        places = frozenset(better_places(
+            (a for a in facts.by_first.get(x, ()) if a[0] in RANK_PREDICATES), fixture))
         rooms = better.get(places)
         if rooms is None:
             rooms = better[places] = frozenset(

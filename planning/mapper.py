@@ -35,6 +35,7 @@ from planning.domain import (
     LEVEL_TYPE,
     goal_predicate,
     level_name,
+    level_number,
     load_domain,
     type_ancestors,
 )
@@ -510,7 +511,7 @@ def room_wanted(
     return {f: sorted(xs) for f, xs in sorted(out.items())}
 
 
-_STATIC_RANKS: dict[tuple[object, ...], frozenset[Atom]] = {}
+_STATICRANK_PREDICATES: dict[tuple[object, ...], frozenset[Atom]] = {}
 
 
 def _static_ranks(world: WorldState, types: Mapping[str, str], domain: Domain,
@@ -527,7 +528,7 @@ def _static_ranks(world: WorldState, types: Mapping[str, str], domain: Domain,
         frozenset((store_in or {}).items()), frozenset((roles or {}).items()),
         frozenset((categories or {}).items()), id(domain),
     )
-    hit = _STATIC_RANKS.get(key)
+    hit = _STATICRANK_PREDICATES.get(key)
     if hit is not None:
         return hit
     _check_types(world, dict(types), domain)
@@ -538,9 +539,9 @@ def _static_ranks(world: WorldState, types: Mapping[str, str], domain: Domain,
     category = _categories(world, types, categories, domain)
     init |= {("cookware", n) for n, c in category.items() if c == "cookware"}
     init |= _store_in_facts(world, store_in)[1]
-    if len(_STATIC_RANKS) > 8:
-        _STATIC_RANKS.clear()
-    hit = _STATIC_RANKS[key] = frozenset(rank_facts(objects, init, domain))
+    if len(_STATICRANK_PREDICATES) > 8:
+        _STATICRANK_PREDICATES.clear()
+    hit = _STATICRANK_PREDICATES[key] = frozenset(rank_facts(objects, init, domain))
     return hit
 
 
@@ -570,8 +571,8 @@ def _ranked_places(init: Iterable[Atom]) -> dict[str, list[list[str]]]:
     """item -> its places by rank (rank0 .. rank3), each list sorted."""
     out: dict[str, list[list[str]]] = {}
     for a in init:
-        if a[0] in _RANKS:
-            out.setdefault(a[1], [[], [], [], []])[int(a[0][-1])].append(a[2])
+        if a[0] in RANK_PREDICATES:
+            out.setdefault(a[1], [[], [], [], []])[RANK_PREDICATES.index(a[0])].append(a[2])
     for ranks in out.values():
         for places in ranks:
             places.sort()
@@ -696,9 +697,9 @@ def trimmed_levels(objects: Mapping[str, str], init: Iterable[Atom],
     init = list(init)
     for a in init:
         if a[0] in ("cap-level", "filled") and a[1] not in gone:
-            need = max(need, int(a[2].removeprefix(LEVEL_PREFIX)))
+            need = max(need, level_number(a[2]))
     levels = {o for o, t in objects.items() if t == LEVEL_TYPE}
-    extra = {o for o in levels if int(o.removeprefix(LEVEL_PREFIX)) > need}
+    extra = {o for o in levels if level_number(o) > need}
     if not extra:
         return set(), set()
     facts = {("top-level", level_name(need))} if need > 0 else set()
@@ -889,8 +890,6 @@ def hidden_objects(
     return items - keep, fixtures - needed
 
 
-_RANKS = RANK_PREDICATES
-
 
 def _stowed_at_best(x: str, init: set[Atom], ranked: Mapping[str, list[list[str]]],
                     world: WorldState) -> bool:
@@ -975,7 +974,7 @@ def map_world(
     objects |= levels
     if prune_ranks:
         movable = scoped | held
-        init = {a for a in init if a[0] not in _RANKS or a[1] in movable}
+        init = {a for a in init if a[0] not in RANK_PREDICATES or a[1] in movable}
 
     functions = travel_costs(world)
 

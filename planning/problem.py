@@ -113,6 +113,17 @@ def outermost_below(name: str, parent: Mapping[str, str], stops: Container[str])
     return root
 
 
+def better_places(ranks: Iterable[Atom], at: str | None) -> list[str]:
+    """Of an item's rank facts, the places of a better rank than `at`, the fixture
+    it rests in: only their room decides whether it is put away there (stowed,
+    pddl/kitchen.pddl: in a place of rank r, and no place of a rank below r with
+    room). All its places of rank 0-2 when it rests in none of its own."""
+    ranks = list(ranks)
+    here = min((RANK_PREDICATES.index(a[0]) for a in ranks if a[2] == at),
+               default=len(BETTER_RANKS))
+    return [a[2] for a in ranks if a[0] in BETTER_RANKS[:here]]
+
+
 def atom_str(atom: Atom) -> str:
     """`("at", "onion", "fridge")` as PDDL: `(at onion fridge)`."""
     return "(" + " ".join(atom) + ")"

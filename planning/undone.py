@@ -22,9 +22,9 @@ from __future__ import annotations
 from collections.abc import Collection, Iterable, Mapping, Sequence
 
 from planning.problem import (
-    BETTER_RANKS,
     SLOT_PREDICATES,
     Atom,
+    better_places,
     outermost_below,
     what_rests_where,
     with_contents,
@@ -71,15 +71,7 @@ class ChangeLog:
             # a fact naming what moves with it changed, or a better place's slots
             if any(self._changed.get(y, -1) > since for y in with_contents([root], children)) \
                     or any(self._slots_changed.get(f, -1) > since
-                           for f in self._better_places(x, parent.get(root))):
+                           for f in better_places(self._ranks.get(x, ()), parent.get(root))):
                 out.add(x)
         return out
 
-    def _better_places(self, x: str, at: str | None) -> list[str]:
-        """The places of a better rank than `at`, the fixture `x` rests in now: only
-        their room decides whether it is put away there (stowed: in a place of rank
-        r, and no place of a rank below r with room). All ranked places when it
-        rests in none of its own."""
-        ranks = self._ranks.get(x, ())
-        here = min((int(a[0][-1]) for a in ranks if a[2] == at), default=len(BETTER_RANKS))
-        return [a[2] for a in ranks if a[0] in BETTER_RANKS[:here]]
