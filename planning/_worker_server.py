@@ -6,7 +6,10 @@ Imports Fast Downward's translator (the `fast_downward.translate` package)
 once, parses the DOMAIN files given (so that the first request, often an
 abort in the first ticks, does not parse its domain), then serves one
 request per line of stdin (JSON) with one JSON line on its protocol pipe.
-Per request it forks: the child runs the translator from
+Per request it writes `output.sas` with planning/sas_writer.py when the
+client asks for it and that module knows the problem (the kitchen domain: a
+few ms where the translator takes tens; the translator's own variable order
+is applied to it). Otherwise it forks: the child runs the translator from
 the state right after import (the translator keeps module globals, so a
 fresh fork per request is what makes two requests in a row independent and
 identical to the driver's fresh translator process), writes `output.sas`,
@@ -26,6 +29,7 @@ from __future__ import annotations
 
 import contextlib
 import gc
+import importlib.util
 import json
 import math
 import os
@@ -100,9 +104,75 @@ def _load(downward_dir: str):
     from fast_downward.translate import pddl_parser  # noqa: F401
 
     del sys.path[0]
-    global _ARG_PARSER
+    global _ARG_PARSER, _WRITER
     _ARG_PARSER = fd_options.get_arg_parser()  # building it costs ~5 ms a request
+    from fast_downward.translate import sas_tasks, variable_order  # noqa: F401
+    # planning/sas_writer.py, by path: importing the project's planning package
+    # here is what the module docstring forbids
+    spec = importlib.util.spec_from_file_location(
+        "kitchen_sas_writer", os.path.join(os.path.dirname(os.path.abspath(__file__)),
+                                           "sas_writer.py"))
+    _WRITER = importlib.util.module_from_spec(spec)
+    sys.modules[spec.name] = _WRITER  # (its dataclass looks its module up)
+    spec.loader.exec_module(_WRITER)
     return aliases
+
+
+_WRITER = None
+
+
+class _Interrupted(Exception):
+    """The deadline passed, or a cancel came, while this process wrote a task."""
+
+
+@contextlib.contextmanager
+def _interrupted_at(deadline: float, requests: _Requests | None):
+    """Raise _Interrupted in the block once `deadline` passes or a cancel line
+    arrives (looked at every 10 ms): the SAS writer runs in this process, not in
+    a child that `_wait` could kill. (A big unbatched kitchen takes it a second.)"""
+    def check(_sig, _frame):
+        if time.perf_counter() >= deadline:
+            raise _Interrupted("deadline")
+        if requests is not None and requests.cancelled():
+            raise _Interrupted("cancelled")
+
+    previous = signal.signal(signal.SIGALRM, check)
+    signal.setitimer(signal.ITIMER_REAL, 0.01, 0.01)
+    try:
+        yield
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        signal.signal(signal.SIGALRM, previous)
+
+
+def _direct_sas(domain: str, problem: str, sas: str) -> str | None:
+    """Write `sas` with planning/sas_writer.py, its variables in the translator's
+    order (variable_order: the causal graph's; the search's tie-breaking
+    follows it, and plans cost 4% more without it on a 400-item kitchen's
+    batches). None when written, else why not (the translator runs instead)."""
+    from fast_downward.translate import sas_tasks, variable_order
+
+    with open(domain) as f:
+        domain_text = f.read()
+    with open(problem) as f:
+        problem_text = f.read()
+    try:
+        parts = _WRITER.sas_parts(domain_text, problem_text)
+    except _WRITER.Declined as why:
+        return str(why)
+    task = sas_tasks.SASTask(
+        sas_tasks.SASVariables(parts.ranges, parts.layers, parts.value_names),
+        [sas_tasks.SASMutexGroup(facts) for facts in parts.mutexes],
+        sas_tasks.SASInit(parts.init), sas_tasks.SASGoal(parts.goal),
+        [sas_tasks.SASOperator(f"({name})", prevail, pre_post, cost)  # (its output strips them)
+         for name, prevail, pre_post, cost in parts.operators],
+        [sas_tasks.SASAxiom(condition, effect) for condition, effect in parts.axioms],
+        True)
+    with open(os.devnull, "w") as quiet, contextlib.redirect_stdout(quiet):
+        variable_order.find_and_apply_variable_order(task, True, True)
+    with open(sas, "w") as f:
+        task.output(f)
+    return None
 
 
 _ARG_PARSER = None
@@ -364,15 +434,36 @@ def _serve_one(req: dict, aliases, search_bin: str, requests: _Requests | None =
     plan_file = os.path.join(workdir, "sas_plan")
     out: dict = {"fallback": False, "translate_rss_kb": 0, "search_rss_kb": 0}
     with open(log_path, "ab", buffering=0) as log:
-        parsed = _parsed_domain(req["domain"]) if req.get("cache_domain", True) else None
-        log.write(b"INFO     Running translator (warm worker).\n")
-        pid = os.fork()
-        if pid == 0:  # the child
-            _translate_child(req["domain"], req["problem"], sas,
-                             list(req.get("translate_options") or ()), log.fileno(), cpu_s,
-                             parsed)
-        code, stopped, rss = _wait(pid, deadline, None, None, [], requests=requests)
-        out["translate_rss_kb"] = rss
+        declined = "not asked for"
+        if req.get("sas_writer") and not req.get("translate_options"):
+            try:
+                with _interrupted_at(deadline, requests):
+                    declined = _direct_sas(req["domain"], req["problem"], sas)
+            except _Interrupted as why:
+                log.write(f"INFO     SAS writer stopped: {why}\n".encode())
+                out.update(exit_code=None, stopped=str(why), plans=[], first_plan_ms=None,
+                           translate_ms=(time.perf_counter() - start) * 1000,
+                           translator="sas_writer")
+                return out
+            except Exception:  # a bug there: the translator still plans
+                declined = "failed:\n" + traceback.format_exc()
+        if declined is None:
+            log.write(b"INFO     SAS written by planning/sas_writer.py (warm worker).\n")
+            code, stopped = 0, None
+            out["translate_rss_kb"] = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss
+            out["translator"] = "sas_writer"
+        else:
+            parsed = _parsed_domain(req["domain"]) if req.get("cache_domain", True) else None
+            log.write(f"INFO     SAS writer: {declined}\n".encode())
+            log.write(b"INFO     Running translator (warm worker).\n")
+            pid = os.fork()
+            if pid == 0:  # the child
+                _translate_child(req["domain"], req["problem"], sas,
+                                 list(req.get("translate_options") or ()), log.fileno(), cpu_s,
+                                 parsed)
+            code, stopped, rss = _wait(pid, deadline, None, None, [], requests=requests)
+            out["translate_rss_kb"] = rss
+            out["translator"] = "translator"
         out["translate_ms"] = (time.perf_counter() - start) * 1000
         log.write(f"INFO     translate exit code: {code}\n".encode())
         if stopped is not None or code != 0:

@@ -88,6 +88,9 @@ class PlanResult:
     stopped: str | None = None  # "deadline", "improve_s" or "bound" when killed with a plan in hand
     peak_rss_kb: int | None = None  # the translator's or search's max RSS (warm worker only)
     via: str = "driver"  # "driver" (the fast-downward.py subprocess) or "worker" (planning.worker)
+    # what wrote the SAS task: "translator" (Fast Downward's), "sas_writer"
+    # (planning/sas_writer.py, warm worker only) or "" (not known: the driver)
+    sas_by: str = ""
 
     @property
     def solved(self) -> bool:

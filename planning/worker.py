@@ -73,6 +73,10 @@ class PlanningWorker:
         self.restarts = 0  # workers started after the first (kills, crashes, close)
         self._starts = 0
         self.requests = 0
+        # Ask the server to write kitchen tasks with planning/sas_writer.py (it
+        # runs the translator on whatever that declines). False: the translator
+        # always, as the driver does (benchmarks compare the two).
+        self.sas_writer = True
 
     # -- life cycle ---------------------------------------------------------------
     @property
@@ -274,7 +278,7 @@ class PlanningWorker:
                 "timeout_s": timeout_s, "alias": alias,
                 "search": list(search) if search is not None else None,
                 "translate_options": list(translate_options), "improve_s": improve_s,
-                "bound": bound,
+                "bound": bound, "sas_writer": self.sas_writer,
             }
             self.requests += 1
             deadline = start + timeout_s + GRACE_S
@@ -315,7 +319,8 @@ def _result(resp: dict, elapsed: float, tail: str) -> PlanResult:
         if cost is not None or stopped is None:
             found = actions, cost, len(texts)
             break
-    common = {"planner_ms": elapsed, "stdout_tail": tail, "peak_rss_kb": rss, "via": "worker"}
+    common = {"planner_ms": elapsed, "stdout_tail": tail, "peak_rss_kb": rss, "via": "worker",
+              "sas_by": resp.get("translator") or ""}
     if stopped is not None:
         if found is None:
             return PlanResult(PlanStatus.TIMEOUT, **common)

@@ -109,7 +109,8 @@ def test_timeout_kills_the_whole_process_group(tmp_path):
     assert result.status.resource_limit
     assert result.exit_code is None
     assert elapsed < 3.0
-    assert "translator" in result.stdout_tail  # the kill came after the driver started it
+    # the kill came after the driver started translating (or the worker writing) it
+    assert "translator" in result.stdout_tail or "SAS writer" in result.stdout_tail
     assert _processes_mentioning(str(tmp_path)) == []
     assert list(tmp_path.iterdir()) == []  # the per-call directory is gone
 
