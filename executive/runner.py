@@ -12,6 +12,7 @@ import contextlib
 import dataclasses
 import json
 import statistics
+import sys
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -139,6 +140,8 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
     kitchen = build_kitchen(recipe.scene, gui=options.gui)  # InputError: no layout, no room
     for note in kitchen.notes:
         echo(f"scene: {note}")
+    switch_interval = sys.getswitchinterval()
+    sys.setswitchinterval(RUN_SWITCH_INTERVAL_S)
     try:
         if options.on_kitchen is not None:
             options.on_kitchen(kitchen)
@@ -200,6 +203,7 @@ def run_recipe(recipe: Recipe, options: RunOptions | None = None) -> RunResult:
         report["knowledge_notes"] = knowledge.notes
         report["scene_notes"] = kitchen.notes
     finally:
+        sys.setswitchinterval(switch_interval)
         view.stop()
         kitchen.close()
     code = EXIT_OK if outcome is Outcome.COMPLETED or (
@@ -235,6 +239,10 @@ AHEAD_FLOOR_S = 0.004
 # interpreter more of the time for the abort's look, mapping and first batch.
 AWAITING_PLAN_SHARE = 4
 PLANNING_SHARE = 2  # otherwise, while the planner works (see above)
+# The interpreter's switch interval during a run (Python's default is 5 ms): the
+# planner thread waits for the tick thread to let go of the interpreter each
+# time it comes back from the worker's pipe or a file, up to this long.
+RUN_SWITCH_INTERVAL_S = 0.0005
 
 
 class TickPeriods:

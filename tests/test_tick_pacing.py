@@ -28,3 +28,22 @@ def test_the_robot_awaits_its_plan_from_the_abort_until_the_plan_is_in_hand() ->
     waited = [awaiting for aborted, in_hand, awaiting in seen if aborted and not in_hand]
     assert waited and any(waited), "the abort's planning spans a tick"
     assert not any(awaiting for _, in_hand, awaiting in seen if in_hand)
+
+
+def test_a_run_switches_threads_sooner_and_gives_the_interval_back() -> None:
+    """The planner thread comes back from the worker's pipe many times a batch; a
+    run lets it take the interpreter back within RUN_SWITCH_INTERVAL_S, not
+    Python's 5 ms, and restores the caller's interval when it ends."""
+    import sys
+
+    from executive.runner import RUN_SWITCH_INTERVAL_S
+
+    during: list[float] = []
+    before = sys.getswitchinterval()
+    result = run_recipe(load_recipe(ROOT / "recipes" / "paper_fetch_bowl.yaml"),
+                        RunOptions(echo=None, keyboard=False, signals=False, plan_ahead=False,
+                                   before_tick=lambda ctx, root: during.append(
+                                       sys.getswitchinterval())))
+    assert result.report["safe"] is True
+    assert during and set(during) == {RUN_SWITCH_INTERVAL_S} != {before}
+    assert sys.getswitchinterval() == before
