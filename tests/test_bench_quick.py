@@ -18,7 +18,9 @@ def test_quick_bench_completes_with_valid_plans(tmp_path, capsys):
         # the robot moves after the plan is in, and the abort preempts the tick it lands
         assert row["abort_to_first_motion_ms"]["median"] >= row["abort_to_plan_ms"]["min"]
         assert row["reaction_ticks"]["max"] == 0 and row["reaction_ms"]["median"] is not None
-        assert row["tick_period_ms"] > 0 and row["tick_period_planning_ms"] > 0
+        assert row["tick_period_ms"] > 0
+        # (None: the abort's planning, from the plan made ahead, spanned no tick)
+        assert row["tick_period_planning_ms"] is None or row["tick_period_planning_ms"] > 0
     assert {(r["size"], r["scope"]) for r in data["scaling"]} == {
         (10, "relevant"), (10, "all"), (50, "relevant"), (50, "all")}
     for row in data["scaling"]:
