@@ -269,9 +269,9 @@ def test_a_batch_that_frees_room_sends_an_item_safe_only_while_it_was_full_there
     result = plan_in_batches(problem, 30, batch_items=1, improve_s=0)
     assert result.solved, result.notes
     assert "1 item(s) a later batch made misplaced: one more batch" in result.notes
-    steps = [str(a) for a in result.actions]
-    knife_out = steps.index("(pick-right cooking_knife fridge)")
-    assert steps.index("(put-right onion fridge)") > knife_out
+    steps = [(a.name.split("-")[0], *a.args) for a in result.actions]  # (either hand)
+    knife_out = steps.index(("pick", "cooking_knife", "fridge"))
+    assert steps.index(("put", "onion", "fridge")) > knife_out
     assert check_plan(problem, result.actions).ok
 
 
