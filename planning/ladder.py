@@ -2,9 +2,9 @@
 
 Rungs, each run by Fast Downward within what is left of the deadline:
 
-1. `costed`: LAMA's heuristics (FF and landmarks) with the actions' costs,
-   in weighted A* iterations: w=3 for the first plan, then w=2 and w=1
-   improving it for at most `improve_s` after the first plan (`COSTED_SEARCH`);
+1. `costed`: LAMA's first (unit-cost, greedy) search for a first plan, then
+   cost-aware weighted A* iterations improving it (the driver's
+   seq-sat-lama-2011) for at most `improve_s` after the first plan;
 2. `unit-ff`: lazy greedy search with the FF heuristic alone, unit costs: no
    landmark set-up, the cheapest configuration that still plans well.
 
@@ -47,21 +47,7 @@ class PlannerConfig:
     share: float = 0.6  # of the time left, when more rungs follow
 
 
-# LAMA 2011's cost-aware iterations without its first, unit-cost greedy one: that
-# ignores the walks, and on a kitchen's batches its plans cost half as much
-# again (a 400-item kitchen's 54 batches, each from the same state: greedy with
-# unit costs 28,341 in 15 ms a batch, w=3 17,838 in 18 ms, w=2 16,057 in 128 ms;
-# the 100-item kitchen's 14: 8,552, 5,134, 4,483). The run's improvement time
-# was too short to reach w=3 on most batches.
-COSTED_SEARCH = (
-    "--search",
-    "let(hlm,eval_modify_costs(landmark_sum(lm_reasonable_orders_hps(lm_rhw()),pref=true),"
-    "cost_type=plusone),let(hff,eval_modify_costs(ff(),cost_type=plusone),"
-    "iterated([lazy_wastar([hff,hlm],preferred=[hff,hlm],w=3),"
-    "lazy_wastar([hff,hlm],preferred=[hff,hlm],w=2),"
-    "lazy_wastar([hff,hlm],preferred=[hff,hlm],w=1)],repeat_last=true)))",
-)
-COSTED = PlannerConfig("costed", alias=None, search=COSTED_SEARCH, anytime=True)
+COSTED = PlannerConfig("costed", alias="seq-sat-lama-2011", anytime=True)
 UNIT_FF = PlannerConfig(
     "unit-ff",
     alias=None,

@@ -404,21 +404,3 @@ def test_a_batch_with_rebased_slots_plans_what_the_real_counts_allow():
     assert rebased_any, "some batch counts a fixture's slots from above zero"
 
 
-
-def test_the_costed_rungs_first_plan_reads_the_walks():
-    """The costed rung starts with weighted A* on the actions' costs, not LAMA's
-    unit-cost greedy search (which ignores how far the robot walks): its first
-    plan of a batch, unimproved, costs less (planning/ladder.py COSTED_SEARCH)."""
-    from planning.ladder import COSTED, PlannerConfig, plan_problem
-
-    problem = _problem(100)
-    state = frozenset(a for a in problem.init if a[0] not in evaluator().derived_predicates)
-    greedy = PlannerConfig("unit-cost greedy", alias="lama-first")
-    costs = {}
-    for batch in split_scope(problem)[:3]:
-        sub = batch_problem(problem, state, batch)
-        for config in (COSTED, greedy):
-            found = plan_problem(sub, 30.0, improve_s=0.0, configs=[config])
-            assert found.solved and check_plan(sub, found.actions).ok
-            costs[config.name] = costs.get(config.name, 0) + found.cost
-    assert costs["costed"] < costs["unit-cost greedy"], costs
