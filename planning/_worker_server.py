@@ -145,6 +145,21 @@ def _interrupted_at(deadline: float, requests: _Requests | None):
         signal.signal(signal.SIGALRM, previous)
 
 
+_DOMAIN_TEXTS: dict[tuple[str, int, int], str] = {}
+
+
+def _domain_text(path: str) -> str:
+    """The domain file's text, read once per file version (each batch names it)."""
+    st = os.stat(path)
+    key = (path, st.st_mtime_ns, st.st_size)
+    if key not in _DOMAIN_TEXTS:
+        if len(_DOMAIN_TEXTS) > 8:
+            _DOMAIN_TEXTS.clear()
+        with open(path) as f:
+            _DOMAIN_TEXTS[key] = f.read()
+    return _DOMAIN_TEXTS[key]
+
+
 def _direct_sas(domain: str, problem: str, sas: str) -> str | None:
     """Write `sas` with planning/sas_writer.py, its variables in the translator's
     order (variable_order: the causal graph's; the search's tie-breaking
@@ -152,8 +167,7 @@ def _direct_sas(domain: str, problem: str, sas: str) -> str | None:
     batches). None when written, else why not (the translator runs instead)."""
     from fast_downward.translate import sas_tasks, variable_order
 
-    with open(domain) as f:
-        domain_text = f.read()
+    domain_text = _domain_text(domain)
     with open(problem) as f:
         problem_text = f.read()
     try:

@@ -27,7 +27,7 @@ from __future__ import annotations
 
 import itertools
 import time
-from collections.abc import Callable, Mapping, Sequence
+from collections.abc import Callable, Iterable, Mapping, Sequence
 from dataclasses import replace
 from pathlib import Path
 
@@ -182,8 +182,7 @@ def batch_problem(problem: MappedProblem, state: frozenset[Atom], batch: Sequenc
     init |= {("in-scope", x) for x in items}
     # the slot levels are the state's: an earlier batch may have counted more places
     objects = {o: t for o, t in problem.objects.items() if t != LEVEL_TYPE}
-    objects |= {x: LEVEL_TYPE for a in init if a[0] in SLOT_PREDICATES for x in a[1:]
-                if x.startswith(LEVEL_PREFIX)}
+    objects |= _levels_in(init)
     fixture_goals = [g for g in problem.goal if len(g) > 1 and g[1] in problem.roles]
     asked = set(problem.roles) if last else set(doors or ())
     goal = [g for g in problem.goal if len(g) > 1 and g[1] in items]
@@ -472,9 +471,7 @@ def plan_in_batches(
             doors_planned = True
             jobs += [([], chunk) for chunk in door_batches(problem, state, batch_items)]
     # judged with the state's slot levels (a batch may have counted more places)
-    levels = {x: LEVEL_TYPE for a in state if a[0] in SLOT_PREDICATES for x in a[1:]
-              if x.startswith(LEVEL_PREFIX)}
-    judged = replace(problem, objects={**problem.objects, **levels})
+    judged = replace(problem, objects={**problem.objects, **_levels_in(state)})
     verdict = _final_verdict(judged, actions, state | static, use_val, domain_path)
     if not verdict.ok:
         return failed(f"the joined plan of {len(jobs)} batches fails the check: "
@@ -514,6 +511,12 @@ def improvement_share(deadline_s: float, spent_s: float, done: int, left: int,
     bare = max(0.0, spent_s / done - share)  # a batch's planning without improving
     room = 0.9 * deadline_s - spent_s - bare * left
     return max(0.0, min(share, room / left))
+
+
+def _levels_in(facts: Iterable[Atom]) -> dict[str, str]:
+    """The count objects the slot facts of `facts` name, as problem objects."""
+    return {x: LEVEL_TYPE for a in facts if a[0] in SLOT_PREDICATES for x in a[1:]
+            if x.startswith(LEVEL_PREFIX)}
 
 
 def _door_jobs(problem: MappedProblem, state: frozenset[Atom], size: int) -> int:

@@ -511,7 +511,7 @@ def room_wanted(
     return {f: sorted(xs) for f, xs in sorted(out.items())}
 
 
-_STATICRANK_PREDICATES: dict[tuple[object, ...], frozenset[Atom]] = {}
+_STATIC_RANKS: dict[tuple[object, ...], frozenset[Atom]] = {}
 
 
 def _static_ranks(world: WorldState, types: Mapping[str, str], domain: Domain,
@@ -528,7 +528,7 @@ def _static_ranks(world: WorldState, types: Mapping[str, str], domain: Domain,
         frozenset((store_in or {}).items()), frozenset((roles or {}).items()),
         frozenset((categories or {}).items()), id(domain),
     )
-    hit = _STATICRANK_PREDICATES.get(key)
+    hit = _STATIC_RANKS.get(key)
     if hit is not None:
         return hit
     _check_types(world, dict(types), domain)
@@ -539,9 +539,9 @@ def _static_ranks(world: WorldState, types: Mapping[str, str], domain: Domain,
     category = _categories(world, types, categories, domain)
     init |= {("cookware", n) for n, c in category.items() if c == "cookware"}
     init |= _store_in_facts(world, store_in)[1]
-    if len(_STATICRANK_PREDICATES) > 8:
-        _STATICRANK_PREDICATES.clear()
-    hit = _STATICRANK_PREDICATES[key] = frozenset(rank_facts(objects, init, domain))
+    if len(_STATIC_RANKS) > 8:
+        _STATIC_RANKS.clear()
+    hit = _STATIC_RANKS[key] = frozenset(rank_facts(objects, init, domain))
     return hit
 
 

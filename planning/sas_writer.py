@@ -41,6 +41,7 @@ __all__ = ["DOMAIN_DIGEST", "Declined", "SasParts", "domain_digest", "format_sas
 # declines and tests/test_sas_writer.py says this module needs the same edit.
 DOMAIN_DIGEST = "3b507d38c24f"
 
+_MIRRORED: set[str] = set()  # domain texts whose digest matched
 _TOKEN = re.compile(r"[()]|[^\s()]+")
 _COMMENT = re.compile(r";[^\n]*")
 
@@ -230,6 +231,10 @@ class _Grounding:
         self.fixtures = p.of("fixture")
         self.containers = set(p.of("container"))
         self.levels = p.of("level")
+        # counted places and their capacity levels (the slot facts of planning/mapper.py)
+        self.cap_levels: dict[str, list[str]] = {}
+        for c, k in sorted(st["cap-level"]):
+            self.cap_levels.setdefault(c, []).append(k)
         self.rules: list[tuple[Atom, list[Lit]]] = []
         self.ops: list[_Op] = []
         self._at_candidates()
@@ -266,7 +271,7 @@ class _Grounding:
                 and self.p.is_a(f, "fixture"))
 
     def _room_may(self, c: str) -> bool:
-        return self.has("uncapped", c) or any(a[0] == c for a in self.st["cap-level"])
+        return self.has("uncapped", c) or c in self.cap_levels
 
     def rule(self, head: Atom, body: list[Lit]) -> None:
         self.rules.append((head, body))
@@ -325,9 +330,8 @@ class _Grounding:
                                                (("ajar", c), False)])
             if has("uncapped", c):
                 self.rule(("room", c), [])
-            for (cc, k) in sorted(self.st["cap-level"]):
-                if cc == c:
-                    self.rule(("room", c), [(("filled", c, k), False)])
+            for k in self.cap_levels.get(c, ()):
+                self.rule(("room", c), [(("filled", c, k), False)])
         for x in sorted(at):
             if not p.is_a(x, "locatable"):
                 continue
@@ -444,7 +448,6 @@ class _Grounding:
         # Slot levels only where they are counted: an uncapped place has room
         # whatever its levels say, so nothing reads them (the translator's
         # relevance analysis drops them too, after grounding them).
-        counted = {c for (c, _) in self.st["cap-level"]}
         for x in sorted(self.movable):
             for side in ("left", "right"):
                 free, hold = (f"{side}-free",), (f"holding-{side}", x)
@@ -453,7 +456,7 @@ class _Grounding:
                         continue
                     effects = [([], hold, True), ([], free, False), ([], ("at", x, c), False)]
                     effects += [([(("last-slot", c, k), True)], ("filled", c, k), False)
-                                for k in self.levels if c in counted]
+                                for k in self.levels if c in self.cap_levels]
                     self.ops.append(_Op(f"pick-{side} {x} {c}", 4,
                                         [(free, True), (("at", x, c), True),
                                          (("reachable", c), True), (("within-reach", x), True)],
@@ -461,7 +464,7 @@ class _Grounding:
                 for f in self.targets[x]:
                     effects = [([], hold, False), ([], free, True), ([], ("at", x, f), True)]
                     effects += [([(("next-slot", f, k), True)], ("filled", f, k), True)
-                                for k in self.levels if f in counted]
+                                for k in self.levels if f in self.cap_levels]
                     self.ops.append(_Op(f"put-{side} {x} {f}", 4,
                                         [(hold, True), (("robot-at", f), True),
                                          (("placeable", f), True), (("acceptable", x, f), True),
@@ -531,8 +534,10 @@ def _relaxed_reachable(g: _Grounding, init: set[Atom]) -> set[Atom]:
 
 def sas_parts(domain_text: str, problem_text: str) -> SasParts:
     """The SAS task of a kitchen problem; raises Declined for anything else."""
-    if domain_digest(domain_text) != DOMAIN_DIGEST:
-        raise Declined("the domain is not the one this module mirrors")
+    if domain_text not in _MIRRORED:
+        if domain_digest(domain_text) != DOMAIN_DIGEST:
+            raise Declined("the domain is not the one this module mirrors")
+        _MIRRORED.add(domain_text)  # (every batch names the same view: tokenized once)
     p = _Problem(problem_text)
     g = _Grounding(p)
     init_fluents = {a for a in p.init if a[0] in FLUENTS}
@@ -624,11 +629,11 @@ def sas_parts(domain_text: str, problem_text: str) -> SasParts:
     for _op, pre, effects in ground_ops:
         for conds, atom, _ in effects:
             writers[atom].append((pre, conds))
-    group_of = _groups(g, p, changed, reached, init_fluents)
+    group_of = _groups(g, changed, init_fluents)
     stack = list(needed)
     while stack:
         atom = stack.pop()
-        family = group_of[atom][1] if atom in group_of else [atom]
+        family = group_of.get(atom, [atom])
         for member in family:
             if member not in needed:
                 needed.add(member)
@@ -644,14 +649,13 @@ def sas_parts(domain_text: str, problem_text: str) -> SasParts:
                     needed.add(a)
                     stack.append(a)
 
-    return _parts(p, g, rules, ground_ops, goal, needed, group_of, init_fluents)
+    return _parts(g, rules, ground_ops, goal, needed, group_of, init_fluents)
 
 
-def _groups(g: _Grounding, p: _Problem, changed: set[Atom], reached: set[Atom],
-            init: set[Atom]) -> dict[Atom, tuple[str, list[Atom]]]:
+def _groups(g: _Grounding, changed: set[Atom], init: set[Atom]) -> dict[Atom, list[Atom]]:
     """Exactly-one groups: where each movable item is (a place or a hand), and
     where the robot is. Each becomes one multi-valued variable."""
-    out: dict[Atom, tuple[str, list[Atom]]] = {}
+    out: dict[Atom, list[Atom]] = {}
     candidates: list[list[Atom]] = []
     for x in sorted(g.movable):
         atoms = [("at", x, c) for c in sorted(g.at[x])]
@@ -665,7 +669,7 @@ def _groups(g: _Grounding, p: _Problem, changed: set[Atom], reached: set[Atom],
             continue  # (one of them true for good: the others never are)
         live = sorted(live, key=_name)
         for a in live:
-            out[a] = ("group", live)
+            out[a] = live
     return out
 
 
@@ -691,7 +695,7 @@ class SasParts:
     axioms: list[tuple[list[tuple[int, int]], tuple[int, int]]]  # (condition, (var, value))
 
 
-def _parts(p: _Problem, g: _Grounding, rules, ground_ops, goal, needed, group_of,
+def _parts(g: _Grounding, rules, ground_ops, goal, needed, group_of,
            init: set[Atom]) -> SasParts:
     var_of: dict[Atom, tuple[int, int]] = {}
     variables: list[tuple[int, list[str]]] = []  # (axiom layer, value names)
@@ -703,7 +707,7 @@ def _parts(p: _Problem, g: _Grounding, rules, ground_ops, goal, needed, group_of
         if atom in var_of:
             continue
         if atom in group_of:
-            members = group_of[atom][1]
+            members = group_of[atom]
             if id(members) in seen_groups:
                 continue
             seen_groups.add(id(members))
