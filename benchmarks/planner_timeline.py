@@ -1,13 +1,17 @@
 """Where an abort's planning time goes in the real simulation: a timeline.
 
     python benchmarks/planner_timeline.py [--items 400] [--scope all] [--lines 40]
+                                          [--improve 0.5]
 
 Runs the bench's real-simulation row (executive.tools.bench_scale.measure_real:
 a generated YAML kitchen, `run --cleanup SCOPE`, aborted at tick 1) with the
 planner's steps timed as they happen: the looks (tick thread), the mappings,
 the judgements, each batch's problem, Fast Downward call and check (planner
 thread). Times are ms from the start look. It prints the row's figures, how
-the batches ended, and the first `--lines` steps. Timing wrappers only: the
+the batches ended, the first `--lines` steps, and a summary: each step's
+calls and total, and the planner thread's time between its steps (the change
+log, replays, the tree's insertions, the interpreter's lock). `--improve` is
+the run's improvement time. Timing wrappers only: the
 planning is the run's own. No timing assertions: numbers are this machine's.
 """
 
@@ -56,6 +60,7 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--items", type=int, default=400)
     parser.add_argument("--scope", choices=("relevant", "all"), default="all")
     parser.add_argument("--lines", type=int, default=40)
+    parser.add_argument("--improve", type=float, default=0.5)
     args = parser.parse_args(argv)
     steps: list[Step] = []
     t0: list[float] = []
@@ -80,13 +85,34 @@ def main(argv: list[str] | None = None) -> int:
     from executive.tools.bench_scale import measure_real
 
     with tempfile.TemporaryDirectory(prefix="timeline-") as tmp:
-        row = measure_real(args.items, args.scope, Path(tmp))
+        row = measure_real(args.items, args.scope, Path(tmp), improve_s=args.improve)
     for key in ("status", "first_motion_ms", "whole_ms", "batches", "cost"):
         print(f"{key}: {row[key]}")
     print(*ended, sep="\n")
     for label, at, took, thread in steps[:args.lines]:
         print(f"{label:<20} at {at:8.1f} took {took:7.1f}  {thread}")
+    _summary(steps)
     return 0
+
+
+def _summary(steps: list[Step]) -> None:
+    """Calls and ms per step, and the planner thread's span not in any step."""
+    planning = [s for s in steps if s[3] != "MainThread"]
+    if not planning:
+        return
+    print(f"\n{'step':<20} {'calls':>5} {'total ms':>9} {'median':>7}")
+    for label in dict.fromkeys(s[0] for s in planning):
+        took = sorted(s[2] for s in planning if s[0] == label)
+        print(f"{label:<20} {len(took):>5} {sum(took):>9.1f} {took[len(took) // 2]:>7.1f}")
+    span = max(s[1] + s[2] for s in planning) - min(s[1] for s in planning)
+    # (steps nest: a judgement inside a batch problem is counted once, in the outer)
+    covered, end = 0.0, -1.0
+    for _, at, took, _ in sorted(planning, key=lambda s: s[1]):
+        if at + took > end:
+            covered += at + took - max(at, end)
+            end = at + took
+    print(f"{'between the steps':<20} {'':>5} {span - covered:>9.1f}")
+    print(f"{'planner thread span':<20} {'':>5} {span:>9.1f}")
 
 
 if __name__ == "__main__":

@@ -374,10 +374,12 @@ def _plan_cost(path: str) -> int | None:
 
 def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | None,
           first_seen: list[float], bound: int | None = None,
-          requests: _Requests | None = None) -> tuple[int | None, str | None, int]:
+          requests: _Requests | None = None,
+          first_plan_by: float | None = None) -> tuple[int | None, str | None, int]:
     """Wait for `pid`; SIGKILL it at the deadline, `improve_s` after the first plan,
-    once a plan costs no more than `bound` (a lower bound: no better plan exists), or
-    when the client sends a cancel line on `requests` ("cancelled").
+    once a plan costs no more than `bound` (a lower bound: no better plan exists),
+    at `first_plan_by` with no plan yet ("first_plan_s"), or when the client sends
+    a cancel line on `requests` ("cancelled").
     Returns (exit code or None when killed, why it was killed, its max RSS in kB).
 
     Wakes the moment the child exits (a pidfd), not at the next poll: on a small
@@ -409,6 +411,8 @@ def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | Non
                 why = "cancelled"
             elif now >= deadline:
                 why = "deadline"
+            elif first_plan_by is not None and not first_seen and now >= first_plan_by:
+                why = "first_plan_s"
             elif improve_s is not None and first_seen and now >= first_seen[0] + improve_s:
                 why = "improve_s"
             if why is not None:
@@ -418,6 +422,8 @@ def _wait(pid: int, deadline: float, workdir: str | None, improve_s: float | Non
             watching = workdir is not None and (not first_seen or improve_s is not None
                                                  or bound is not None)
             timeout = deadline - now
+            if first_plan_by is not None and not first_seen:
+                timeout = min(timeout, first_plan_by - now)
             if watching:
                 timeout = min(timeout, _POLL_S)
             if improve_s is not None and first_seen:
@@ -494,8 +500,10 @@ def _serve_one(req: dict, aliases, search_bin: str, requests: _Requests | None =
         spid = os.posix_spawn(search_bin, args, os.environ, file_actions=actions,
                               setsigdef=(signal.SIGTERM, signal.SIGINT, signal.SIGPIPE))
         first_seen: list[float] = []
+        first_plan_s = req.get("first_plan_s")
         code, stopped, rss = _wait(spid, deadline, workdir, req.get("improve_s"), first_seen,
-                                   req.get("bound"), requests)
+                                   req.get("bound"), requests,
+                                   None if first_plan_s is None else search_start + first_plan_s)
         out["search_rss_kb"] = rss
         out["search_ms"] = (time.perf_counter() - search_start) * 1000
         log.write(f"INFO     search exit code: {code}\n".encode())

@@ -44,7 +44,7 @@ from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
 from planning.fact_index import index_of
 from planning.goals import unmet_goals
-from planning.ladder import CleanupPlan, PlannerConfig, own_facts, plan_problem
+from planning.ladder import DOOR_LADDER, CleanupPlan, PlannerConfig, own_facts, plan_problem
 from planning.mapper import (
     SLOT_PREDICATES,
     counted_fixtures,
@@ -339,8 +339,12 @@ def plan_in_batches(
     `deadline_s` (wall, all batches): the items, then one more batch for any a
     later batch made misplaced, then the doors and devices (also in batches:
     one problem closing 45 doors took 3 s, eight at a time 0.1 s each).
-    `improve_s` is shared out over the item batches; door batches get the same
-    share each (a search over 8 doors ends within it). `items`: the scope's
+    `improve_s` improves the plan only when the scope is one batch: the robot
+    waits for each batch in turn, and a batch's first plan already reads the
+    walks (planning.ladder's `costed`), a door batch's is the cheapest there is
+    (`optimal`). Improving a 100-item kitchen's 14 batches for 0.2 s in all
+    lowered its cost by 1.2% (4,551 -> 4,497) and took 0.3 s more (measured).
+    `items`: the scope's
     items to plan for (default: all; `pending_items` leaves out the safe ones,
     which the final check still judges). `first`: the first batch, chosen by
     `first_pending` before the kitchen was judged as a whole; the other items
@@ -383,12 +387,10 @@ def plan_in_batches(
     attempts = []
     notes = list(problem.notes)
     first_ms: float | None = None
-    item_jobs = len(jobs)
-    per_batch_improve = None if improve_s is None else improve_s / max(1, item_jobs)
-    if later:  # the robot waits for the first batch: no improving it
-        per_batch_improve = 0.0
+    # (the first batch of more is never the only one: `first` is given when more
+    # items were left unjudged)
+    one_batch = not later and len(jobs) == 1 and doors_planned
     repaired = False
-    improving_less = False  # (said once: from which batch the improvement was cut)
     k = 0
 
     def failed(why: str) -> CleanupPlan:
@@ -404,17 +406,12 @@ def plan_in_batches(
         if left <= 0:
             return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
         sub = batch_problem(problem, state, batch, doors=doors, index=k, ranks=ranks)
-        improve = per_batch_improve
-        if improve:  # the plan in time first: less improving when the pace is behind
-            improve = improvement_share(
-                deadline_s, time.perf_counter() - start, k, len(jobs) - k + (
-                    0 if doors_planned else _door_jobs(problem, state, batch_items)), improve)
-            if improve < per_batch_improve and not improving_less:
-                improving_less = True
-                notes.append(f"batches from {k + 1} improved less: the deadline would not "
-                             "hold their share")
+        improve = improve_s if one_batch and k == 0 else 0.0
+        ladder = configs
+        if ladder is None and not batch:  # only doors and devices: their best order at once
+            ladder = DOOR_LADDER
         result = plan_problem(sub, left, improve_s=improve,
-                              configs=configs, domain_path=domain_path, use_worker=use_worker,
+                              configs=ladder, domain_path=domain_path, use_worker=use_worker,
                               explain_plan=False, cancel=cancelled)
         attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
                      for a in result.attempts]
@@ -452,7 +449,6 @@ def plan_in_batches(
             log.known_safe(set(problem.scope) - pending, k)
             more = split_scope(after, batch_items, pending)
             jobs += [(b, []) for b in more]
-            per_batch_improve = None if improve_s is None else improve_s / max(1, len(more))
         if k == len(jobs) and not repaired:
             repaired = True
             scope = set(problem.scope)
@@ -498,29 +494,10 @@ def plan_in_batches(
     )
 
 
-def improvement_share(deadline_s: float, spent_s: float, done: int, left: int,
-                      share: float) -> float:
-    """The improvement each of the `left` batches may take: its `share` while they
-    fit in `deadline_s` (a tenth to spare) at the pace of the `done` ones so far,
-    less when they would not, none when even their planning alone would not. A
-    400-item kitchen's 54 batches took 9-11 s beside the ticking simulation,
-    around the default 10 s, and past it the whole cleanup fails; no improving at
-    all raised its cost by a third (measured)."""
-    if done < 4 or left <= 0:
-        return share  # no pace to go by yet (the first batch is planned unimproved)
-    bare = max(0.0, spent_s / done - share)  # a batch's planning without improving
-    room = 0.9 * deadline_s - spent_s - bare * left
-    return max(0.0, min(share, room / left))
-
-
 def _levels_in(facts: Iterable[Atom]) -> dict[str, str]:
     """The count objects the slot facts of `facts` name, as problem objects."""
     return {x: LEVEL_TYPE for a in facts if a[0] in SLOT_PREDICATES for x in a[1:]
             if x.startswith(LEVEL_PREFIX)}
-
-
-def _door_jobs(problem: MappedProblem, state: frozenset[Atom], size: int) -> int:
-    return -(-len(doors_to_close(problem, state)) // max(1, size))
 
 
 def _rests(facts: frozenset[Atom]) -> frozenset[Atom]:

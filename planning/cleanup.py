@@ -31,6 +31,7 @@ from planning.domain import DOMAIN_PATH
 from planning.goals import unmet_goals
 from planning.ladder import (
     COSTED,
+    COSTED_LAMA,
     DEFAULT_LADDER,
     UNIT_FF,
     Attempt,
@@ -43,7 +44,7 @@ from planning.problem import MappedProblem
 NOTHING_TO_DO = "nothing to do"  # the `config` of a cleanup that needed no planner
 
 __all__ = [
-    "COSTED", "DEFAULT_LADDER", "NOTHING_TO_DO", "UNIT_FF", "Attempt", "CleanupPlan",
+    "COSTED", "COSTED_LAMA", "DEFAULT_LADDER", "NOTHING_TO_DO", "UNIT_FF", "Attempt", "CleanupPlan",
     "PlannerConfig", "batched", "plan_cleanup",
 ]
 

@@ -140,6 +140,7 @@ def plan(
     use_worker: bool | None = None,
     bound: int | None = None,
     cancel: Callable[[], bool] | None = None,
+    first_plan_s: float | None = None,
 ) -> PlanResult:
     """Plan with Fast Downward, killing it (and its children) after `timeout_s` seconds.
 
@@ -148,7 +149,9 @@ def plan(
     (default: $KITCHEN_FD_DRIVER, else the bundled one); `improve_s` stops an
     anytime search that long after its first plan, whose best plan is then the
     result; `bound` (a lower bound on any plan's cost) stops it as soon as a plan
-    costs no more (`stopped` is then "bound"); `cancel`, asked every few
+    costs no more (`stopped` is then "bound"); `first_plan_s` stops a search that
+    has no plan that long after it started (TIMEOUT, `stopped` "first_plan_s": the
+    caller tries another search); `cancel`, asked every few
     milliseconds, stops it when true (`stopped` is then "cancelled": a plan found
     by then is the result, else TIMEOUT). The call goes to the warm worker
     (planning.worker: the same answer without the driver's start-up) when it can
@@ -166,7 +169,7 @@ def plan(
         result = worker.try_plan(
             domain_path, problem_text, timeout_s, alias, search=search,
             translate_options=translate_options, improve_s=improve_s, tmp_parent=tmp_parent,
-            bound=bound, cancel=cancel,
+            bound=bound, cancel=cancel, first_plan_s=first_plan_s,
         )
         if result is not None:
             return result
@@ -191,7 +194,7 @@ def plan(
             )
             try:
                 stopped, first_seen = _wait(proc, workdir, start, timeout_s, improve_s, bound,
-                                            cancel)
+                                            cancel, first_plan_s)
             except BaseException:
                 _kill_group(proc)
                 proc.wait()
@@ -202,7 +205,8 @@ def plan(
         found = _read_plan(workdir, complete_only=stopped is not None)
         if stopped is not None:
             if found is None:
-                return PlanResult(PlanStatus.TIMEOUT, planner_ms=elapsed, stdout_tail=tail)
+                return PlanResult(PlanStatus.TIMEOUT, planner_ms=elapsed, stdout_tail=tail,
+                                  stopped=stopped)
             actions, cost, count = found
             return PlanResult(
                 PlanStatus.SOLVED,
@@ -249,11 +253,14 @@ def _wait(
     improve_s: float | None,
     bound: int | None = None,
     cancel: Callable[[], bool] | None = None,
+    first_plan_s: float | None = None,
 ) -> tuple[str | None, float | None]:
     """Wait for the planner to end; kill it at the deadline, `improve_s` after its
-    first plan, at a plan costing no more than `bound`, or once `cancel()` is true.
+    first plan, at a plan costing no more than `bound`, `first_plan_s` after the
+    driver starts its search with no plan yet, or once `cancel()` is true.
     Returns why it was killed (None: it ended) and when a plan was first seen."""
     first_seen: float | None = None
+    search_seen = _SearchStart(workdir / "planner.log") if first_plan_s is not None else None
     judged = 0  # plan files whose cost was read
     deadline = start + timeout_s
     while True:
@@ -285,7 +292,38 @@ def _wait(
             _kill_group(proc)
             proc.wait()
             return "deadline", first_seen
+        if search_seen is not None and first_seen is None and first_plan_s is not None:
+            began = search_seen.when(now)
+            if began is not None and now >= began + first_plan_s:
+                _kill_group(proc)
+                proc.wait()
+                return "first_plan_s", first_seen
         if improve_s is not None and first_seen is not None and now >= first_seen + improve_s:
             _kill_group(proc)
             proc.wait()
             return "improve_s", first_seen
+
+
+class _SearchStart:
+    """When the driver's log first says it runs the search (its translator runs
+    first, and a first plan's time limit is the search's): read as the log grows."""
+
+    MARK = b"INFO     Running search"
+
+    def __init__(self, log: Path) -> None:
+        self.log, self.read, self.seen = log, 0, None
+        self.tail = b""
+
+    def when(self, now: float) -> float | None:
+        if self.seen is None:
+            try:
+                with self.log.open("rb") as f:
+                    f.seek(self.read)
+                    more = f.read()
+            except OSError:
+                return None
+            self.read += len(more)
+            text, self.tail = self.tail + more, (self.tail + more)[-len(self.MARK):]
+            if self.MARK in text:
+                self.seen = now
+        return self.seen

@@ -2,10 +2,17 @@
 
 Rungs, each run by Fast Downward within what is left of the deadline:
 
-1. `costed`: LAMA's first (unit-cost, greedy) search for a first plan, then
-   cost-aware weighted A* iterations improving it (the driver's
-   seq-sat-lama-2011) for at most `improve_s` after the first plan;
-2. `unit-ff`: lazy greedy search with the FF heuristic alone, unit costs: no
+1. `costed`: lazy weighted A* (w=3, then 2, then 1 repeated) with LAMA's
+   heuristics on the actions' costs, improving its first plan for at most
+   `improve_s`. Its first plan already reads how far the robot walks: on the
+   54 batches of a 400-item kitchen it cost 15,500 against 25,200 for LAMA's
+   unit-cost greedy first plan, at a few milliseconds more a batch. On some
+   batch that search may be slow to find any plan (once 12 s), so it gets
+   `first_plan_s` for one;
+2. `costed-lama`: LAMA 2011 (the driver's seq-sat-lama-2011: a unit-cost greedy
+   first plan, then the same cost-aware iterations), when the first rung
+   found none in its time;
+3. `unit-ff`: lazy greedy search with the FF heuristic alone, unit costs: no
    landmark set-up, the cheapest configuration that still plans well.
 
 A rung that times out, crashes, reports "unsolvable" or returns a plan that
@@ -45,9 +52,23 @@ class PlannerConfig:
     driver: Path | str | None = None  # another fast-downward.py (or a test's stand-in)
     anytime: bool = False  # improves its first plan: stop it improve_s after that plan
     share: float = 0.6  # of the time left, when more rungs follow
+    first_plan_s: float | None = None  # no plan that long into the search: the next rung
 
 
-COSTED = PlannerConfig("costed", alias="seq-sat-lama-2011", anytime=True)
+# LAMA's heuristics on the actions' costs + 1 (as seq-sat-lama-2011 improves with)
+_COSTED_HEURISTICS = (
+    "let(hlm,eval_modify_costs(landmark_sum(lm_reasonable_orders_hps(lm_rhw()),pref=true),"
+    "cost_type=plusone),let(hff,eval_modify_costs(ff(),cost_type=plusone),")
+
+
+def _weighted(*weights: int) -> str:
+    phases = ",".join(f"lazy_wastar([hff,hlm],preferred=[hff,hlm],w={w})" for w in weights)
+    return f"{_COSTED_HEURISTICS}iterated([{phases}],repeat_last=true)))"
+
+
+COSTED = PlannerConfig("costed", alias=None, search=("--search", _weighted(3, 2, 1)),
+                       anytime=True, first_plan_s=0.25)
+COSTED_LAMA = PlannerConfig("costed-lama", alias="seq-sat-lama-2011", anytime=True)
 UNIT_FF = PlannerConfig(
     "unit-ff",
     alias=None,
@@ -57,7 +78,16 @@ UNIT_FF = PlannerConfig(
         "lazy_greedy([hff],preferred=[hff],cost_type=one))",
     ),
 )
-DEFAULT_LADDER: tuple[PlannerConfig, ...] = (COSTED, UNIT_FF)
+DEFAULT_LADDER: tuple[PlannerConfig, ...] = (COSTED, COSTED_LAMA, UNIT_FF)
+# A* with no heuristic: the cheapest plan of a small task, the first one it finds.
+# Closing a batch of 8 doors and devices is a shortest walk through them (what
+# order?), where every heuristic search's first plan is poor (the 4 door batches
+# of a 400-item kitchen: 2,331 for `costed` unimproved, 1,356 here, in 5-17 ms
+# each) and improving it took 30-130 ms a batch. Its state space is the robot's
+# place times each door's state: 2,300 states for 8 doors.
+OPTIMAL = PlannerConfig("optimal", alias=None, search=("--search", "astar(blind())"),
+                        first_plan_s=0.25, share=0.5)
+DOOR_LADDER: tuple[PlannerConfig, ...] = (OPTIMAL, *DEFAULT_LADDER)
 
 
 @dataclass(frozen=True)
@@ -282,12 +312,15 @@ def _call(
             use_worker=use_worker,
             bound=bound if config.anytime else None,
             cancel=cancel,
+            first_plan_s=config.first_plan_s,
         )
     except OSError as err:  # the driver could not be started
         return PlanResult(PlanStatus.CRASHED, stdout_tail=f"{err}")
 
 
 def _why(result: PlanResult) -> str:
+    if result.status is PlanStatus.TIMEOUT and result.stopped == "first_plan_s":
+        return "no first plan in its time"
     if result.status is PlanStatus.TIMEOUT:
         return "deadline passed"
     tail = [line for line in result.stdout_tail.strip().splitlines() if line.strip()]

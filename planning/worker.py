@@ -230,6 +230,7 @@ class PlanningWorker:
         blocking: bool = False,
         bound: int | None = None,
         cancel: Callable[[], bool] | None = None,
+        first_plan_s: float | None = None,
     ) -> PlanResult | None:
         """Plan like `fast_downward.plan`; None when the worker cannot take the call
         (busy with another thread and not `blocking`, a portfolio alias, no worker)."""
@@ -242,7 +243,7 @@ class PlanningWorker:
         try:
             return self._plan_locked(domain_path, domain_text, problem_text, timeout_s, alias,
                                      search, translate_options, improve_s, tmp_parent, bound,
-                                     cancel)
+                                     cancel, first_plan_s)
         finally:
             self._lock.release()
 
@@ -258,7 +259,7 @@ class PlanningWorker:
 
     def _plan_locked(self, domain_path, domain_text, problem_text, timeout_s, alias, search,
                      translate_options, improve_s, tmp_parent, bound=None,
-                     cancel=None) -> PlanResult | None:
+                     cancel=None, first_plan_s=None) -> PlanResult | None:
         try:
             self._ensure_started()
         except (OSError, WorkerError):
@@ -278,7 +279,7 @@ class PlanningWorker:
                 "timeout_s": timeout_s, "alias": alias,
                 "search": list(search) if search is not None else None,
                 "translate_options": list(translate_options), "improve_s": improve_s,
-                "bound": bound, "sas_writer": self.sas_writer,
+                "bound": bound, "sas_writer": self.sas_writer, "first_plan_s": first_plan_s,
             }
             self.requests += 1
             deadline = start + timeout_s + GRACE_S
@@ -323,7 +324,7 @@ def _result(resp: dict, elapsed: float, tail: str) -> PlanResult:
               "sas_by": resp.get("translator") or ""}
     if stopped is not None:
         if found is None:
-            return PlanResult(PlanStatus.TIMEOUT, **common)
+            return PlanResult(PlanStatus.TIMEOUT, stopped=stopped, **common)
         actions, cost, count = found
         return PlanResult(PlanStatus.SOLVED, actions=actions,
                           cost=cost if cost is not None else len(actions), plans_found=count,

@@ -19,7 +19,7 @@ from planning.batches import (
     split_scope,
 )
 from planning.check import check_plan
-from planning.cleanup import batched, plan_cleanup
+from planning.cleanup import COSTED, batched, plan_cleanup
 from planning.evaluator import evaluator
 from planning.mapper import map_world
 from planning.undone import ChangeLog
@@ -230,7 +230,7 @@ def test_the_one_state_replay_gives_check_plans_verdicts():
     assert verdicts["stopped halfway"][0].reason.startswith("unsafe after the plan")
 
 
-def test_many_open_doors_are_closed_in_streamed_door_batches_each_improved():
+def test_many_open_doors_are_closed_in_streamed_door_batches_each_at_its_cheapest():
     # nothing in scope, 14 doors and the oven: more than one batch of doors
     scene = generated_scene(100, seed=100, held=0, open_doors=0.6, oven_on=True)
     problem = map_world(scene.world, scene.types, [], **PRUNE)
@@ -245,9 +245,13 @@ def test_many_open_doors_are_closed_in_streamed_door_batches_each_improved():
     assert [a for b in handed for a in b] == quick.actions
     assert all(sum(a.name in ("close", "turn-off") for a in b) <= BATCH_ITEMS for b in handed)
     assert check_plan(problem, quick.actions, use_val=None).ok
+    # each door batch by A* (its cheapest walk), so improving has nothing to add
+    assert {a.config.split(" [")[0] for a in quick.attempts} == {"optimal"}, quick.attempts
     improved = plan_cleanup(problem, 120, improve_s=0.5)
-    assert improved.solved and check_plan(problem, improved.actions).ok
-    assert improved.cost < quick.cost, (improved.cost, quick.cost)
+    assert improved.solved and improved.cost == quick.cost
+    # and no dearer than the costed search's walks, batch by batch
+    costed = plan_cleanup(problem, 120, improve_s=0.5, configs=[COSTED])
+    assert costed.solved and quick.cost <= costed.cost, (quick.cost, costed.cost)
 
 
 def _full_fridge_world():
@@ -325,36 +329,28 @@ def test_no_item_a_later_batch_undid_is_left_out_of_the_judgement(monkeypatch):
     assert checked and all(missed == set() for missed in checked)
 
 
-def test_batches_that_would_overrun_the_deadline_are_improved_less(monkeypatch):
-    # The first four planner calls are slow (a machine under load): at that pace
-    # the batches left would not fit in the deadline with their whole share of
-    # improvement, so the next gets less, and the whole cleanup is planned in time.
-    import time
-
+def test_batches_are_not_improved_and_one_batch_is(monkeypatch):
+    # Several batches: each takes its first plan (the robot waits for them in
+    # turn); a scope that is one batch is improved as one problem would be.
     from planning import batches
 
     real = batches.plan_problem
-    asked: list[float] = []
+    asked: list[float | None] = []
 
-    def slow_start(sub, left, **kw):
+    def recorded(sub, left, **kw):
         asked.append(kw["improve_s"])
-        if len(asked) <= 4:
-            time.sleep(1.2)
         return real(sub, left, **kw)
 
-    monkeypatch.setattr(batches, "plan_problem", slow_start)
-    problem = _problem(50)
-    result = plan_in_batches(problem, 10.0, improve_s=3.0)
+    monkeypatch.setattr(batches, "plan_problem", recorded)
+    result = plan_in_batches(_problem(50), 60.0, improve_s=3.0)
     assert result.solved, result.notes
-    share = asked[0]
-    assert len(asked) > 6 and share > 0 and asked[:4] == [share] * 4
-    assert asked[4] < share  # (the pace can catch up later: then the share comes back)
-    assert "batches from 5 improved less: the deadline would not hold their share" in result.notes
-    # the rule itself: 4 batches in 2 s, 0.1 s of it improving each
-    assert batches.improvement_share(10.0, 2.0, 4, 10, 0.1) == 0.1  # 4 s more fits in 9 s
-    assert 0 < batches.improvement_share(10.0, 2.7, 4, 10, 0.1) < 0.1  # only less does
-    assert batches.improvement_share(10.0, 4.0, 4, 10, 0.1) == 0.0  # not even bare planning
-    assert batches.improvement_share(10.0, 9.0, 3, 10, 0.1) == 0.1  # no pace yet
+    assert len(asked) > 2 and set(asked) == {0.0}, asked
+    asked.clear()
+    scene = generated_scene(100, seed=100, held=0, open_doors=0.2)
+    problem = map_world(scene.world, scene.types, [], **PRUNE)
+    assert 0 < len(doors_to_close(problem)) <= BATCH_ITEMS
+    assert plan_in_batches(problem, 60.0, improve_s=0.3).solved
+    assert asked == [0.3], asked
 
 
 def test_a_batch_counts_a_fixtures_slots_from_the_lowest_count_it_can_leave():

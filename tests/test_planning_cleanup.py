@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 from planning import check_plan, plan_cost
-from planning.cleanup import UNIT_FF, CleanupPlan, PlannerConfig, plan_cleanup
+from planning.cleanup import COSTED_LAMA, UNIT_FF, CleanupPlan, PlannerConfig, plan_cleanup
 from planning.domain import DOMAIN_PATH
 from planning.errors import MappingError
 from planning.mapper import map_world
@@ -315,12 +315,32 @@ def test_a_hanging_planner_times_out_and_then_the_safe_stop_is_the_callers(tmp_p
     apply_plan(problem, stop)
 
 
+@pytest.mark.parametrize("use_worker", [True, False], ids=["worker", "driver"])
+def test_a_search_with_no_first_plan_in_its_time_hands_over(use_worker):
+    # a real search (A* without a heuristic) given no time for a first plan: the
+    # rung is stopped as the search starts, and the next one plans
+    blind = PlannerConfig("blind", alias=None, search=("--search", "astar(blind())"),
+                          first_plan_s=0.001)
+    world, types = kitchen({"onion": "kitchen_counter", "medium_bowl1": "kitchen_counter"},
+                           right="cooking_knife")
+    problem = map_world(world, types, {"onion", "cooking_knife", "medium_bowl1"})
+    result = plan_cleanup(problem, 30.0, configs=(blind, COSTED_LAMA), use_worker=use_worker)
+    assert result.solved and result.config == "costed-lama"
+    first = result.attempts[0]
+    assert (first.config, first.status, first.detail) == (
+        "blind", "TIMEOUT", "no first plan in its time")
+    assert first.via == ("worker" if use_worker else "driver")
+    # the same search with time for it plans (the stop was the first plan's limit)
+    given = replace(blind, first_plan_s=30.0)
+    assert plan_cleanup(problem, 30.0, configs=(given,), use_worker=use_worker).solved
+
+
 def test_an_unsolvable_problem_goes_down_the_ladder():
     gone = {k: v for k, v in LAYOUT.items() if k in ("kitchen_cabinet", "oven")}
     world, types = kitchen({}, right="onion", fixtures=gone, robot="oven")
     result = plan_cleanup(map_world(world, types, None), 10.0)
     assert not result.solved
-    assert [a.status for a in result.attempts] == ["UNSOLVABLE", "UNSOLVABLE"]
+    assert [a.status for a in result.attempts] == ["UNSOLVABLE"] * 3
 
 
 def test_check_plan_names_what_is_wrong():
