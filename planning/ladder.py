@@ -11,7 +11,7 @@ Rungs, each run by Fast Downward within what is left of the deadline:
    `first_plan_s` for one;
 2. `costed-lama`: LAMA 2011 (the driver's seq-sat-lama-2011: a unit-cost greedy
    first plan, then the same cost-aware iterations), when the first rung
-   found none in its time;
+   found none in its time (not after it proved there is none, or crashed);
 3. `unit-ff`: lazy greedy search with the FF heuristic alone, unit costs: no
    landmark set-up, the cheapest configuration that still plans well.
 
@@ -53,6 +53,7 @@ class PlannerConfig:
     anytime: bool = False  # improves its first plan: stop it improve_s after that plan
     share: float = 0.6  # of the time left, when more rungs follow
     first_plan_s: float | None = None  # no plan that long into the search: the next rung
+    when_slow: bool = False  # only after a rung that ran out of time (not one that failed)
 
 
 # LAMA's heuristics on the actions' costs + 1 (as seq-sat-lama-2011 improves with)
@@ -68,7 +69,8 @@ def _weighted(*weights: int) -> str:
 
 COSTED = PlannerConfig("costed", alias=None, search=("--search", _weighted(3, 2, 1)),
                        anytime=True, first_plan_s=0.25)
-COSTED_LAMA = PlannerConfig("costed-lama", alias="seq-sat-lama-2011", anytime=True)
+COSTED_LAMA = PlannerConfig("costed-lama", alias="seq-sat-lama-2011", anytime=True,
+                            when_slow=True)
 UNIT_FF = PlannerConfig(
     "unit-ff",
     alias=None,
@@ -194,6 +196,8 @@ def plan_problem(
         if cancel is not None and cancel():
             notes.append(f"{config.name}: skipped, cancelled")
             break
+        if config.when_slow and not (attempts and attempts[-1].status == "TIMEOUT"):
+            continue
         left = deadline_s - (time.perf_counter() - start)
         if left < _MIN_RUNG_S:
             notes.append(f"{config.name}: skipped, the deadline has passed")

@@ -340,7 +340,9 @@ def test_an_unsolvable_problem_goes_down_the_ladder():
     world, types = kitchen({}, right="onion", fixtures=gone, robot="oven")
     result = plan_cleanup(map_world(world, types, None), 10.0)
     assert not result.solved
-    assert [a.status for a in result.attempts] == ["UNSOLVABLE"] * 3
+    # (LAMA 2011 after `costed` only when that ran out of time: not on a proof)
+    assert [(a.config, a.status) for a in result.attempts] == [
+        ("costed", "UNSOLVABLE"), ("unit-ff", "UNSOLVABLE")]
 
 
 def test_check_plan_names_what_is_wrong():
