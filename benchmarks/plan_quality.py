@@ -15,8 +15,8 @@ per manipulation):
   and its end state judged by the new rules (`misplaced`: items not in the
   best place with room; `over`: fixtures over capacity);
 - `first`: the new domain, LAMA-first (unit-cost search, the first plan);
-- `costed`: planning.cleanup.plan_cleanup (LAMA-first, then cost-aware
-  anytime search, `--improve` seconds);
+- `costed`: planning.cleanup.plan_cleanup (weighted A* on the costs, improving
+  for `--improve` seconds: by default the CLI's `run --improve`);
 - `optimal`: SymK's `sym_bd()` (PyPI up-symk) when installed, else Fast
   Downward's `astar(blind())`, both optimal with axioms and conditional
   effects, within `--optimal-timeout`.
@@ -39,6 +39,7 @@ from pathlib import Path
 sys.path.insert(0, str(Path(__file__).resolve().parent.parent))
 
 from benchmarks.generated_scenes import generated_scene
+from executive.runner import RunOptions
 from planning import fast_downward
 from planning.check import check_plan, plan_cost
 from planning.cleanup import plan_cleanup
@@ -162,7 +163,7 @@ def main() -> int:
     parser.add_argument("--large", type=int, nargs="*", default=[25, 50],
                         help="larger kitchens (items) beyond --max-items")
     parser.add_argument("--large-seeds", type=int, default=1)
-    parser.add_argument("--improve", type=float, default=1.0)
+    parser.add_argument("--improve", type=float, default=RunOptions.improve_s)
     parser.add_argument("--optimal-timeout", type=float, default=60.0)
     args = parser.parse_args()
 
