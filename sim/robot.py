@@ -33,7 +33,7 @@ from typing import Any
 
 import pybullet as p
 
-from sim.boxed_models import boxed_urdf, mesh_bounds, scratch_folder
+from sim.boxed_models import boxed_urdf, kept_urdf, mesh_bounds
 from sim.floor_plan import MAX_ROOM_SIDE
 from sim.geometry import Pose, Vec3, quat_yaw
 from sim.models import type_knowledge
@@ -88,8 +88,23 @@ def _lift_hand(link: ET.Element, lift: float) -> None:
 
 @lru_cache(maxsize=4)
 def robot_urdf(path: Path) -> Path:
-    """The copy of a robot's URDF described in the module docstring."""
-    tree = ET.parse(boxed_urdf(path))
+    """The copy of a robot's URDF described in the module docstring, kept in the
+    model cache (keyed by this module too): written once, not into a folder of
+    each process's own (a process that ends without its exit handlers, a forked
+    sweep case, left one behind in the temporary folder)."""
+    source = boxed_urdf(path)
+    extra = f"robot|{PALM_GAP}|{MAX_ROOM_SIDE}|{source.name}|{_module_stamp()}"
+    return kept_urdf(f"{path.resolve().parent.name}-{path.stem}-robot", path, extra,
+                     lambda out: _write_robot(path, source, out))
+
+
+def _module_stamp() -> str:
+    st = Path(__file__).stat()
+    return f"{st.st_size}|{st.st_mtime_ns}"
+
+
+def _write_robot(path: Path, source: Path, out: Path) -> None:
+    tree = ET.parse(source)
     folder = path.resolve().parent
     for link in tree.iter("link"):
         name = str(link.get("name"))
@@ -106,9 +121,7 @@ def robot_urdf(path: Path) -> Path:
                 and child.get("link") in (f"base_{n}" for n in BASE_JOINTS[:2]):
             limit.set("lower", f"{-MAX_ROOM_SIDE:g}")
             limit.set("upper", f"{MAX_ROOM_SIDE:g}")
-    out = scratch_folder() / f"{folder.name}-{path.stem}-robot.urdf"
     tree.write(out, encoding="unicode")
-    return out
 
 
 def robot_model_path(kind: str) -> Path:
