@@ -508,7 +508,10 @@ def _serve_one(req: dict, aliases, search_bin: str, requests: _Requests | None =
         out["search_ms"] = (time.perf_counter() - search_start) * 1000
         log.write(f"INFO     search exit code: {code}\n".encode())
     plans = []
-    for path in _plan_files(workdir):
+    files = _plan_files(workdir)
+    if stopped == "improve_s" and req.get("improve_s") == 0:
+        files = files[:1]  # the first plan, not whichever better one was also written
+    for path in files:
         with open(path) as f:
             plans.append(f.read())
     out.update(

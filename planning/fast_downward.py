@@ -77,14 +77,17 @@ def _plan_files(workdir: Path) -> list[Path]:
 
 
 def _read_plan(
-    workdir: Path, *, complete_only: bool
+    workdir: Path, *, complete_only: bool, first_only: bool = False
 ) -> tuple[list[PlanAction], int | None, int] | None:
     """The best plan written, its cost and how many plan files there are.
 
     With `complete_only` (the planner was killed), a file without its closing
-    `; cost = ...` line may have been cut off mid-write and is skipped.
+    `; cost = ...` line may have been cut off mid-write and is skipped. With
+    `first_only`, only the first plan counts (see `plan`'s `improve_s`).
     """
     files = _plan_files(workdir)
+    if first_only:
+        files = files[:1]
     for path in reversed(files):
         actions, cost = parse_plan(path.read_text())
         if cost is not None or not complete_only:
@@ -148,10 +151,12 @@ def plan(
     component's own arguments); `driver` runs another `fast-downward.py`
     (default: $KITCHEN_FD_DRIVER, else the bundled one); `improve_s` stops an
     anytime search that long after its first plan, whose best plan is then the
-    result; `bound` (a lower bound on any plan's cost) stops it as soon as a plan
-    costs no more (`stopped` is then "bound"); `first_plan_s` stops a search that
-    has no plan that long after it started (TIMEOUT, `stopped` "first_plan_s": the
-    caller tries another search); `cancel`, asked every few
+    result (`improve_s=0` takes the first plan, never a better one the search
+    wrote before it was stopped: the same problem gives the same plan); `bound`
+    (a lower bound on any plan's cost) stops it as soon as a plan costs no more
+    (`stopped` is then "bound"); `first_plan_s` stops a search that has no plan
+    that long after it started (TIMEOUT, `stopped` "first_plan_s": the caller
+    tries another search); `cancel`, asked every few
     milliseconds, stops it when true (`stopped` is then "cancelled": a plan found
     by then is the result, else TIMEOUT). The call goes to the warm worker
     (planning.worker: the same answer without the driver's start-up) when it can
@@ -202,7 +207,8 @@ def plan(
         elapsed = (time.perf_counter() - start) * 1000
         tail = _tail(log_path.read_bytes())
         first_ms = None if first_seen is None else (first_seen - start) * 1000
-        found = _read_plan(workdir, complete_only=stopped is not None)
+        found = _read_plan(workdir, complete_only=stopped is not None,
+                           first_only=stopped == "improve_s" and improve_s == 0)
         if stopped is not None:
             if found is None:
                 return PlanResult(PlanStatus.TIMEOUT, planner_ms=elapsed, stdout_tail=tail,

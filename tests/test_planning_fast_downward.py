@@ -174,3 +174,34 @@ def test_plan_action_text_round_trip():
     assert actions == [action] and cost == 1
     with pytest.raises(ValueError, match="not a ground action"):
         PlanAction.parse("open fridge")
+
+
+@pytest.mark.parametrize("use_worker", [True, False], ids=["worker", "driver"])
+def test_improve_zero_takes_the_first_plan_whatever_else_was_written(use_worker):
+    # The costed rung's search writes its first plan and a better one within a
+    # millisecond on this small kitchen (before the stop reads the first: 3 runs
+    # of 5 gave the second, measured); stopped at once it must give the first (the
+    # same problem, the same plan), which is its first phase's plan on its own.
+    from benchmarks.generated_scenes import generated_scene
+    from planning.ladder import COSTED
+
+    scene = generated_scene(2, seed=203, held=0, open_doors=0.3)
+    problem = map_world(scene.world, scene.types, scene.scope)
+    alone = plan(DOMAIN_PATH, problem.text, 60, search=("--search", _first_phase_only()),
+                 use_worker=use_worker)
+    assert alone.solved
+    improved = plan(DOMAIN_PATH, problem.text, 60, search=COSTED.search, improve_s=1.0,
+                    use_worker=use_worker)
+    assert improved.solved and improved.plans_found > 1  # there were better plans to take
+    for _ in range(6):
+        quick = plan(DOMAIN_PATH, problem.text, 60, search=COSTED.search, improve_s=0,
+                     use_worker=use_worker)
+        assert quick.solved and quick.stopped == "improve_s"
+        assert quick.actions == alone.actions and quick.plans_found == 1
+
+
+def _first_phase_only() -> str:
+    """The costed rung's search string with its first phase alone (no iterations)."""
+    from planning.ladder import _COSTED_HEURISTICS
+
+    return (f"{_COSTED_HEURISTICS}lazy_wastar([hff,hlm],preferred=[hff,hlm],w=3)))")
