@@ -14,6 +14,13 @@ batches that fill it; the doors and devices come last, a few at a time.
 Batches are ordered by walking: held items first, then the items of the
 nearest fixture, and so on from there.
 
+Each batch after the first is planned while the one before it is checked and
+handed over: from the state its plan leaves (the replay comes before the
+verdict), on a helper thread whose planner call is another process's work. A
+plan that then fails its check is planned again with the ladder's own check
+(slots for what it overfilled, the next configuration), and the batch planned
+from it is stopped and planned again from the state the new plan leaves.
+
 The joined plan is as checked as a single one, without replaying it again:
 each batch's plan is checked (planning.check) from the whole world's state
 the previous batch left, with fewer items in scope (which only removes
@@ -25,9 +32,12 @@ on the counter misplaced); the items left unsafe go into one more batch.
 
 from __future__ import annotations
 
+import contextlib
 import itertools
+import threading
 import time
 from collections.abc import Callable, Iterable, Mapping, Sequence
+from concurrent.futures import Future, ThreadPoolExecutor
 from dataclasses import replace
 from pathlib import Path
 
@@ -40,11 +50,19 @@ from planning.domain import (
     level_name,
     level_number,
 )
+from planning.errors import PlanExecutionError
 from planning.evaluator import evaluator
 from planning.explain import explain, placement_notes
 from planning.fact_index import index_of
 from planning.goals import unmet_goals
-from planning.ladder import DOOR_LADDER, CleanupPlan, PlannerConfig, own_facts, plan_problem
+from planning.ladder import (
+    DOOR_LADDER,
+    CleanupPlan,
+    PlannerConfig,
+    check_result,
+    own_facts,
+    plan_problem,
+)
 from planning.mapper import (
     SLOT_PREDICATES,
     counted_fixtures,
@@ -398,74 +416,138 @@ def plan_in_batches(
         return CleanupPlan(False, [], None, None, problem, attempts, notes,
                            total_ms=(time.perf_counter() - start) * 1000)
 
-    while k < len(jobs):
-        batch, doors = jobs[k]
-        if cancelled is not None and cancelled():
-            return failed(f"{CANCELLED} before batch {k + 1} of {len(jobs)}")
-        left = deadline_s - (time.perf_counter() - start)
-        if left <= 0:
-            return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
-        sub = batch_problem(problem, state, batch, doors=doors, index=k, ranks=ranks)
-        improve = improve_s if one_batch and k == 0 else 0.0
+    def plan_batch(at: int, sub: MappedProblem, left: float, check: bool,
+                   stop: Callable[[], bool] | None) -> CleanupPlan:
+        batch, _ = jobs[at]
         ladder = configs
         if ladder is None and not batch:  # only doors and devices: their best order at once
             ladder = DOOR_LADDER
-        result = plan_problem(sub, left, improve_s=improve,
-                              configs=ladder, domain_path=domain_path, use_worker=use_worker,
-                              explain_plan=False, cancel=cancelled)
-        attempts += [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
-                     for a in result.attempts]
-        if not result.solved and cancelled is not None and cancelled():
-            return failed(f"{CANCELLED} while planning batch {k + 1} of {len(jobs)}")
-        if not result.solved:
-            what = f"{len(batch)} items" if batch else f"doors {', '.join(doors)}"
-            return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
-        if first_ms is None:
-            first_ms = (time.perf_counter() - start) * 1000
-        if on_batch is not None and result.actions:
-            on_batch(list(result.actions))  # (checked: the robot may start on it now)
-        batch_trace = states(result.problem, result.actions, domain_path=domain_path)
-        forget(result.problem)
-        forget(sub)
-        for before, after in itertools.pairwise(batch_trace):
-            # only where things rest, step by step (what explanations read): a
-            # joined trace of whole states held 0.5 GB at 400 items
-            trace.append((trace[-1] - _rests(before - after)) | _rests(after - before))
-        # the facts the batch left out, as they were, and the batch's own as it left them
-        # (every slot fact was the batch's: a recount restates them all)
-        rest = frozenset(a for a in state - sub.init
-                         if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
-        before = state
-        state = frozenset(a for a in batch_trace[-1] if a[0] not in RANK_PREDICATES) | rest
-        actions += result.actions
-        k += 1
-        log.record(before, state, k)
-        log.known_safe(batch, k)
-        if later:
-            later = False
-            after = replace(problem, init=state | static)
-            pending = pending_items(after, domain_path,
-                                    unmet_goals(problem, after.init, domain_path=domain_path))
-            log.known_safe(set(problem.scope) - pending, k)
-            more = split_scope(after, batch_items, pending)
-            jobs += [(b, []) for b in more]
-        if k == len(jobs) and not repaired:
-            repaired = True
-            scope = set(problem.scope)
-            suspects = log.suspects(scope, state)
-            judged = replace(problem, goal=[g for g in problem.goal
-                                            if len(g) > 1 and g[1] in suspects])
-            undone = sorted({a[1] for a in unmet_goals(judged, state | static,
-                                                       domain_path=domain_path)
-                             if len(a) > 1 and a[1] in scope})
-            if undone:
-                notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
-                             "one more batch")
-                # (it may open a door: it closes them itself when no door batches follow)
-                jobs.append((undone, every if doors_planned else []))
-        if k == len(jobs) and not doors_planned:
-            doors_planned = True
-            jobs += [([], chunk) for chunk in door_batches(problem, state, batch_items)]
+        return plan_problem(sub, left, improve_s=improve_s if one_batch and at == 0 else 0.0,
+                            configs=ladder, domain_path=domain_path, use_worker=use_worker,
+                            explain_plan=False, cancel=stop, check=check)
+
+    # The next batch, planned (unchecked) while this one is checked and handed over:
+    # (its index, its problem, the planning, and what stops it).
+    ahead: tuple[int, MappedProblem, Future[CleanupPlan], threading.Event] | None = None
+    helper = ThreadPoolExecutor(max_workers=1, thread_name_prefix="batch-ahead")
+
+    def drop_ahead() -> None:
+        nonlocal ahead
+        if ahead is not None:
+            ahead[3].set()
+            with contextlib.suppress(Exception):
+                ahead[2].result()
+            ahead = None
+
+    def stopper(event: threading.Event) -> Callable[[], bool]:
+        return lambda: event.is_set() or (cancelled is not None and cancelled())
+
+    try:
+        while k < len(jobs):
+            batch, doors = jobs[k]
+            if cancelled is not None and cancelled():
+                return failed(f"{CANCELLED} before batch {k + 1} of {len(jobs)}")
+            left = deadline_s - (time.perf_counter() - start)
+            if left <= 0:
+                return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
+            if ahead is not None and ahead[0] == k:
+                sub, result = ahead[1], ahead[2].result()
+                ahead = None
+            else:
+                drop_ahead()
+                sub = batch_problem(problem, state, batch, doors=doors, index=k, ranks=ranks)
+                result = plan_batch(k, sub, left, False, cancelled)
+            checked = False
+            while True:
+                tagged = [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
+                          for a in result.attempts]
+                if not result.solved and cancelled is not None and cancelled():
+                    attempts.extend(tagged)
+                    return failed(f"{CANCELLED} while planning batch {k + 1} of {len(jobs)}")
+                if not result.solved:
+                    attempts.extend(tagged)
+                    what = f"{len(batch)} items" if batch else f"doors {', '.join(doors)}"
+                    return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
+                try:
+                    batch_trace = states(result.problem, result.actions, domain_path=domain_path)
+                except PlanExecutionError:
+                    batch_trace = []
+                # the facts the batch left out, as they were, and the batch's own as it left
+                # them (every slot fact was the batch's: a recount restates them all)
+                rest = frozenset(a for a in state - sub.init
+                                 if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
+                after = None if not batch_trace else (
+                    frozenset(a for a in batch_trace[-1] if a[0] not in RANK_PREDICATES) | rest)
+                nxt = k + 1
+                if after is not None and not checked and nxt < len(jobs) and not later:
+                    # the next batch from the state this plan leaves, planned while it is checked
+                    event = threading.Event()
+                    left = deadline_s - (time.perf_counter() - start)
+                    nxt_sub = batch_problem(problem, after, jobs[nxt][0], doors=jobs[nxt][1],
+                                            index=nxt, ranks=ranks)
+                    ahead = (nxt, nxt_sub, helper.submit(plan_batch, nxt, nxt_sub, left, False,
+                                                         stopper(event)), event)
+                verdict = (check_result(result, domain_path=domain_path) if not checked
+                           else PlanCheck(True, "checked"))
+                if verdict.ok:
+                    attempts.extend(tagged)
+                    break
+                # planned again with the check, as one problem is (slots for what it
+                # overfilled, the next configuration)
+                drop_ahead()
+                bad = tagged[-1]
+                attempts.extend([*tagged[:-1],
+                                 replace(bad, status="INVALID", detail=verdict.reason)])
+                left = deadline_s - (time.perf_counter() - start)
+                if left <= 0:
+                    return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
+                result = plan_batch(k, sub, left, True, cancelled)
+                checked = True
+            assert after is not None  # (a checked plan replays)
+            if first_ms is None:
+                first_ms = (time.perf_counter() - start) * 1000
+            if on_batch is not None and result.actions:
+                on_batch(list(result.actions))  # (checked: the robot may start on it now)
+            forget(result.problem)
+            forget(sub)
+            for was, then in itertools.pairwise(batch_trace):
+                # only where things rest, step by step (what explanations read): a
+                # joined trace of whole states held 0.5 GB at 400 items
+                trace.append((trace[-1] - _rests(was - then)) | _rests(then - was))
+            before = state
+            state = after
+            actions += result.actions
+            k += 1
+            log.record(before, state, k)
+            log.known_safe(batch, k)
+            if later:
+                later = False
+                after = replace(problem, init=state | static)
+                pending = pending_items(after, domain_path,
+                                        unmet_goals(problem, after.init, domain_path=domain_path))
+                log.known_safe(set(problem.scope) - pending, k)
+                more = split_scope(after, batch_items, pending)
+                jobs += [(b, []) for b in more]
+            if k == len(jobs) and not repaired:
+                repaired = True
+                scope = set(problem.scope)
+                suspects = log.suspects(scope, state)
+                judged = replace(problem, goal=[g for g in problem.goal
+                                                if len(g) > 1 and g[1] in suspects])
+                undone = sorted({a[1] for a in unmet_goals(judged, state | static,
+                                                           domain_path=domain_path)
+                                 if len(a) > 1 and a[1] in scope})
+                if undone:
+                    notes.append(f"{len(undone)} item(s) a later batch made misplaced: "
+                                 "one more batch")
+                    # (it may open a door: it closes them itself when no door batches follow)
+                    jobs.append((undone, every if doors_planned else []))
+            if k == len(jobs) and not doors_planned:
+                doors_planned = True
+                jobs += [([], chunk) for chunk in door_batches(problem, state, batch_items)]
+    finally:  # (a batch planned ahead is not left running)
+        drop_ahead()
+        helper.shutdown(wait=True)
     # judged with the state's slot levels (a batch may have counted more places)
     judged = replace(problem, objects={**problem.objects, **_levels_in(state)})
     verdict = _final_verdict(judged, actions, state | static, use_val, domain_path)

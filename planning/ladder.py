@@ -31,7 +31,7 @@ from pathlib import Path
 
 from planning import fast_downward
 from planning.bound import lower_bound
-from planning.check import check_plan, plan_cost
+from planning.check import PlanCheck, check_plan, plan_cost
 from planning.domain import DOMAIN_PATH
 from planning.explain import explain, placement_notes
 from planning.goals import unmet_goals
@@ -153,6 +153,13 @@ def own_facts(init: frozenset[Atom], hidden: frozenset[str] | set[str],
                      or (a[0] == "at" and (a[2] in places or a[2] not in gone)))
 
 
+def check_result(plan: CleanupPlan, *, use_val: bool = False,
+                 domain_path: Path | str = DOMAIN_PATH) -> PlanCheck:
+    """The check `plan_problem(check=True)` makes of a solved plan's actions."""
+    return check_plan(_checked_view(plan.problem), plan.actions, use_val=use_val,
+                      domain_path=domain_path)
+
+
 def _checked_view(problem: MappedProblem) -> MappedProblem:
     """`problem` with its own facts only (see `own_facts`), for the check and the
     explanation; `problem` itself when that leaves nothing out."""
@@ -173,6 +180,7 @@ def plan_problem(
     use_worker: bool | None = None,
     explain_plan: bool = True,
     cancel: Callable[[], bool] | None = None,
+    check: bool = True,
 ) -> CleanupPlan:
     """One problem, rung by rung of the ladder, within `deadline_s` seconds (wall,
     all rungs); see the module docstring. `improve_s` bounds how long an anytime
@@ -181,7 +189,9 @@ def plan_problem(
     into the explanation; `use_val` also runs VAL; `explain_plan=False` skips the
     explanation and placement notes (a batch's: the joined plan gets them);
     `cancel` (asked while the planner runs and between rungs) stops the ladder,
-    unsolved, its attempt CANCELLED.
+    unsolved, its attempt CANCELLED. `check=False` returns the first rung's plan
+    unchecked (the caller checks it with `check_result`, and plans again with the
+    check when it fails): planning.batches checks a batch while the next is planned.
     """
     if deadline_s <= 0:
         raise ValueError(f"deadline_s must be positive, got {deadline_s}")
@@ -206,7 +216,7 @@ def plan_problem(
         last = index == len(ladder) - 1
         budget = left if last else max(_MIN_RUNG_S, left * config.share)
         found = _run_rung(current, config, budget, improve_s, domain_path, use_val, attempts,
-                          use_worker, cancel)
+                          use_worker, cancel, check)
         if found is None:
             if not attempts or attempts[-1].config != config.name:
                 attempts.append(Attempt(config.name, "SKIPPED", 0.0, detail="no time left"))
@@ -254,6 +264,7 @@ def _run_rung(
     attempts: list[Attempt],
     use_worker: bool | None = None,
     cancel: Callable[[], bool] | None = None,
+    check: bool = True,
 ) -> tuple[MappedProblem, list[PlanAction], float | None, float, MappedProblem] | None:
     """Plan with one configuration (and once more with slots for the fixtures a plan
     overfilled); the checked plan (and the view it was checked on), or None."""
@@ -277,7 +288,8 @@ def _run_rung(
                                     detail=_why(result), **mem))
             return None
         view = _checked_view(current)  # (its replay is reused for the explanation)
-        verdict = check_plan(view, result.actions, use_val=use_val, domain_path=domain_path)
+        verdict = (check_plan(view, result.actions, use_val=use_val, domain_path=domain_path)
+                   if check else PlanCheck(True, "not checked yet"))
         cost = plan_cost(current, result.actions, domain_path=domain_path)
         if verdict.ok:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms, cost,
