@@ -407,27 +407,18 @@ def test_the_next_batch_is_planned_while_this_one_is_checked(monkeypatch):
     # the previous plan leaves, while that plan is checked; every batch once.
     import threading
 
-    from planning import batches
-
-    real_plan, real_check = batches.plan_problem, batches.check_result
     planned: list[tuple[str, bool]] = []  # (thread, checked by the ladder)
     overlap: list[bool] = []  # a check made while the next batch was being planned
 
-    def recorded_plan(sub, left, **kw):
+    def recorded_plan(sub, kw):
         planned.append((threading.current_thread().name, kw["check"]))
-        return real_plan(sub, left, **kw)
 
-    def recorded_check(plan, **kw):
+    def recorded_check(plan):
         overlap.append(any(t.name.startswith("batch-ahead") and t.is_alive()
                            for t in threading.enumerate()))
-        return real_check(plan, **kw)
+        return None
 
-    monkeypatch.setattr(batches, "plan_problem", recorded_plan)
-    monkeypatch.setattr(batches, "check_result", recorded_check)
-    problem = _problem(50)
-    result = plan_in_batches(problem, 60.0, improve_s=0)
-    assert result.solved, result.notes
-    assert check_plan(problem, result.actions).ok
+    result = _batches_watched(monkeypatch, recorded_plan, recorded_check)
     solved = [a for a in result.attempts if a.status == "SOLVED"]
     assert len(solved) == len(planned) == len(overlap) > 3  # no batch planned twice
     assert all(not checked for _, checked in planned)  # each checked by the batches
@@ -441,29 +432,19 @@ def test_a_batch_that_fails_its_check_drops_the_one_planned_ahead(monkeypatch):
     # The second batch's plan is called bad: the third, planned from the state it
     # would leave, is stopped and dropped; the second is planned again with the
     # ladder's own check, and the third from the state that plan leaves.
-    from planning import batches
     from planning.check import PlanCheck
 
-    real_plan, real_check = batches.plan_problem, batches.check_result
     checks: list[int] = []
     calls: list[tuple[str, bool]] = []
 
-    def recorded_plan(sub, left, **kw):
+    def recorded_plan(sub, kw):
         calls.append((sub.name, kw["check"]))
-        return real_plan(sub, left, **kw)
 
-    def failing_second(plan, **kw):
+    def failing_second(plan):
         checks.append(1)
-        if len(checks) == 2:
-            return PlanCheck(False, "called bad by the test")
-        return real_check(plan, **kw)
+        return PlanCheck(False, "called bad by the test") if len(checks) == 2 else None
 
-    monkeypatch.setattr(batches, "plan_problem", recorded_plan)
-    monkeypatch.setattr(batches, "check_result", failing_second)
-    problem = _problem(50)
-    result = plan_in_batches(problem, 60.0, improve_s=0)
-    assert result.solved, result.notes
-    assert check_plan(problem, result.actions).ok
+    result = _batches_watched(monkeypatch, recorded_plan, failing_second)
     bad = [a for a in result.attempts if a.status == "INVALID"]
     assert len(bad) == 1 and bad[0].detail == "called bad by the test"
     assert "[batch 2/" in bad[0].config
@@ -472,3 +453,28 @@ def test_a_batch_that_fails_its_check_drops_the_one_planned_ahead(monkeypatch):
     names = [name for name, _ in calls]
     assert names.count(names[1]) == 2 and (names[1], True) in calls
     assert names.count(names[2]) == 2
+
+
+def _batches_watched(monkeypatch, on_plan, on_check):
+    """A 50-item kitchen planned in batches with each planner call shown to
+    `on_plan(problem, keywords)` and each batch check to `on_check(plan)` (its
+    verdict, or None for the real one's); the result, solved and valid."""
+    from planning import batches
+
+    real_plan, real_check = batches.plan_problem, batches.check_result
+
+    def plan(sub, left, **kw):
+        on_plan(sub, kw)
+        return real_plan(sub, left, **kw)
+
+    def check(result, **kw):
+        verdict = on_check(result)
+        return real_check(result, **kw) if verdict is None else verdict
+
+    monkeypatch.setattr(batches, "plan_problem", plan)
+    monkeypatch.setattr(batches, "check_result", check)
+    problem = _problem(50)
+    result = plan_in_batches(problem, 60.0, improve_s=0)
+    assert result.solved, result.notes
+    assert check_plan(problem, result.actions).ok
+    return result
