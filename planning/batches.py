@@ -439,6 +439,14 @@ def plan_in_batches(
                 ahead[2].result()
             ahead = None
 
+    def left_by(batch_trace: Sequence[frozenset[Atom]], sub: MappedProblem) -> frozenset[Atom]:
+        """The state a batch's plan leaves: the facts the batch left out, as they
+        were, and the batch's own as it left them (every slot fact was the batch's:
+        a recount restates them all)."""
+        rest = frozenset(a for a in state - sub.init
+                         if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
+        return frozenset(a for a in batch_trace[-1] if a[0] not in RANK_PREDICATES) | rest
+
     def stopper(event: threading.Event) -> Callable[[], bool]:
         return lambda: event.is_set() or (cancelled is not None and cancelled())
 
@@ -468,25 +476,24 @@ def plan_in_batches(
                     attempts.extend(tagged)
                     what = f"{len(batch)} items" if batch else f"doors {', '.join(doors)}"
                     return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
-                try:
-                    batch_trace = states(result.problem, result.actions, domain_path=domain_path)
-                except PlanExecutionError:
-                    batch_trace = []
-                # the facts the batch left out, as they were, and the batch's own as it left
-                # them (every slot fact was the batch's: a recount restates them all)
-                rest = frozenset(a for a in state - sub.init
-                                 if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
-                after = None if not batch_trace else (
-                    frozenset(a for a in batch_trace[-1] if a[0] not in RANK_PREDICATES) | rest)
                 nxt = k + 1
-                if after is not None and not checked and nxt < len(jobs) and not later:
-                    # the next batch from the state this plan leaves, planned while it is checked
-                    event = threading.Event()
-                    left = deadline_s - (time.perf_counter() - start)
-                    nxt_sub = batch_problem(problem, after, jobs[nxt][0], doors=jobs[nxt][1],
-                                            index=nxt, ranks=ranks)
-                    ahead = (nxt, nxt_sub, helper.submit(plan_batch, nxt, nxt_sub, left, False,
-                                                         stopper(event)), event)
+                batch_trace: list[frozenset[Atom]] | None = None
+                if not checked and nxt < len(jobs) and not later:
+                    # the next batch from the state this plan leaves, planned while it is
+                    # checked (else the check comes first: the robot waits for it)
+                    try:
+                        batch_trace = states(result.problem, result.actions,
+                                             domain_path=domain_path)
+                    except PlanExecutionError:
+                        batch_trace = []  # (the check says why)
+                    if batch_trace:
+                        event = threading.Event()
+                        left = deadline_s - (time.perf_counter() - start)
+                        nxt_sub = batch_problem(problem, left_by(batch_trace, sub),
+                                                jobs[nxt][0], doors=jobs[nxt][1], index=nxt,
+                                                ranks=ranks)
+                        ahead = (nxt, nxt_sub, helper.submit(plan_batch, nxt, nxt_sub, left,
+                                                             False, stopper(event)), event)
                 verdict = (check_result(result, domain_path=domain_path) if not checked
                            else PlanCheck(True, "checked"))
                 if verdict.ok:
@@ -503,11 +510,12 @@ def plan_in_batches(
                     return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
                 result = plan_batch(k, sub, left, True, cancelled)
                 checked = True
-            assert after is not None  # (a checked plan replays)
             if first_ms is None:
                 first_ms = (time.perf_counter() - start) * 1000
             if on_batch is not None and result.actions:
                 on_batch(list(result.actions))  # (checked: the robot may start on it now)
+            if not batch_trace:  # (checked, so it replays)
+                batch_trace = states(result.problem, result.actions, domain_path=domain_path)
             forget(result.problem)
             forget(sub)
             for was, then in itertools.pairwise(batch_trace):
@@ -515,7 +523,7 @@ def plan_in_batches(
                 # joined trace of whole states held 0.5 GB at 400 items
                 trace.append((trace[-1] - _rests(was - then)) | _rests(then - was))
             before = state
-            state = after
+            state = left_by(batch_trace, sub)
             actions += result.actions
             k += 1
             log.record(before, state, k)
