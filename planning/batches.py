@@ -57,6 +57,7 @@ from planning.fact_index import index_of
 from planning.goals import unmet_goals
 from planning.ladder import (
     DOOR_LADDER,
+    Attempt,
     CleanupPlan,
     PlannerConfig,
     check_result,
@@ -405,8 +406,8 @@ def plan_in_batches(
     attempts = []
     notes = list(problem.notes)
     first_ms: float | None = None
-    # (the first batch of more is never the only one: `first` is given when more
-    # items were left unjudged)
+    # the scope is one batch that closes the doors too (with `first`, more batches
+    # follow: it is given when items were left unjudged)
     one_batch = not later and len(jobs) == 1 and doors_planned
     repaired = False
     k = 0
@@ -447,8 +448,29 @@ def plan_in_batches(
                          if a[0] != "in-scope" and a[0] not in SLOT_PREDICATES)
         return frozenset(a for a in batch_trace[-1] if a[0] not in RANK_PREDICATES) | rest
 
-    def stopper(event: threading.Event) -> Callable[[], bool]:
-        return lambda: event.is_set() or (cancelled is not None and cancelled())
+    def tag(done: Iterable[Attempt]) -> list[Attempt]:
+        return [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]") for a in done]
+
+    def plan_next(result: CleanupPlan, sub: MappedProblem) -> list[frozenset[Atom]]:
+        """The replay of batch k's (unchecked) plan, the next batch planned from the
+        state it leaves on the helper while batch k is checked ([] when the plan
+        does not replay: the check says why)."""
+        nonlocal ahead
+        try:
+            trace = states(result.problem, result.actions, domain_path=domain_path)
+        except PlanExecutionError:
+            return []
+        nxt, stop = k + 1, threading.Event()
+
+        def stopped() -> bool:
+            return stop.is_set() or (cancelled is not None and cancelled())
+
+        nxt_sub = batch_problem(problem, left_by(trace, sub), jobs[nxt][0],
+                                doors=jobs[nxt][1], index=nxt, ranks=ranks)
+        left = deadline_s - (time.perf_counter() - start)
+        ahead = (nxt, nxt_sub, helper.submit(plan_batch, nxt, nxt_sub, left, False, stopped),
+                 stop)
+        return trace
 
     try:
         while k < len(jobs):
@@ -465,51 +487,30 @@ def plan_in_batches(
                 drop_ahead()
                 sub = batch_problem(problem, state, batch, doors=doors, index=k, ranks=ranks)
                 result = plan_batch(k, sub, left, False, cancelled)
-            checked = False
-            while True:
-                tagged = [replace(a, config=f"{a.config} [batch {k + 1}/{len(jobs)}]")
-                          for a in result.attempts]
-                if not result.solved and cancelled is not None and cancelled():
-                    attempts.extend(tagged)
-                    return failed(f"{CANCELLED} while planning batch {k + 1} of {len(jobs)}")
-                if not result.solved:
-                    attempts.extend(tagged)
-                    what = f"{len(batch)} items" if batch else f"doors {', '.join(doors)}"
-                    return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
-                nxt = k + 1
-                batch_trace: list[frozenset[Atom]] | None = None
-                if not checked and nxt < len(jobs) and not later:
-                    # the next batch from the state this plan leaves, planned while it is
-                    # checked (else the check comes first: the robot waits for it)
-                    try:
-                        batch_trace = states(result.problem, result.actions,
-                                             domain_path=domain_path)
-                    except PlanExecutionError:
-                        batch_trace = []  # (the check says why)
-                    if batch_trace:
-                        event = threading.Event()
-                        left = deadline_s - (time.perf_counter() - start)
-                        nxt_sub = batch_problem(problem, left_by(batch_trace, sub),
-                                                jobs[nxt][0], doors=jobs[nxt][1], index=nxt,
-                                                ranks=ranks)
-                        ahead = (nxt, nxt_sub, helper.submit(plan_batch, nxt, nxt_sub, left,
-                                                             False, stopper(event)), event)
-                verdict = (check_result(result, domain_path=domain_path) if not checked
-                           else PlanCheck(True, "checked"))
-                if verdict.ok:
-                    attempts.extend(tagged)
-                    break
-                # planned again with the check, as one problem is (slots for what it
-                # overfilled, the next configuration)
-                drop_ahead()
-                bad = tagged[-1]
-                attempts.extend([*tagged[:-1],
-                                 replace(bad, status="INVALID", detail=verdict.reason)])
-                left = deadline_s - (time.perf_counter() - start)
-                if left <= 0:
-                    return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
-                result = plan_batch(k, sub, left, True, cancelled)
-                checked = True
+            batch_trace: list[frozenset[Atom]] | None = None
+            if result.solved:
+                if k + 1 < len(jobs) and not later:
+                    batch_trace = plan_next(result, sub)
+                verdict = check_result(result, domain_path=domain_path)
+                if not verdict.ok:
+                    # planned again with the check, as one problem is (slots for what
+                    # it overfilled, the next configuration)
+                    drop_ahead()
+                    batch_trace = None
+                    *kept, bad = result.attempts
+                    rejected = [*kept, replace(bad, status="INVALID", detail=verdict.reason)]
+                    left = deadline_s - (time.perf_counter() - start)
+                    again = plan_batch(k, sub, left, True, cancelled) if left > 0 else None
+                    if again is None:
+                        attempts.extend(tag(rejected))
+                        return failed(f"batch {k + 1} of {len(jobs)}: the deadline has passed")
+                    result = replace(again, attempts=rejected + again.attempts)
+            attempts.extend(tag(result.attempts))
+            if not result.solved and cancelled is not None and cancelled():
+                return failed(f"{CANCELLED} while planning batch {k + 1} of {len(jobs)}")
+            if not result.solved:
+                what = f"{len(batch)} items" if batch else f"doors {', '.join(doors)}"
+                return failed(f"batch {k + 1} of {len(jobs)} ({what}) found no plan")
             if first_ms is None:
                 first_ms = (time.perf_counter() - start) * 1000
             if on_batch is not None and result.actions:

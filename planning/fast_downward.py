@@ -298,7 +298,7 @@ def _wait(
             _kill_group(proc)
             proc.wait()
             return "deadline", first_seen
-        if search_seen is not None and first_seen is None and first_plan_s is not None:
+        if search_seen is not None and first_plan_s is not None and first_seen is None:
             began = search_seen.when(now)
             if began is not None and now >= began + first_plan_s:
                 _kill_group(proc)
@@ -318,18 +318,16 @@ class _SearchStart:
 
     def __init__(self, log: Path) -> None:
         self.log, self.read, self.seen = log, 0, None
-        self.tail = b""
 
     def when(self, now: float) -> float | None:
         if self.seen is None:
             try:
                 with self.log.open("rb") as f:
-                    f.seek(self.read)
-                    more = f.read()
+                    f.seek(max(0, self.read - len(self.MARK)))  # (a mark cut at the end)
+                    text = f.read()
+                    self.read = f.tell()
             except OSError:
                 return None
-            self.read += len(more)
-            text, self.tail = self.tail + more, (self.tail + more)[-len(self.MARK):]
             if self.MARK in text:
                 self.seen = now
         return self.seen

@@ -287,11 +287,12 @@ def _run_rung(
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms,
                                     detail=_why(result), **mem))
             return None
-        view = _checked_view(current)  # (its replay is reused for the explanation)
+        # (unchecked, the caller checks it: check_result, on the same view)
+        view = _checked_view(current) if check else current
         verdict = (check_plan(view, result.actions, use_val=use_val, domain_path=domain_path)
-                   if check else PlanCheck(True, "not checked yet"))
+                   if check else None)
         cost = plan_cost(current, result.actions, domain_path=domain_path)
-        if verdict.ok:
+        if verdict is None or verdict.ok:
             attempts.append(Attempt(config.name, result.status.name, result.planner_ms, cost,
                                     result.first_plan_ms, result.plans_found,
                                     f"stopped at {result.stopped}" if result.stopped else "",

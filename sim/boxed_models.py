@@ -26,7 +26,7 @@ import os
 import shutil
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Callable
+from collections.abc import Callable, Iterable
 from functools import lru_cache
 from pathlib import Path
 
@@ -48,12 +48,14 @@ def scratch_folder() -> Path:
     return _folder
 
 
-def kept_urdf(name: str, source: Path, extra: str, write: Callable[[Path], None]) -> Path:
+def kept_urdf(name: str, source: Path, extra: str, write: Callable[[Path], None],
+              keyed_by: Iterable[Path] = ()) -> Path:
     """The cached file `write` makes from the model at `source` (its folder's files,
-    this module and `extra` key it), made now if it is not there yet."""
+    this module, the `keyed_by` files (the writer's module) and `extra` key it),
+    made now if it is not there yet."""
     folder = source.resolve().parent
     digest = hashlib.sha256(f"{source.resolve()}|{extra}|".encode())
-    for path in sorted([*folder.iterdir(), Path(__file__)]):
+    for path in [*sorted([*folder.iterdir(), Path(__file__)]), *keyed_by]:
         with contextlib.suppress(OSError):
             st = path.stat()
             digest.update(f"{path.name}|{st.st_size}|{st.st_mtime_ns}|".encode())

@@ -93,14 +93,9 @@ def robot_urdf(path: Path) -> Path:
     each process's own (a process that ends without its exit handlers, a forked
     sweep case, left one behind in the temporary folder)."""
     source = boxed_urdf(path)
-    extra = f"robot|{PALM_GAP}|{MAX_ROOM_SIDE}|{source.name}|{_module_stamp()}"
-    return kept_urdf(f"{path.resolve().parent.name}-{path.stem}-robot", path, extra,
-                     lambda out: _write_robot(path, source, out))
-
-
-def _module_stamp() -> str:
-    st = Path(__file__).stat()
-    return f"{st.st_size}|{st.st_mtime_ns}"
+    return kept_urdf(f"{path.resolve().parent.name}-{path.stem}-robot", path,
+                     f"robot|{PALM_GAP}|{MAX_ROOM_SIDE}|{source.name}",
+                     lambda out: _write_robot(path, source, out), keyed_by=[Path(__file__)])
 
 
 def _write_robot(path: Path, source: Path, out: Path) -> None:
